@@ -1,0 +1,180 @@
+//! Dynamics of every robot described in `robots/*.yaml`, derived symbolically by
+//! `model-gen` (Rodrigues approach, SPEC §1) when this crate is built.
+//!
+//! Each robot becomes a unit struct implementing [`RobotModel<N>`]; its kernels are
+//! straight-line, allocation-free and generic over [`Scalar`]. Inertial parameters
+//! are runtime inputs ([`Params`]), so the nominal model and a perturbed plant run
+//! the same code. [`ROBOTS`] lists every robot; [`visit_robot`] dispatches a
+//! generic computation to a robot chosen by name.
+
+mod registry;
+mod scalar;
+
+pub use registry::{info, Dyn, DynRobot, RobotInfo, RobotVisitor};
+pub use scalar::Scalar;
+
+/// Joint type of a generated robot (SPEC §1: `xi = 1` prismatic, `0` revolute).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum JointKind {
+    Revolute,
+    Prismatic,
+}
+
+impl JointKind {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            JointKind::Revolute => "revolute",
+            JointKind::Prismatic => "prismatic",
+        }
+    }
+}
+
+/// Inertial parameters of one link: mass, centre of mass relative to the joint
+/// point `O_i`, central inertia `[xx, yy, zz, xy, xz, yz]` in reference axes, and
+/// armature (reflected rotor inertia added to `a_ii`).
+///
+/// Parameters that are exactly zero in the robot file are structural zeros of the
+/// generated code: the kernels never read them, so setting them here has no effect.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LinkParams<S> {
+    pub mass: S,
+    pub com: [S; 3],
+    pub inertia: [S; 6],
+    pub armature: S,
+}
+
+/// The inertial parameters of a whole robot.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Params<S, const N: usize> {
+    pub links: [LinkParams<S>; N],
+}
+
+impl<const N: usize> Params<f64, N> {
+    /// Every link's mass and inertia scaled by `factors[i]` (same geometry, so the
+    /// centre of mass is kept; armature is the motor's and is kept too, SPEC §2).
+    pub fn with_mass_scale(&self, factors: &[f64; N]) -> Self {
+        let mut out = *self;
+        for (link, &f) in out.links.iter_mut().zip(factors) {
+            link.mass *= f;
+            for j in &mut link.inertia {
+                *j *= f;
+            }
+        }
+        out
+    }
+
+    /// The same parameters in every lane of a SIMD (or other) scalar type.
+    pub fn splat<S: Scalar>(&self) -> Params<S, N> {
+        Params {
+            links: self.links.map(|l| LinkParams {
+                mass: S::from_f64(l.mass),
+                com: l.com.map(S::from_f64),
+                inertia: l.inertia.map(S::from_f64),
+                armature: S::from_f64(l.armature),
+            }),
+        }
+    }
+}
+
+/// Pose of a link frame: orientation `A_i` (row-major) and position of the joint
+/// point `O_i`, both in inertial axes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pose<S> {
+    pub rotation: [[S; 3]; 3],
+    pub translation: [S; 3],
+}
+
+/// Geometric shape of a link, in the link frame at the reference configuration.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LinkShape {
+    /// Solid truncated cone from the joint point along `direction`.
+    Frustum {
+        direction: [f64; 3],
+        length: f64,
+        base_radius: f64,
+        tip_radius: f64,
+    },
+    /// No shape given (explicit inertial parameters only).
+    None,
+}
+
+/// Static description of a joint, for tools (registry, URDF export, limits).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointInfo {
+    pub kind: JointKind,
+    pub axis: [f64; 3],
+    pub origin: [f64; 3],
+    pub lower: Option<f64>,
+    pub upper: Option<f64>,
+    pub velocity: Option<f64>,
+    pub effort: Option<f64>,
+}
+
+/// The generated dynamics of one robot with `N` joints.
+///
+/// Notation of SPEC §1: `a(q)` metric tensor (mass matrix), `Gamma_ab,c`
+/// Christoffel symbols of the first kind, `K_c = sum_ab Gamma_ab,c qd_a qd_b`,
+/// `Qg` generalised gravity force; the equations of motion are
+/// `a(q) qdd + K(q, qd) - Qg(q) = Qu`.
+pub trait RobotModel<const N: usize>: Copy + Default + Send + Sync + 'static {
+    /// Registry name (the `name:` of the robot file).
+    const NAME: &'static str;
+    /// Number of joints (equals `N`).
+    const DOF: usize = N;
+    /// Path of the robot file relative to the workspace root.
+    const SOURCE: &'static str;
+    /// Text of the robot file.
+    const YAML: &'static str;
+    const GRAVITY: [f64; 3];
+    const LINK_NAMES: [&'static str; N];
+    const JOINTS: [JointInfo; N];
+    const SHAPES: [LinkShape; N];
+
+    /// The parameters written in the robot file.
+    fn nominal_params() -> Params<f64, N>;
+
+    /// `a(q)`, symmetric positive definite.
+    fn mass_matrix<S: Scalar>(p: &Params<S, N>, q: &[S; N]) -> [[S; N]; N];
+    /// `Gamma[a][b][c] = Gamma_ab,c` (symmetric in `a`, `b`).
+    fn christoffel<S: Scalar>(p: &Params<S, N>, q: &[S; N]) -> [[[S; N]; N]; N];
+    /// `K(q, qd)`.
+    fn coriolis_centrifugal<S: Scalar>(p: &Params<S, N>, q: &[S; N], qd: &[S; N]) -> [S; N];
+    /// `Qg(q)`.
+    fn gravity<S: Scalar>(p: &Params<S, N>, q: &[S; N]) -> [S; N];
+    /// `Qu = a(q) qdd + K(q, qd) - Qg(q)`.
+    fn inverse_dynamics<S: Scalar>(
+        p: &Params<S, N>,
+        q: &[S; N],
+        qd: &[S; N],
+        qdd: &[S; N],
+    ) -> [S; N];
+    /// `qdd = a(q)^-1 (Qu - K(q, qd) + Qg(q))`, through an LDL^T factorisation.
+    fn forward_dynamics<S: Scalar>(
+        p: &Params<S, N>,
+        q: &[S; N],
+        qd: &[S; N],
+        tau: &[S; N],
+    ) -> [S; N];
+    /// `0.5 qd^T a(q) qd`.
+    fn kinetic_energy<S: Scalar>(p: &Params<S, N>, q: &[S; N], qd: &[S; N]) -> S;
+    /// `V = -sum_i m_i g . r_Ci`.
+    fn potential_energy<S: Scalar>(p: &Params<S, N>, q: &[S; N]) -> S;
+    /// Pose of every link frame (forward kinematics).
+    fn link_poses<S: Scalar>(q: &[S; N]) -> [Pose<S>; N];
+}
+
+/// The generated code: one module per robot, the registry and the dispatcher.
+#[allow(
+    clippy::all,
+    clippy::pedantic,
+    unused_variables,
+    unused_parens,
+    non_snake_case,
+    non_upper_case_globals
+)]
+#[rustfmt::skip]
+mod robots {
+    use crate::{JointInfo, JointKind, LinkParams, LinkShape, Params, Pose, RobotModel, Scalar};
+    include!(concat!(env!("OUT_DIR"), "/robots.rs"));
+}
+pub use robots::*;

@@ -1,0 +1,129 @@
+//! Registry of the generated robots: a list with static metadata and an
+//! `f64` dynamic-dispatch interface (for the CLI), plus a visitor that hands a
+//! generic computation the robot's concrete type.
+//!
+//! The generated code provides `ROBOTS: &[RobotInfo]` and
+//! `visit_robot(name, visitor)`.
+
+use crate::{JointInfo, Params, RobotModel};
+use std::marker::PhantomData;
+
+/// A generic computation over any robot, run through `visit_robot`.
+pub trait RobotVisitor {
+    type Output;
+    fn visit<R: RobotModel<N>, const N: usize>(self) -> Self::Output;
+}
+
+/// The robot's dynamics with its nominal parameters, on `f64` slices.
+///
+/// Slices must have length `dof()`; a wrong length is reported as an error.
+pub trait DynRobot: Sync {
+    fn dof(&self) -> usize;
+    fn mass_matrix(&self, q: &[f64]) -> Result<Vec<Vec<f64>>, String>;
+    /// `christoffel[a][b][c] = Gamma_ab,c`.
+    fn christoffel(&self, q: &[f64]) -> Result<Vec<Vec<Vec<f64>>>, String>;
+    fn coriolis_centrifugal(&self, q: &[f64], qd: &[f64]) -> Result<Vec<f64>, String>;
+    fn gravity(&self, q: &[f64]) -> Result<Vec<f64>, String>;
+    fn inverse_dynamics(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> Result<Vec<f64>, String>;
+    fn forward_dynamics(&self, q: &[f64], qd: &[f64], tau: &[f64]) -> Result<Vec<f64>, String>;
+    fn kinetic_energy(&self, q: &[f64], qd: &[f64]) -> Result<f64, String>;
+    fn potential_energy(&self, q: &[f64]) -> Result<f64, String>;
+}
+
+/// One registered robot.
+#[derive(Clone, Copy)]
+pub struct RobotInfo {
+    pub name: &'static str,
+    pub dof: usize,
+    /// Path of the robot file relative to the workspace root.
+    pub source: &'static str,
+    /// Text of the robot file.
+    pub yaml: &'static str,
+    pub link_names: &'static [&'static str],
+    pub joints: &'static [JointInfo],
+    pub dynamics: &'static dyn DynRobot,
+}
+
+impl std::fmt::Debug for RobotInfo {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RobotInfo")
+            .field("name", &self.name)
+            .field("dof", &self.dof)
+            .field("source", &self.source)
+            .finish_non_exhaustive()
+    }
+}
+
+/// Adapts a [`RobotModel`] to [`DynRobot`].
+pub struct Dyn<R, const N: usize>(PhantomData<R>);
+
+impl<R: RobotModel<N>, const N: usize> Dyn<R, N> {
+    pub const NEW: Self = Dyn(PhantomData);
+}
+
+fn array<const N: usize>(name: &str, v: &[f64]) -> Result<[f64; N], String> {
+    v.try_into()
+        .map_err(|_| format!("{name} has {} values, expected {N}", v.len()))
+}
+
+fn nominal<R: RobotModel<N>, const N: usize>() -> Params<f64, N> {
+    R::nominal_params()
+}
+
+impl<R: RobotModel<N>, const N: usize> DynRobot for Dyn<R, N> {
+    fn dof(&self) -> usize {
+        N
+    }
+    fn mass_matrix(&self, q: &[f64]) -> Result<Vec<Vec<f64>>, String> {
+        let q = array::<N>("q", q)?;
+        Ok(R::mass_matrix(&nominal::<R, N>(), &q).iter().map(|r| r.to_vec()).collect())
+    }
+    fn christoffel(&self, q: &[f64]) -> Result<Vec<Vec<Vec<f64>>>, String> {
+        let q = array::<N>("q", q)?;
+        Ok(R::christoffel(&nominal::<R, N>(), &q)
+            .iter()
+            .map(|m| m.iter().map(|r| r.to_vec()).collect())
+            .collect())
+    }
+    fn coriolis_centrifugal(&self, q: &[f64], qd: &[f64]) -> Result<Vec<f64>, String> {
+        let (q, qd) = (array::<N>("q", q)?, array::<N>("qd", qd)?);
+        Ok(R::coriolis_centrifugal(&nominal::<R, N>(), &q, &qd).to_vec())
+    }
+    fn gravity(&self, q: &[f64]) -> Result<Vec<f64>, String> {
+        let q = array::<N>("q", q)?;
+        Ok(R::gravity(&nominal::<R, N>(), &q).to_vec())
+    }
+    fn inverse_dynamics(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> Result<Vec<f64>, String> {
+        let (q, qd, qdd) = (array::<N>("q", q)?, array::<N>("qd", qd)?, array::<N>("qdd", qdd)?);
+        Ok(R::inverse_dynamics(&nominal::<R, N>(), &q, &qd, &qdd).to_vec())
+    }
+    fn forward_dynamics(&self, q: &[f64], qd: &[f64], tau: &[f64]) -> Result<Vec<f64>, String> {
+        let (q, qd, tau) = (array::<N>("q", q)?, array::<N>("qd", qd)?, array::<N>("tau", tau)?);
+        Ok(R::forward_dynamics(&nominal::<R, N>(), &q, &qd, &tau).to_vec())
+    }
+    fn kinetic_energy(&self, q: &[f64], qd: &[f64]) -> Result<f64, String> {
+        let (q, qd) = (array::<N>("q", q)?, array::<N>("qd", qd)?);
+        Ok(R::kinetic_energy(&nominal::<R, N>(), &q, &qd))
+    }
+    fn potential_energy(&self, q: &[f64]) -> Result<f64, String> {
+        let q = array::<N>("q", q)?;
+        Ok(R::potential_energy(&nominal::<R, N>(), &q))
+    }
+}
+
+/// Builds the registry entry of a robot type (used by the generated `ROBOTS`).
+pub const fn info<R: RobotModel<N>, const N: usize>(
+    link_names: &'static [&'static str],
+    joints: &'static [JointInfo],
+    dynamics: &'static dyn DynRobot,
+) -> RobotInfo {
+    RobotInfo {
+        name: R::NAME,
+        dof: N,
+        source: R::SOURCE,
+        yaml: R::YAML,
+        link_names,
+        joints,
+        dynamics,
+    }
+}

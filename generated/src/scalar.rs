@@ -1,0 +1,106 @@
+//! The scalar abstraction the generated kernels are written against.
+//!
+//! Every generated function is generic over `S: Scalar`, so the same code runs on
+//! `f64`, `f32`, and SIMD lanes (`wide::f64x4`, `wide::f32x8`) that evaluate a
+//! batch of states or parameter sets in one call.
+
+use core::fmt::Debug;
+use core::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
+
+pub trait Scalar:
+    Copy
+    + Debug
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + AddAssign
+    + SubAssign
+    + MulAssign
+    + 'static
+{
+    /// Number of independent lanes (1 for plain floats).
+    const LANES: usize;
+    /// The constant `x` in every lane.
+    fn from_f64(x: f64) -> Self;
+    fn sin_cos(self) -> (Self, Self);
+    fn sqrt(self) -> Self;
+    /// `self * a + b`.
+    #[inline(always)]
+    fn mul_add(self, a: Self, b: Self) -> Self {
+        self * a + b
+    }
+    #[inline(always)]
+    fn zero() -> Self {
+        Self::from_f64(0.0)
+    }
+    #[inline(always)]
+    fn one() -> Self {
+        Self::from_f64(1.0)
+    }
+}
+
+impl Scalar for f64 {
+    const LANES: usize = 1;
+    #[inline(always)]
+    fn from_f64(x: f64) -> Self {
+        x
+    }
+    #[inline(always)]
+    fn sin_cos(self) -> (Self, Self) {
+        f64::sin_cos(self)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f64::sqrt(self)
+    }
+}
+
+impl Scalar for f32 {
+    const LANES: usize = 1;
+    #[inline(always)]
+    fn from_f64(x: f64) -> Self {
+        x as f32
+    }
+    #[inline(always)]
+    fn sin_cos(self) -> (Self, Self) {
+        f32::sin_cos(self)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f32::sqrt(self)
+    }
+}
+
+impl Scalar for wide::f64x4 {
+    const LANES: usize = 4;
+    #[inline(always)]
+    fn from_f64(x: f64) -> Self {
+        wide::f64x4::splat(x)
+    }
+    #[inline(always)]
+    fn sin_cos(self) -> (Self, Self) {
+        wide::f64x4::sin_cos(self)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        wide::f64x4::sqrt(self)
+    }
+}
+
+impl Scalar for wide::f32x8 {
+    const LANES: usize = 8;
+    #[inline(always)]
+    fn from_f64(x: f64) -> Self {
+        wide::f32x8::splat(x as f32)
+    }
+    #[inline(always)]
+    fn sin_cos(self) -> (Self, Self) {
+        wide::f32x8::sin_cos(self)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        wide::f32x8::sqrt(self)
+    }
+}

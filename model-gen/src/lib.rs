@@ -1,0 +1,10 @@
+//! model-gen: the staged generator behind rodilc.
+//!
+//! Stages, each a plain type that can be tested alone:
+//! 1. **parse** (`parse`): robot YAML text → raw document with source locations;
+//! 2. **validate** (`validate`): raw document → [`model::Robot`], collecting every problem;
+//! 3. **derive** (`derive`): Rodrigues derivation (SPEC §1) into an expression graph (`expr`);
+//! 4. **optimise** (`expr`): hash-consing, constant folding, algebraic simplification, CSE;
+//! 5. **emit** (`emit`): expression graph → `syn::File` → prettyplease text.
+
+pub mod model;

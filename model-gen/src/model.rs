@@ -1,0 +1,98 @@
+//! Validated robot model: the output of the parse + validate stages and the input
+//! of the derivation (SPEC §1).
+//!
+//! Everything here is expressed in the *reference configuration* (`q = 0`), in
+//! inertial axes, SI units. A `Robot` is only ever built by validation, so every
+//! value in it is finite, axes are unit vectors, masses are positive and inertia
+//! tensors are symmetric positive definite and satisfy the triangle inequality.
+
+use std::path::PathBuf;
+
+/// Joint type: `xi_i = 1` for prismatic, `0` for revolute (SPEC §1).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum JointKind {
+    Revolute,
+    Prismatic,
+}
+
+impl JointKind {
+    /// The name used in robot files.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            JointKind::Revolute => "revolute",
+            JointKind::Prismatic => "prismatic",
+        }
+    }
+}
+
+/// Optional joint limits (position in rad or m, velocity, effort).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct JointLimits {
+    pub lower: Option<f64>,
+    pub upper: Option<f64>,
+    pub velocity: Option<f64>,
+    pub effort: Option<f64>,
+}
+
+/// Joint `i`: connects link `i-1` to link `i`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Joint {
+    pub kind: JointKind,
+    /// `e_i`: unit vector of the rotation axis / sliding direction (normalised by validation).
+    pub axis: [f64; 3],
+    /// `rho_ii`: position of the joint point `O_i` relative to `O_{i-1}` (`O_0` = base origin).
+    pub origin: [f64; 3],
+    pub limits: JointLimits,
+}
+
+/// Inertial parameters of one link.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Body {
+    /// `m_i` in kg.
+    pub mass: f64,
+    /// `rho_i`: centre of mass `C_i` relative to the joint point `O_i`.
+    pub com: [f64; 3],
+    /// `J_i`: central inertia tensor (about `C_i`, reference axes), symmetric.
+    pub inertia: [[f64; 3]; 3],
+}
+
+/// Geometric shape of a link, kept for visualisation and URDF export.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Shape {
+    /// Homogeneous solid truncated cone laid from the joint point along `direction`.
+    Frustum {
+        /// Unit vector from the joint point towards the tip.
+        direction: [f64; 3],
+        length: f64,
+        base_radius: f64,
+        tip_radius: f64,
+    },
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Link {
+    pub name: String,
+    pub joint: Joint,
+    /// Reflected rotor inertia, added to `a_ii` (SPEC §2). Zero when absent.
+    pub armature: f64,
+    pub body: Body,
+    pub shape: Option<Shape>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Robot {
+    /// Registry name: a valid Rust identifier in snake_case.
+    pub name: String,
+    /// File the robot was read from (for `@generated` headers and messages).
+    pub source: PathBuf,
+    /// `g`, e.g. `(0, 0, -9.81)`.
+    pub gravity: [f64; 3],
+    /// Links in chain order, base first. Never empty.
+    pub links: Vec<Link>,
+}
+
+impl Robot {
+    pub fn dof(&self) -> usize {
+        self.links.len()
+    }
+}

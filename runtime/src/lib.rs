@@ -1,0 +1,4 @@
+//! rodilc runtime: iterative learning control of a simulated, uncertain robot
+//! (SPEC §3–§5).
+
+pub mod observer;

@@ -1,0 +1,78 @@
+//! Observers of an experiment run (argmin-style): the algorithms call these hooks
+//! at trial and PSO-iteration granularity, never inside the simulation loop.
+//! Rerun recording, progress bars and tests implement [`Observer`].
+//!
+//! Signals are flattened row-major: sample `j`, joint `i` is at `j * dof + i`.
+
+/// Static facts about one case (e.g. "pso" or "constant") of an experiment.
+#[derive(Clone, Debug)]
+pub struct CaseInfo {
+    /// Case name, also its entity path component (e.g. `pso`, `constant`).
+    pub name: String,
+    /// `"pso"` or `"constant"`.
+    pub schedule: String,
+    pub robot: String,
+    pub dof: usize,
+    pub trials: usize,
+    pub dt: f64,
+    pub samples: usize,
+    pub error_bound: f64,
+    /// PSO box bounds per joint (empty for constant gains).
+    pub gain_lower: Vec<f64>,
+    pub gain_upper: Vec<f64>,
+}
+
+/// Per-trial metrics (one row of `summary.json` / the metrics CSV).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct TrialRecord {
+    pub trial: usize,
+    pub max_abs_error: Vec<f64>,
+    pub rms_error: Vec<f64>,
+    /// Learning gains `diag(M^k)` used for this trial (zeros for trial 0).
+    pub gains: Vec<f64>,
+    /// `J = w_u ||u^k - u^{k-1}||^2 + w_e ||e^k||^2` (also for constant gains).
+    pub cost: f64,
+    pub diverged: bool,
+}
+
+/// The time series of one trial, `samples` rows of `dof` values each.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TrialSeries {
+    pub dof: usize,
+    pub t: Vec<f64>,
+    pub q_desired: Vec<f64>,
+    pub q: Vec<f64>,
+    pub qd_desired: Vec<f64>,
+    pub qd: Vec<f64>,
+    /// `e = q_d - q`.
+    pub e: Vec<f64>,
+    /// `ed = qd_d - qd`.
+    pub ed: Vec<f64>,
+    /// Outer-loop command `u = uff + Kp e + Kv ed`.
+    pub u: Vec<f64>,
+    /// Learning feed-forward `uff`.
+    pub u_ff: Vec<f64>,
+    /// Joint torques / forces `Qu`.
+    pub torque: Vec<f64>,
+}
+
+/// One PSO iteration of the swarm that tunes trial `trial`'s gains.
+#[derive(Clone, Debug)]
+pub struct SwarmSnapshot<'a> {
+    pub trial: usize,
+    pub iteration: usize,
+    /// Particle positions, `particles` rows of `dof` values.
+    pub positions: &'a [Vec<f64>],
+    pub costs: &'a [f64],
+    pub global_best: &'a [f64],
+    pub global_best_cost: f64,
+}
+
+/// Hooks called by the experiment runner. All have empty defaults.
+pub trait Observer {
+    fn case_started(&mut self, _case: &CaseInfo) {}
+    fn swarm_iteration(&mut self, _case: &CaseInfo, _swarm: &SwarmSnapshot<'_>) {}
+    /// Called once per trial, after it was simulated (with the chosen gains).
+    fn trial_finished(&mut self, _case: &CaseInfo, _record: &TrialRecord, _series: &TrialSeries) {}
+    fn case_finished(&mut self, _case: &CaseInfo, _first_converged_trial: Option<usize>) {}
+}

@@ -1,0 +1,1 @@
+//! Independent numeric references used by the end-to-end tests.
