@@ -96,3 +96,34 @@ impl Robot {
         self.links.len()
     }
 }
+
+/// Numeric inertial parameters of one link, in the order the generated code takes
+/// them (`generated::LinkParams`): mass, centre of mass relative to `O_i`, central
+/// inertia `[xx, yy, zz, xy, xz, yz]` in reference axes, armature.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InertialParams {
+    pub mass: f64,
+    pub com: [f64; 3],
+    pub inertia: [f64; 6],
+    pub armature: f64,
+}
+
+impl Link {
+    /// This link's parameters as written in the robot file.
+    pub fn inertial_params(&self) -> InertialParams {
+        let j = &self.body.inertia;
+        InertialParams {
+            mass: self.body.mass,
+            com: self.body.com,
+            inertia: [j[0][0], j[1][1], j[2][2], j[0][1], j[0][2], j[1][2]],
+            armature: self.armature,
+        }
+    }
+}
+
+impl Robot {
+    /// The nominal parameter set (the robot file's values), one entry per link.
+    pub fn nominal_params(&self) -> Vec<InertialParams> {
+        self.links.iter().map(Link::inertial_params).collect()
+    }
+}
