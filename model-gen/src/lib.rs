@@ -6,5 +6,13 @@
 //! 3. **derive** (`derive`): Rodrigues derivation (SPEC §1) into an expression graph (`expr`);
 //! 4. **optimise** (`expr`): hash-consing, constant folding, algebraic simplification, CSE;
 //! 5. **emit** (`emit`): expression graph → `syn::File` → prettyplease text.
+//!
+//! The loader API ([`load`]) runs stages 1 and 2; [`write`] turns a robot back into YAML.
 
+pub mod error;
+pub mod load;
 pub mod model;
+pub mod parse;
+pub mod shapes;
+pub mod validate;
+pub mod write;
