@@ -276,6 +276,27 @@ pub fn normalise(v: [f64; 3]) -> [f64; 3] {
     [v[0] / n, v[1] / n, v[2] / n]
 }
 
+/// The unit vector along `v` (finite), or `Err(length)` when `v` is shorter than
+/// [`MIN_AXIS_LENGTH`]. A vector that is already unit to the last few bits is returned
+/// unchanged, so `unit_direction(unit_direction(v)) == unit_direction(v)` to the bit.
+pub fn unit_direction(v: [f64; 3]) -> Result<[f64; 3], f64> {
+    let n2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+    if (n2 - 1.0).abs() <= 8.0 * f64::EPSILON {
+        return Ok(v);
+    }
+    // Scale first so that the length neither overflows nor underflows.
+    let scale = v.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    if scale == 0.0 {
+        return Err(0.0);
+    }
+    let s = v.map(|x| x / scale);
+    let length = scale * (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]).sqrt();
+    if length < MIN_AXIS_LENGTH || !length.is_finite() {
+        return Err(length);
+    }
+    Ok(normalise(s))
+}
+
 fn unit_vector(
     v: &RawVec3,
     what: &str,
@@ -283,33 +304,28 @@ fn unit_vector(
     diags: &mut Diagnostics,
 ) -> Option<[f64; 3]> {
     let v3 = finite_vec3(v, diags)?;
-    // Scale first so that the length neither overflows nor underflows.
-    let scale = v3.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
-    let length = if scale == 0.0 {
-        0.0
-    } else {
-        let s = [v3[0] / scale, v3[1] / scale, v3[2] / scale];
-        scale * (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]).sqrt()
-    };
-    if length < MIN_AXIS_LENGTH || !length.is_finite() {
-        let message = if scale == 0.0 {
-            format!("{what} is the zero vector")
-        } else {
-            format!(
-                "{what} is too short to give a direction (length {})",
-                fmt_number(length)
-            )
-        };
-        diags.error_help(
-            v.pos,
-            &v.path,
-            message,
-            format!("give a non-zero direction, e.g. {example}; it is normalised to unit length"),
-        );
-        return None;
+    match unit_direction(v3) {
+        Ok(unit) => Some(unit),
+        Err(length) => {
+            let message = if length == 0.0 {
+                format!("{what} is the zero vector")
+            } else {
+                format!(
+                    "{what} is too short to give a direction (length {})",
+                    fmt_number(length)
+                )
+            };
+            diags.error_help(
+                v.pos,
+                &v.path,
+                message,
+                format!(
+                    "give a non-zero direction, e.g. {example}; it is normalised to unit length"
+                ),
+            );
+            None
+        }
     }
-    let s = [v3[0] / scale, v3[1] / scale, v3[2] / scale];
-    Some(normalise(s))
 }
 
 fn validate_joint(raw: &RawJoint, diags: &mut Diagnostics) -> Option<Joint> {
@@ -734,9 +750,25 @@ mod tests {
             let once = normalise(v);
             let twice = normalise(once);
             assert_eq!(once.map(f64::to_bits), twice.map(f64::to_bits), "{v:?}");
+            // The loader's path (with its rescaling) must be idempotent as well, also for
+            // vectors far from unit length.
+            for scale in [1.0, 1e-6, 3.7, 1e200] {
+                let w = v.map(|x| x * scale);
+                let once = unit_direction(w).unwrap();
+                let twice = unit_direction(once).unwrap();
+                assert_eq!(once.map(f64::to_bits), twice.map(f64::to_bits), "{w:?}");
+            }
             let n = (once[0] * once[0] + once[1] * once[1] + once[2] * once[2]).sqrt();
             assert!((n - 1.0).abs() < 4.0 * f64::EPSILON);
         }
+    }
+
+    #[test]
+    fn unit_direction_regression_from_fuzzing() {
+        let once = unit_direction([0.014284256782850146, 0.99989797479951, 0.0]).unwrap();
+        assert_eq!(once, [0.014284256782850146, 0.99989797479951, 0.0]);
+        assert_eq!(unit_direction([0.0; 3]), Err(0.0));
+        assert!(unit_direction([1e-12, 0.0, 0.0]).is_err());
     }
 
     #[test]
