@@ -139,7 +139,7 @@ fn mutate(text: &str, edits: &[(usize, u8, u8)]) -> String {
                 // Duplicate or drop a whole line-sized chunk.
                 let end = (i + 1 + at % 40).min(bytes.len());
                 let chunk: Vec<u8> = bytes[i..end].to_vec();
-                if b % 2 == 0 {
+                if b.is_multiple_of(2) {
                     bytes.splice(i..i, chunk);
                 } else {
                     bytes.drain(i..end);
