@@ -826,6 +826,18 @@ fn read_number(node: &Node, path: &str, diags: &mut Diagnostics) -> Option<Spann
     match &node.kind {
         NodeKind::Scalar(Scalar {
             value: ScalarValue::Number(x),
+            text,
+        }) if x.is_infinite() && !text.to_ascii_lowercase().contains("inf") => {
+            diags.error_help(
+                node.pos,
+                path,
+                format!("number {} is out of range (beyond ±1.8e308)", short(text)),
+                "robot values are finite; check the exponent",
+            );
+            None
+        }
+        NodeKind::Scalar(Scalar {
+            value: ScalarValue::Number(x),
             ..
         }) => Some(Spanned {
             value: *x,

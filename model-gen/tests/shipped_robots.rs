@@ -281,3 +281,30 @@ fn arm7_fixture_is_a_seven_dof_chain_with_products_of_inertia() {
         .count();
     assert!(with_products >= 5, "{with_products}");
 }
+
+/// The fenced block after `marker` in robots/README.md.
+fn readme_block(marker: &str) -> String {
+    let readme = std::fs::read_to_string(robots_dir().join("README.md")).unwrap();
+    let start = readme.find(marker).unwrap_or_else(|| panic!("no {marker}")) + marker.len();
+    let end = readme[start..].find("```").unwrap() + start;
+    readme[start..end].to_owned()
+}
+
+#[test]
+fn readme_example_loads_and_its_documented_errors_are_the_real_ones() {
+    let example = readme_block("## A fully commented example\n\n```yaml\n");
+    let path = Path::new("robots/example_arm.yaml");
+    let r = load_robot_str(&example, path).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(r.name, "example_arm");
+    assert_eq!(r.links[0].body.inertia[0][2], -0.002);
+    assert_eq!(r.links[1].joint.kind, JointKind::Prismatic);
+
+    let broken = example
+        .replace("mass: 4.0 ", "mass: -4.0")
+        .replace("type: prismatic", "type: slider")
+        .replace("length: 0.4 ", "lenght: 0.4");
+    let err = load_robot_str(&broken, path).unwrap_err();
+    let documented = readme_block("every robot file, then fail. Each problem names the file, the line and column of the\noffending value, the field path, what is wrong, and what to do:\n\n```text\n");
+    assert_eq!(err.to_string() + "\n", documented);
+    assert_eq!(err.len(), 4, "{err}");
+}
