@@ -174,6 +174,7 @@ pub trait RobotModel<const N: usize>: Copy + Default + Send + Sync + 'static {
 )]
 #[rustfmt::skip]
 mod robots {
+    #[allow(unused_imports)]
     use crate::{JointInfo, JointKind, LinkParams, LinkShape, Params, Pose, RobotModel, Scalar};
     include!(concat!(env!("OUT_DIR"), "/robots.rs"));
 }

@@ -7,4 +7,8 @@
 //! 4. **optimise** (`expr`): hash-consing, constant folding, algebraic simplification, CSE;
 //! 5. **emit** (`emit`): expression graph → `syn::File` → prettyplease text.
 
+pub mod derive;
 pub mod model;
+// pub mod driver; (enabled with the loader)
+pub mod emit;
+pub mod expr;

@@ -1,0 +1,842 @@
+//! The derive stage: a validated [`Robot`] → symbolic dynamics in an expression
+//! [`Graph`], by the Rodrigues approach of SPEC §1.
+//!
+//! * Rotations by Rodrigues' formula, `A_{i-1,i} = I + xibar_i (sin q_i [e_i]x +
+//!   (1 - cos q_i) [e_i]x^2)`, chained `A_i = A_{i-1} A_{i-1,i}`; current axes
+//!   `E_i = A_{i-1} e_i`; positions `r_Oi`, `r_Ci` by chaining (SPEC §1).
+//! * Quasi-base vectors `T_a(i) = xibar_a E_a x R_a(i) + xi_a E_a`, `Omega_a(i) =
+//!   xibar_a E_a`.
+//! * Metric tensor `a_ab = sum_i m_i T_a(i).T_b(i) + Omega_a(i).(A_i J_i A_i^T)
+//!   Omega_b(i)`, plus armature on the diagonal (SPEC §2). The rotational term is
+//!   evaluated in link axes, `(A_i^T Omega_a).J_i (A_i^T Omega_b)`.
+//! * Christoffel symbols of the first kind `Gamma_ab,c = 1/2 (d a_bc/dq_a +
+//!   d a_ca/dq_b - d a_ab/dq_c)` by symbolic differentiation of `a(q)`, built for
+//!   `a <= b` only (`Gamma_ab,c = Gamma_ba,c`).
+//! * Generalised gravity `Qg_c = sum_i m_i g.T_c(i)`; potential energy
+//!   `V = -sum_i m_i g.r_Ci`; kinetic energy `0.5 qd^T a qd`.
+//! * `K_c = sum_ab Gamma_ab,c qd_a qd_b` and the inverse dynamics
+//!   `Qu = a qdd + K - Qg` are built from the same quasi-base vectors in their
+//!   projected (Kane / Newton–Euler) form, `Qu_c = sum_i m_i T_c(i).(a_Ci - g) +
+//!   Omega_c(i).(J_i^w w_i' + w_i x J_i^w w_i) + armature_c qdd_c`, accumulated
+//!   from the tip (`O(n)` instead of the `O(n^3)` Christoffel sum). The two forms
+//!   are algebraically identical; the test suite checks them against each other.
+//! * Forward dynamics: `LDL^T` factorisation of `a(q)` and two triangular solves,
+//!   unrolled symbolically.
+//!
+//! Inertial parameters are graph variables (runtime inputs) except those that are
+//! exactly zero in the robot file: those are structural zeros.
+
+use crate::expr::{Graph, Id, Var};
+use crate::model::{InertialParams, JointKind, Robot};
+
+type V3 = [Id; 3];
+type M3 = [[Id; 3]; 3];
+
+/// Options of the derivation.
+#[derive(Clone, Copy, Debug)]
+pub struct DeriveOptions {
+    /// Hash-consing and algebraic simplification (off: the literal derivation).
+    pub simplify: bool,
+}
+
+impl Default for DeriveOptions {
+    fn default() -> Self {
+        DeriveOptions { simplify: true }
+    }
+}
+
+/// Pose of a link frame: `A_i` and `r_Oi`.
+#[derive(Clone, Debug)]
+pub struct PoseIds {
+    pub rotation: M3,
+    pub translation: V3,
+}
+
+/// The output nodes of every generated function.
+#[derive(Clone, Debug)]
+pub struct Outputs {
+    pub mass_matrix: Vec<Vec<Id>>,
+    /// `christoffel[a][b][c] = Gamma_ab,c`.
+    pub christoffel: Vec<Vec<Vec<Id>>>,
+    pub coriolis_centrifugal: Vec<Id>,
+    pub gravity: Vec<Id>,
+    pub inverse_dynamics: Vec<Id>,
+    pub forward_dynamics: Vec<Id>,
+    pub kinetic_energy: Id,
+    pub potential_energy: Id,
+    pub link_poses: Vec<PoseIds>,
+}
+
+/// A robot's symbolic dynamics.
+#[derive(Clone, Debug)]
+pub struct Derivation {
+    pub graph: Graph,
+    pub outputs: Outputs,
+    pub dof: usize,
+    /// Parameters treated as structural zeros (zero in the robot file).
+    pub structural_zeros: Vec<Var>,
+}
+
+/// Numeric values of every output, from the graph interpreter.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Evaluation {
+    pub mass_matrix: Vec<Vec<f64>>,
+    pub christoffel: Vec<Vec<Vec<f64>>>,
+    pub coriolis_centrifugal: Vec<f64>,
+    pub gravity: Vec<f64>,
+    pub inverse_dynamics: Vec<f64>,
+    pub forward_dynamics: Vec<f64>,
+    pub kinetic_energy: f64,
+    pub potential_energy: f64,
+    /// Per link: rotation (row-major) and translation.
+    pub link_poses: Vec<([[f64; 3]; 3], [f64; 3])>,
+}
+
+struct Builder<'r> {
+    g: Graph,
+    robot: &'r Robot,
+    nominal: Vec<InertialParams>,
+    structural_zeros: Vec<Var>,
+}
+
+impl Builder<'_> {
+    fn c(&mut self, x: f64) -> Id {
+        self.g.constant(x)
+    }
+
+    fn v3c(&mut self, v: [f64; 3]) -> V3 {
+        v.map(|x| self.g.constant(x))
+    }
+
+    /// A parameter variable, or the constant 0 when it is zero in the file.
+    fn param(&mut self, var: Var, nominal: f64) -> Id {
+        if nominal == 0.0 && self.g.simplifies() {
+            if !self.structural_zeros.contains(&var) {
+                self.structural_zeros.push(var);
+            }
+            return self.g.zero();
+        }
+        self.g.var(var)
+    }
+
+    fn add3(&mut self, a: V3, b: V3) -> V3 {
+        [0, 1, 2].map(|k| self.g.add(a[k], b[k]))
+    }
+
+    fn sub3(&mut self, a: V3, b: V3) -> V3 {
+        [0, 1, 2].map(|k| self.g.sub(a[k], b[k]))
+    }
+
+    fn scale3(&mut self, s: Id, a: V3) -> V3 {
+        a.map(|x| self.g.mul(s, x))
+    }
+
+    fn dot(&mut self, a: V3, b: V3) -> Id {
+        let x = self.g.mul(a[0], b[0]);
+        let y = self.g.mul(a[1], b[1]);
+        let z = self.g.mul(a[2], b[2]);
+        let xy = self.g.add(x, y);
+        self.g.add(xy, z)
+    }
+
+    fn cross(&mut self, a: V3, b: V3) -> V3 {
+        let mut out = [a[0]; 3];
+        for k in 0..3 {
+            let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+            let p = self.g.mul(a[i], b[j]);
+            let q = self.g.mul(a[j], b[i]);
+            out[k] = self.g.sub(p, q);
+        }
+        out
+    }
+
+    fn mat_vec(&mut self, m: &M3, v: V3) -> V3 {
+        [0, 1, 2].map(|r| self.dot(m[r], v))
+    }
+
+    /// `m^T v`.
+    fn mat_t_vec(&mut self, m: &M3, v: V3) -> V3 {
+        [0, 1, 2].map(|col| {
+            let column = [m[0][col], m[1][col], m[2][col]];
+            self.dot(column, v)
+        })
+    }
+
+    fn mat_mul(&mut self, a: &M3, b: &M3) -> M3 {
+        let mut out = *a;
+        for r in 0..3 {
+            for col in 0..3 {
+                let column = [b[0][col], b[1][col], b[2][col]];
+                out[r][col] = self.dot(a[r], column);
+            }
+        }
+        out
+    }
+
+    fn identity(&mut self) -> M3 {
+        let (z, o) = (self.g.zero(), self.g.one());
+        [[o, z, z], [z, o, z], [z, z, o]]
+    }
+
+    /// Rodrigues' formula `I + sin q [e]x + (1 - cos q) [e]x^2`, written as
+    /// `cos q I + sin q [e]x + (1 - cos q) e e^T` for the unit axis `e`.
+    fn rodrigues(&mut self, e: [f64; 3], q: Id) -> M3 {
+        let s = self.g.sin(q);
+        let c = self.g.cos(q);
+        let one = self.g.one();
+        let vers = self.g.sub(one, c);
+        let skew = [[0.0, -e[2], e[1]], [e[2], 0.0, -e[0]], [-e[1], e[0], 0.0]];
+        let mut out = self.identity();
+        for r in 0..3 {
+            for col in 0..3 {
+                let diag = if r == col { c } else { self.g.zero() };
+                let ks = self.c(skew[r][col]);
+                let sk = self.g.mul(ks, s);
+                let kv = self.c(e[r] * e[col]);
+                let ve = self.g.mul(kv, vers);
+                let t = self.g.add(diag, sk);
+                out[r][col] = self.g.add(t, ve);
+            }
+        }
+        out
+    }
+}
+
+/// Per-link kinematic quantities at a symbolic `q`.
+struct Kinematics {
+    /// `A_i`.
+    rotation: Vec<M3>,
+    /// `E_i = A_{i-1} e_i`.
+    axis: Vec<V3>,
+    /// `r_Oi`.
+    joint_point: Vec<V3>,
+    /// `A_i rho_i` (centre of mass offset in inertial axes).
+    com_offset: Vec<V3>,
+    /// `r_Ci`.
+    com: Vec<V3>,
+}
+
+/// Symbolic parameters of one link.
+struct LinkSymbols {
+    mass: Id,
+    com: V3,
+    /// Central inertia in link axes, symmetric.
+    inertia: M3,
+    armature: Id,
+}
+
+fn xi(kind: JointKind) -> bool {
+    kind == JointKind::Prismatic
+}
+
+/// Runs the Rodrigues derivation (SPEC §1) of `robot`.
+pub fn derive(robot: &Robot, options: &DeriveOptions) -> Derivation {
+    let n = robot.dof();
+    let mut b = Builder {
+        g: Graph::new(options.simplify),
+        robot,
+        nominal: robot.nominal_params(),
+        structural_zeros: Vec::new(),
+    };
+    let q: Vec<Id> = (0..n).map(|i| b.g.var(Var::Q(i as u16))).collect();
+    let qd: Vec<Id> = (0..n).map(|i| b.g.var(Var::Qd(i as u16))).collect();
+    let qdd: Vec<Id> = (0..n).map(|i| b.g.var(Var::Qdd(i as u16))).collect();
+    let tau: Vec<Id> = (0..n).map(|i| b.g.var(Var::Tau(i as u16))).collect();
+
+    // --- parameters
+    let links: Vec<LinkSymbols> = (0..n)
+        .map(|i| {
+            let p = b.nominal[i];
+            let li = i as u16;
+            let mass = b.param(Var::Mass(li), p.mass);
+            let com = [0u8, 1, 2].map(|k| b.param(Var::Com(li, k), p.com[k as usize]));
+            let j: Vec<Id> = (0u8..6)
+                .map(|k| b.param(Var::Inertia(li, k), p.inertia[k as usize]))
+                .collect();
+            let inertia = [[j[0], j[3], j[4]], [j[3], j[1], j[5]], [j[4], j[5], j[2]]];
+            let armature = b.param(Var::Armature(li), p.armature);
+            LinkSymbols {
+                mass,
+                com,
+                inertia,
+                armature,
+            }
+        })
+        .collect();
+
+    // --- kinematics (SPEC §1, Rotations)
+    let mut kin = Kinematics {
+        rotation: Vec::with_capacity(n),
+        axis: Vec::with_capacity(n),
+        joint_point: Vec::with_capacity(n),
+        com_offset: Vec::with_capacity(n),
+        com: Vec::with_capacity(n),
+    };
+    let mut prev_rotation = b.identity();
+    let zero = b.g.zero();
+    let mut prev_point = [zero; 3];
+    for i in 0..n {
+        let joint = &robot.links[i].joint;
+        let axis = b.v3c(joint.axis);
+        let world_axis = b.mat_vec(&prev_rotation, axis);
+        let mut offset = b.v3c(joint.origin);
+        let rotation = if xi(joint.kind) {
+            let slide = b.scale3(q[i], axis);
+            offset = b.add3(offset, slide);
+            prev_rotation
+        } else {
+            let local = b.rodrigues(joint.axis, q[i]);
+            b.mat_mul(&prev_rotation, &local)
+        };
+        let world_offset = b.mat_vec(&prev_rotation, offset);
+        let point = b.add3(prev_point, world_offset);
+        let com_offset = b.mat_vec(&rotation, links[i].com);
+        let com = b.add3(point, com_offset);
+        kin.rotation.push(rotation);
+        kin.axis.push(world_axis);
+        kin.joint_point.push(point);
+        kin.com_offset.push(com_offset);
+        kin.com.push(com);
+        prev_rotation = rotation;
+        prev_point = point;
+    }
+
+    // --- quasi-base vectors: quasi[a][i] = (T_a(i), Omega_a(i) in link i axes)
+    let mut translational: Vec<Vec<V3>> = vec![Vec::new(); n];
+    let mut rotational_local: Vec<Vec<Option<V3>>> = vec![Vec::new(); n];
+    for a in 0..n {
+        let prismatic = xi(robot.links[a].joint.kind);
+        for i in 0..n {
+            if a > i {
+                translational[a].push([zero; 3]);
+                rotational_local[a].push(None);
+                continue;
+            }
+            let e = kin.axis[a];
+            if prismatic {
+                translational[a].push(e);
+                rotational_local[a].push(None);
+            } else {
+                let r = b.sub3(kin.com[i], kin.joint_point[a]);
+                let t = b.cross(e, r);
+                translational[a].push(t);
+                let local = if a == i {
+                    // A_i^T E_i = e_i: the joint axis is fixed by its own rotation
+                    b.v3c(robot.links[i].joint.axis)
+                } else {
+                    b.mat_t_vec(&kin.rotation[i], e)
+                };
+                rotational_local[a].push(Some(local));
+            }
+        }
+    }
+
+    // --- metric tensor
+    let mut mass_matrix = vec![vec![zero; n]; n];
+    for a in 0..n {
+        for bb in a..n {
+            let mut sum = zero;
+            for i in bb..n {
+                let tt = b.dot(translational[a][i], translational[bb][i]);
+                let mt = b.g.mul(links[i].mass, tt);
+                sum = b.g.add(sum, mt);
+                if let (Some(wa), Some(wb)) = (rotational_local[a][i], rotational_local[bb][i]) {
+                    let jw = b.mat_vec(&links[i].inertia, wb);
+                    let r = b.dot(wa, jw);
+                    sum = b.g.add(sum, r);
+                }
+            }
+            if a == bb {
+                sum = b.g.add(sum, links[a].armature);
+            }
+            mass_matrix[a][bb] = sum;
+            mass_matrix[bb][a] = sum;
+        }
+    }
+
+    // --- Christoffel symbols of the first kind
+    // d[k][a][b] = d a_ab / d q_k
+    let flat: Vec<Id> = (0..n)
+        .flat_map(|a| (a..n).map(move |c| (a, c)))
+        .map(|(a, c)| mass_matrix[a][c])
+        .collect();
+    let mut partial = vec![vec![vec![zero; n]; n]; n];
+    for k in 0..n {
+        let ds = b.g.derivatives(&flat, q[k]);
+        let mut it = ds.into_iter();
+        for a in 0..n {
+            for c in a..n {
+                let d = it.next().unwrap_or(zero);
+                partial[k][a][c] = d;
+                partial[k][c][a] = d;
+            }
+        }
+    }
+    let half = b.c(0.5);
+    let mut christoffel = vec![vec![vec![zero; n]; n]; n];
+    for a in 0..n {
+        for bb in a..n {
+            for c in 0..n {
+                let s1 = b.g.add(partial[a][bb][c], partial[bb][c][a]);
+                let s2 = b.g.sub(s1, partial[c][a][bb]);
+                let gamma = b.g.mul(half, s2);
+                christoffel[a][bb][c] = gamma;
+                christoffel[bb][a][c] = gamma;
+            }
+        }
+    }
+
+    // --- gravity and energies
+    let gravity_vec = b.v3c(robot.gravity);
+    // Qg_c = sum_{i>=c} m_i g.T_c(i) = E_c.((sum_i m_i R_c(i)) x g) for a revolute
+    // joint, (sum_i m_i) E_c.g for a prismatic one: the sums accumulate from the tip
+    let mut gravity = vec![zero; n];
+    let mut first_moment = [zero; 3];
+    let mut total_mass = zero;
+    for c in (0..n).rev() {
+        let m_r = b.scale3(links[c].mass, kin.com[c]);
+        first_moment = b.add3(first_moment, m_r);
+        total_mass = b.g.add(total_mass, links[c].mass);
+        gravity[c] = if xi(robot.links[c].joint.kind) {
+            let eg = b.dot(kin.axis[c], gravity_vec);
+            b.g.mul(total_mass, eg)
+        } else {
+            let m_o = b.scale3(total_mass, kin.joint_point[c]);
+            let h = b.sub3(first_moment, m_o);
+            let h_x_g = b.cross(h, gravity_vec);
+            b.dot(kin.axis[c], h_x_g)
+        };
+    }
+    let mut potential = zero;
+    for i in 0..n {
+        let d = b.dot(gravity_vec, kin.com[i]);
+        let md = b.g.mul(links[i].mass, d);
+        potential = b.g.sub(potential, md);
+    }
+    let mut kinetic2 = zero;
+    for a in 0..n {
+        for c in 0..n {
+            let p = b.g.mul(qd[a], qd[c]);
+            let t = b.g.mul(mass_matrix[a][c], p);
+            kinetic2 = b.g.add(kinetic2, t);
+        }
+    }
+    let kinetic = b.g.mul(half, kinetic2);
+
+    // --- projected Newton–Euler form for K and the inverse dynamics
+    let coriolis_centrifugal = projected_dynamics(&mut b, &kin, &links, &qd, None, false);
+    let mut inverse_dynamics = projected_dynamics(&mut b, &kin, &links, &qd, Some(&qdd), true);
+    for c in 0..n {
+        let arm = b.g.mul(links[c].armature, qdd[c]);
+        inverse_dynamics[c] = b.g.add(inverse_dynamics[c], arm);
+    }
+
+    // --- forward dynamics: a qdd = tau - K + Qg by LDL^T
+    let rhs: Vec<Id> = (0..n)
+        .map(|c| {
+            let t = b.g.sub(tau[c], coriolis_centrifugal[c]);
+            b.g.add(t, gravity[c])
+        })
+        .collect();
+    let forward_dynamics = ldl_solve(&mut b.g, &mass_matrix, &rhs);
+
+    let link_poses = (0..n)
+        .map(|i| PoseIds {
+            rotation: kin.rotation[i],
+            translation: kin.joint_point[i],
+        })
+        .collect();
+
+    let _ = b.robot;
+    Derivation {
+        dof: n,
+        structural_zeros: b.structural_zeros,
+        outputs: Outputs {
+            mass_matrix,
+            christoffel,
+            coriolis_centrifugal,
+            gravity,
+            inverse_dynamics,
+            forward_dynamics,
+            kinetic_energy: kinetic,
+            potential_energy: potential,
+            link_poses,
+        },
+        graph: b.g,
+    }
+}
+
+/// `Qu_c = sum_{i >= c} m_i T_c(i).(a_Ci - g) + Omega_c(i).(J_i^w wd_i + w_i x
+/// J_i^w w_i)` accumulated from the tip as the force `f_c` and moment `n_c`
+/// (about `O_c`) of links `c..n`; `Qu_c = E_c.n_c` (revolute) or `E_c.f_c`
+/// (prismatic). Without `qdd` and gravity this is `K(q, qd)`.
+fn projected_dynamics(
+    b: &mut Builder<'_>,
+    kin: &Kinematics,
+    links: &[LinkSymbols],
+    qd: &[Id],
+    qdd: Option<&[Id]>,
+    with_gravity: bool,
+) -> Vec<Id> {
+    let n = qd.len();
+    let zero = b.g.zero();
+    let kinds: Vec<JointKind> = b.robot.links.iter().map(|l| l.joint.kind).collect();
+    // forward: angular velocity/acceleration, acceleration of O_i and C_i
+    let mut omega = [zero; 3];
+    let mut omega_dot = [zero; 3];
+    let mut acc_point = if with_gravity {
+        // a fictitious upward acceleration of the base carries gravity
+        let g = b.v3c(b.robot.gravity);
+        g.map(|x| b.g.neg(x))
+    } else {
+        [zero; 3]
+    };
+    let mut prev_point = [zero; 3];
+    let mut forces: Vec<V3> = Vec::with_capacity(n);
+    let mut moments: Vec<V3> = Vec::with_capacity(n);
+    for i in 0..n {
+        let e = kin.axis[i];
+        // O_{i-1} -> O_i, moving with link i-1 (plus the slide of a prismatic joint)
+        let d = b.sub3(kin.joint_point[i], prev_point);
+        let wd_x_d = b.cross(omega_dot, d);
+        let w_x_d = b.cross(omega, d);
+        let w_w_d = b.cross(omega, w_x_d);
+        let mut acc = b.add3(acc_point, wd_x_d);
+        acc = b.add3(acc, w_w_d);
+        let e_qd = b.scale3(qd[i], e);
+        if xi(kinds[i]) {
+            let w_x_e = b.cross(omega, e_qd);
+            let two = b.c(2.0);
+            let cor = b.scale3(two, w_x_e);
+            acc = b.add3(acc, cor);
+            if let Some(qdd) = qdd {
+                let lin = b.scale3(qdd[i], e);
+                acc = b.add3(acc, lin);
+            }
+        } else {
+            let w_x_e = b.cross(omega, e_qd);
+            omega_dot = b.add3(omega_dot, w_x_e);
+            if let Some(qdd) = qdd {
+                let ang = b.scale3(qdd[i], e);
+                omega_dot = b.add3(omega_dot, ang);
+            }
+            omega = b.add3(omega, e_qd);
+        }
+        // centre of mass
+        let p = kin.com_offset[i];
+        let wd_x_p = b.cross(omega_dot, p);
+        let w_x_p = b.cross(omega, p);
+        let w_w_p = b.cross(omega, w_x_p);
+        let acc_com0 = b.add3(acc, wd_x_p);
+        let acc_com = b.add3(acc_com0, w_w_p);
+        let force = b.scale3(links[i].mass, acc_com);
+        // rotational part in link axes: J (A^T wd) + (A^T w) x J (A^T w)
+        let rot = &kin.rotation[i];
+        let w_local = b.mat_t_vec(rot, omega);
+        let wd_local = b.mat_t_vec(rot, omega_dot);
+        let j_wd = b.mat_vec(&links[i].inertia, wd_local);
+        let j_w = b.mat_vec(&links[i].inertia, w_local);
+        let gyro = b.cross(w_local, j_w);
+        let local = b.add3(j_wd, gyro);
+        let moment_c = b.mat_vec(rot, local);
+        // moment about O_i
+        let p_x_f = b.cross(p, force);
+        let moment = b.add3(moment_c, p_x_f);
+        forces.push(force);
+        moments.push(moment);
+        acc_point = acc;
+        prev_point = kin.joint_point[i];
+    }
+    // backward: accumulate from the tip
+    let mut out = vec![zero; n];
+    let mut f_next = [zero; 3];
+    let mut n_next = [zero; 3];
+    for i in (0..n).rev() {
+        let f = b.add3(forces[i], f_next);
+        let mut m = b.add3(moments[i], n_next);
+        if i + 1 < n {
+            let d = b.sub3(kin.joint_point[i + 1], kin.joint_point[i]);
+            let d_x_f = b.cross(d, f_next);
+            m = b.add3(m, d_x_f);
+        }
+        out[i] = if xi(kinds[i]) {
+            b.dot(kin.axis[i], f)
+        } else {
+            b.dot(kin.axis[i], m)
+        };
+        f_next = f;
+        n_next = m;
+    }
+    out
+}
+
+/// Solves `a x = rhs` symbolically through `a = L D L^T` (unit lower `L`).
+fn ldl_solve(g: &mut Graph, a: &[Vec<Id>], rhs: &[Id]) -> Vec<Id> {
+    let n = rhs.len();
+    let zero = g.zero();
+    let one = g.one();
+    let mut l = vec![vec![zero; n]; n];
+    let mut d = vec![zero; n];
+    let mut d_inv = vec![zero; n];
+    for j in 0..n {
+        let mut dj = a[j][j];
+        for k in 0..j {
+            let lk = g.mul(l[j][k], l[j][k]);
+            let t = g.mul(lk, d[k]);
+            dj = g.sub(dj, t);
+        }
+        d[j] = dj;
+        d_inv[j] = g.div(one, dj);
+        l[j][j] = one;
+        for i in (j + 1)..n {
+            let mut s = a[i][j];
+            for k in 0..j {
+                let lk = g.mul(l[i][k], l[j][k]);
+                let t = g.mul(lk, d[k]);
+                s = g.sub(s, t);
+            }
+            l[i][j] = g.mul(s, d_inv[j]);
+        }
+    }
+    // L z = rhs
+    let mut z = vec![zero; n];
+    for i in 0..n {
+        let mut s = rhs[i];
+        for k in 0..i {
+            let t = g.mul(l[i][k], z[k]);
+            s = g.sub(s, t);
+        }
+        z[i] = s;
+    }
+    // D y = z, L^T x = y
+    let mut x = vec![zero; n];
+    for i in (0..n).rev() {
+        let mut s = g.mul(z[i], d_inv[i]);
+        for k in (i + 1)..n {
+            let t = g.mul(l[k][i], x[k]);
+            s = g.sub(s, t);
+        }
+        x[i] = s;
+    }
+    x
+}
+
+impl Derivation {
+    /// Evaluates every output with the graph interpreter.
+    ///
+    /// `params` has one entry per link; structural zeros ignore their entries.
+    /// `qd`, `qdd`, `tau` may be empty (treated as zeros).
+    pub fn evaluate(
+        &self,
+        params: &[InertialParams],
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        tau: &[f64],
+    ) -> Evaluation {
+        let at = |v: &[f64], i: u16| v.get(i as usize).copied().unwrap_or(0.0);
+        let values = self.graph.evaluate(|var| match var {
+            Var::Q(i) => at(q, i),
+            Var::Qd(i) => at(qd, i),
+            Var::Qdd(i) => at(qdd, i),
+            Var::Tau(i) => at(tau, i),
+            Var::Mass(i) => params[i as usize].mass,
+            Var::Com(i, k) => params[i as usize].com[k as usize],
+            Var::Inertia(i, k) => params[i as usize].inertia[k as usize],
+            Var::Armature(i) => params[i as usize].armature,
+        });
+        let v = |id: Id| values[id.index()];
+        let o = &self.outputs;
+        Evaluation {
+            mass_matrix: o
+                .mass_matrix
+                .iter()
+                .map(|r| r.iter().map(|&x| v(x)).collect())
+                .collect(),
+            christoffel: o
+                .christoffel
+                .iter()
+                .map(|m| {
+                    m.iter()
+                        .map(|r| r.iter().map(|&x| v(x)).collect())
+                        .collect()
+                })
+                .collect(),
+            coriolis_centrifugal: o.coriolis_centrifugal.iter().map(|&x| v(x)).collect(),
+            gravity: o.gravity.iter().map(|&x| v(x)).collect(),
+            inverse_dynamics: o.inverse_dynamics.iter().map(|&x| v(x)).collect(),
+            forward_dynamics: o.forward_dynamics.iter().map(|&x| v(x)).collect(),
+            kinetic_energy: v(o.kinetic_energy),
+            potential_energy: v(o.potential_energy),
+            link_poses: o
+                .link_poses
+                .iter()
+                .map(|p| (p.rotation.map(|r| r.map(v)), p.translation.map(v)))
+                .collect(),
+        }
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use crate::model::{Body, Joint, JointLimits, Link};
+    use std::path::PathBuf;
+
+    /// A 4-DOF chain mixing joint types, off-axis joints and full inertias.
+    pub(crate) fn test_robot() -> Robot {
+        let link = |name: &str, kind, axis: [f64; 3], origin, mass, com, inertia| Link {
+            name: name.into(),
+            joint: Joint {
+                kind,
+                axis: {
+                    let n = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]).sqrt();
+                    axis.map(|x| x / n)
+                },
+                origin,
+                limits: JointLimits::default(),
+            },
+            armature: 0.3,
+            body: Body { mass, com, inertia },
+            shape: None,
+        };
+        Robot {
+            name: "mixed".into(),
+            source: PathBuf::from("mixed.yaml"),
+            gravity: [0.3, -0.2, -9.81],
+            links: vec![
+                link(
+                    "a",
+                    JointKind::Revolute,
+                    [0.0, 0.0, 1.0],
+                    [0.0, 0.0, 0.1],
+                    2.0,
+                    [0.01, 0.02, 0.2],
+                    [
+                        [0.05, 0.001, 0.002],
+                        [0.001, 0.04, 0.003],
+                        [0.002, 0.003, 0.03],
+                    ],
+                ),
+                link(
+                    "b",
+                    JointKind::Prismatic,
+                    [0.2, 1.0, 0.1],
+                    [0.1, 0.0, 0.3],
+                    1.5,
+                    [0.1, 0.0, 0.05],
+                    [[0.02, 0.0, 0.001], [0.0, 0.03, 0.0], [0.001, 0.0, 0.025]],
+                ),
+                link(
+                    "c",
+                    JointKind::Revolute,
+                    [1.0, 0.3, -0.2],
+                    [0.0, 0.25, 0.0],
+                    1.0,
+                    [0.15, 0.01, -0.02],
+                    [
+                        [0.01, 0.002, 0.0],
+                        [0.002, 0.012, 0.001],
+                        [0.0, 0.001, 0.009],
+                    ],
+                ),
+                link(
+                    "d",
+                    JointKind::Revolute,
+                    [0.0, 1.0, 0.0],
+                    [0.3, 0.0, 0.0],
+                    0.5,
+                    [0.1, 0.0, 0.0],
+                    [[0.001, 0.0, 0.0], [0.0, 0.004, 0.0], [0.0, 0.0, 0.004]],
+                ),
+            ],
+        }
+    }
+
+    fn close(a: f64, b: f64, tol: f64) -> bool {
+        (a - b).abs() <= tol * (1.0 + a.abs().max(b.abs()))
+    }
+
+    #[test]
+    fn forms_agree_and_simplification_changes_nothing() {
+        let robot = test_robot();
+        let opt = derive(&robot, &DeriveOptions { simplify: true });
+        let raw = derive(&robot, &DeriveOptions { simplify: false });
+        assert!(
+            opt.graph.len() < raw.graph.len() / 2,
+            "{} vs {}",
+            opt.graph.len(),
+            raw.graph.len()
+        );
+        let params = robot.nominal_params();
+        let q = [0.3, 0.12, -0.7, 1.1];
+        let qd = [0.5, -0.4, 0.9, -1.3];
+        let qdd = [0.2, 0.6, -0.8, 0.4];
+        let e = opt.evaluate(&params, &q, &qd, &qdd, &[]);
+        let r = raw.evaluate(&params, &q, &qd, &qdd, &[]);
+        let n = 4;
+        for a in 0..n {
+            assert!(close(e.gravity[a], r.gravity[a], 1e-12));
+            assert!(close(
+                e.coriolis_centrifugal[a],
+                r.coriolis_centrifugal[a],
+                1e-12
+            ));
+            for b in 0..n {
+                assert!(close(e.mass_matrix[a][b], r.mass_matrix[a][b], 1e-12));
+                for c in 0..n {
+                    assert!(close(e.christoffel[a][b][c], r.christoffel[a][b][c], 1e-12));
+                }
+            }
+        }
+        // K from the projected form equals the Christoffel sum
+        for c in 0..n {
+            let mut k = 0.0;
+            for a in 0..n {
+                for b in 0..n {
+                    k += e.christoffel[a][b][c] * qd[a] * qd[b];
+                }
+            }
+            assert!(
+                close(k, e.coriolis_centrifugal[c], 1e-12),
+                "K_{c}: {k} vs {}",
+                e.coriolis_centrifugal[c]
+            );
+        }
+        // inverse dynamics = a qdd + K - Qg, and forward dynamics inverts it
+        for c in 0..n {
+            let mut id = e.coriolis_centrifugal[c] - e.gravity[c];
+            for b in 0..n {
+                id += e.mass_matrix[c][b] * qdd[b];
+            }
+            assert!(close(id, e.inverse_dynamics[c], 1e-12));
+        }
+        let f = opt.evaluate(&params, &q, &qd, &[], &e.inverse_dynamics);
+        for c in 0..n {
+            assert!(
+                close(f.forward_dynamics[c], qdd[c], 1e-10),
+                "{:?}",
+                f.forward_dynamics
+            );
+        }
+    }
+
+    #[test]
+    fn gravity_is_minus_gradient_of_potential() {
+        let robot = test_robot();
+        let d = derive(&robot, &DeriveOptions::default());
+        let params = robot.nominal_params();
+        let q = [0.3, 0.12, -0.7, 1.1];
+        let e = d.evaluate(&params, &q, &[], &[], &[]);
+        for k in 0..4 {
+            let h = 1e-6;
+            let mut qp = q;
+            let mut qm = q;
+            qp[k] += h;
+            qm[k] -= h;
+            let vp = d.evaluate(&params, &qp, &[], &[], &[]).potential_energy;
+            let vm = d.evaluate(&params, &qm, &[], &[], &[]).potential_energy;
+            assert!(close(-(vp - vm) / (2.0 * h), e.gravity[k], 1e-7));
+        }
+    }
+}

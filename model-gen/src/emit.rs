@@ -1,0 +1,594 @@
+//! The emit stage: a [`Derivation`] → Rust tokens (`quote!`) → `syn::File` →
+//! prettyplease text.
+//!
+//! Each generated function walks the arena in order over the nodes its outputs
+//! reach and binds every operation to a `let`; constants are inlined as
+//! `S::from_f64(..)`, each joint's `sin`/`cos` is computed once with `sin_cos`.
+//! Output is deterministic: the same robot gives byte-identical code.
+
+use std::collections::BTreeMap;
+use std::time::{Duration, Instant};
+
+use proc_macro2::{Ident, Literal, TokenStream};
+use quote::{format_ident, quote};
+
+use crate::derive::{derive, Derivation, DeriveOptions};
+use crate::expr::{Graph, Id, Node, Var};
+use crate::model::{JointKind, Robot, Shape};
+
+/// Operation counts of one generated function (SPEC §1 kernels).
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct OpCounts {
+    /// Additions and subtractions.
+    pub adds: usize,
+    pub muls: usize,
+    pub divs: usize,
+    pub negs: usize,
+    /// `sin_cos` calls (one per joint angle used).
+    pub trig: usize,
+    /// `let` bindings.
+    pub temporaries: usize,
+}
+
+impl OpCounts {
+    pub fn flops(&self) -> usize {
+        self.adds + self.muls + self.divs + self.negs
+    }
+}
+
+/// Statistics of one generated function.
+#[derive(Clone, Debug)]
+pub struct FunctionStats {
+    pub name: &'static str,
+    pub ops: OpCounts,
+    /// Time to emit the function's tokens.
+    pub emit_time: Duration,
+}
+
+/// A generated robot: its code and statistics.
+#[derive(Clone, Debug)]
+pub struct GeneratedRobot {
+    /// Items of the robot (struct + `impl RobotModel`).
+    pub tokens: TokenStream,
+    pub type_name: Ident,
+    pub functions: Vec<FunctionStats>,
+    pub derive_time: Duration,
+    pub dof: usize,
+}
+
+/// `snake_case` → `CamelCase`.
+pub fn type_name(robot_name: &str) -> String {
+    robot_name
+        .split('_')
+        .filter(|s| !s.is_empty())
+        .map(|s| {
+            let mut c = s.chars();
+            match c.next() {
+                Some(f) => f.to_ascii_uppercase().to_string() + c.as_str(),
+                None => String::new(),
+            }
+        })
+        .collect()
+}
+
+fn float(x: f64) -> TokenStream {
+    let lit = Literal::f64_unsuffixed(x.abs());
+    if x.is_sign_negative() && x != 0.0 {
+        quote!(-#lit)
+    } else {
+        quote!(#lit)
+    }
+}
+
+fn index(i: usize) -> Literal {
+    Literal::usize_unsuffixed(i)
+}
+
+/// Tokens of an input variable.
+fn var_tokens(var: Var) -> TokenStream {
+    match var {
+        Var::Q(i) => {
+            let i = index(i as usize);
+            quote!(q[#i])
+        }
+        Var::Qd(i) => {
+            let i = index(i as usize);
+            quote!(qd[#i])
+        }
+        Var::Qdd(i) => {
+            let i = index(i as usize);
+            quote!(qdd[#i])
+        }
+        Var::Tau(i) => {
+            let i = index(i as usize);
+            quote!(tau[#i])
+        }
+        Var::Mass(i) => {
+            let i = index(i as usize);
+            quote!(p.links[#i].mass)
+        }
+        Var::Com(i, k) => {
+            let (i, k) = (index(i as usize), index(k as usize));
+            quote!(p.links[#i].com[#k])
+        }
+        Var::Inertia(i, k) => {
+            let (i, k) = (index(i as usize), index(k as usize));
+            quote!(p.links[#i].inertia[#k])
+        }
+        Var::Armature(i) => {
+            let i = index(i as usize);
+            quote!(p.links[#i].armature)
+        }
+    }
+}
+
+/// Emits the statements computing `roots`; returns them, the operand tokens
+/// of each root, and the op counts.
+struct Body {
+    statements: Vec<TokenStream>,
+    ops: OpCounts,
+}
+
+fn operand(g: &Graph, id: Id) -> TokenStream {
+    match g.node(id) {
+        Node::Const(bits) => {
+            let x = float(f64::from_bits(bits));
+            quote!(S::from_f64(#x))
+        }
+        Node::Var(v) => var_tokens(v),
+        Node::Sin(a) | Node::Cos(a) if matches!(g.node(a), Node::Var(Var::Q(_))) => {
+            let Node::Var(Var::Q(i)) = g.node(a) else {
+                unreachable!()
+            };
+            if matches!(g.node(id), Node::Sin(_)) {
+                let s = format_ident!("s{}", i);
+                quote!(#s)
+            } else {
+                let c = format_ident!("c{}", i);
+                quote!(#c)
+            }
+        }
+        _ => {
+            let x = format_ident!("x{}", id.index());
+            quote!(#x)
+        }
+    }
+}
+
+fn body(g: &Graph, roots: &[Id]) -> Body {
+    let reach = g.reachable(roots.iter().copied());
+    let mut statements = Vec::new();
+    let mut ops = OpCounts::default();
+    // sin/cos of joint angles, once per joint
+    let mut angles: BTreeMap<u16, ()> = BTreeMap::new();
+    for (i, node) in g.nodes().iter().enumerate() {
+        if !reach[i] {
+            continue;
+        }
+        if let Node::Sin(a) | Node::Cos(a) = node {
+            if let Node::Var(Var::Q(j)) = g.node(*a) {
+                angles.insert(j, ());
+            }
+        }
+    }
+    for &j in angles.keys() {
+        let (s, c) = (format_ident!("s{}", j), format_ident!("c{}", j));
+        let q = index(j as usize);
+        statements.push(quote!(let (#s, #c) = q[#q].sin_cos();));
+        ops.trig += 1;
+    }
+    for (i, node) in g.nodes().iter().enumerate() {
+        if !reach[i] {
+            continue;
+        }
+        let name = format_ident!("x{}", i);
+        let expr = match *node {
+            Node::Const(_) | Node::Var(_) => continue,
+            Node::Sin(a) | Node::Cos(a) if matches!(g.node(a), Node::Var(Var::Q(_))) => continue,
+            Node::Sin(a) => {
+                ops.trig += 1;
+                let a = operand(g, a);
+                quote!(#a.sin_cos().0)
+            }
+            Node::Cos(a) => {
+                ops.trig += 1;
+                let a = operand(g, a);
+                quote!(#a.sin_cos().1)
+            }
+            Node::Add(a, b) => {
+                ops.adds += 1;
+                let (a, b) = (operand(g, a), operand(g, b));
+                quote!(#a + #b)
+            }
+            Node::Sub(a, b) => {
+                ops.adds += 1;
+                let (a, b) = (operand(g, a), operand(g, b));
+                quote!(#a - #b)
+            }
+            Node::Mul(a, b) => {
+                ops.muls += 1;
+                let (a, b) = (operand(g, a), operand(g, b));
+                quote!(#a * #b)
+            }
+            Node::Div(a, b) => {
+                ops.divs += 1;
+                let (a, b) = (operand(g, a), operand(g, b));
+                quote!(#a / #b)
+            }
+            Node::Neg(a) => {
+                ops.negs += 1;
+                let a = operand(g, a);
+                quote!(-#a)
+            }
+        };
+        ops.temporaries += 1;
+        statements.push(quote!(let #name = #expr;));
+    }
+    Body { statements, ops }
+}
+
+fn vector(g: &Graph, ids: &[Id]) -> TokenStream {
+    let items = ids.iter().map(|&id| operand(g, id));
+    quote!([#(#items),*])
+}
+
+fn matrix(g: &Graph, rows: &[Vec<Id>]) -> TokenStream {
+    let items = rows.iter().map(|r| vector(g, r));
+    quote!([#(#items),*])
+}
+
+fn joint_kind(kind: JointKind) -> TokenStream {
+    match kind {
+        JointKind::Revolute => quote!(JointKind::Revolute),
+        JointKind::Prismatic => quote!(JointKind::Prismatic),
+    }
+}
+
+fn option_f64(x: Option<f64>) -> TokenStream {
+    match x {
+        Some(v) => {
+            let v = float(v);
+            quote!(Some(#v))
+        }
+        None => quote!(None),
+    }
+}
+
+/// Generates one robot from its derivation. `source` is the path to name in
+/// docs and `SOURCE` (relative to the workspace root), `yaml` the file's text.
+pub fn generate_robot(robot: &Robot, source: &str, yaml: &str) -> GeneratedRobot {
+    let start = Instant::now();
+    let derivation = derive(robot, &DeriveOptions::default());
+    let derive_time = start.elapsed();
+    emit_robot(robot, &derivation, source, yaml, derive_time)
+}
+
+/// Emits the tokens of one robot from a derivation.
+pub fn emit_robot(
+    robot: &Robot,
+    d: &Derivation,
+    source: &str,
+    yaml: &str,
+    derive_time: Duration,
+) -> GeneratedRobot {
+    let n = d.dof;
+    let nl = index(n);
+    let g = &d.graph;
+    let o = &d.outputs;
+    let ty = format_ident!("{}", type_name(&robot.name));
+    let mut functions = Vec::new();
+    let mut items = Vec::new();
+
+    let mut function = |name: &'static str,
+                        roots: Vec<Id>,
+                        signature: TokenStream,
+                        result: TokenStream,
+                        doc: &str| {
+        let start = Instant::now();
+        let b = body(g, &roots);
+        let statements = b.statements;
+        items.push(quote! {
+            #[doc = #doc]
+            #[inline]
+            #signature {
+                #(#statements)*
+                #result
+            }
+        });
+        functions.push(FunctionStats {
+            name,
+            ops: b.ops,
+            emit_time: start.elapsed(),
+        });
+    };
+
+    let params = quote!(p: &Params<S, #nl>);
+    let arr = quote!([S; #nl]);
+
+    let roots: Vec<Id> = o.mass_matrix.iter().flatten().copied().collect();
+    function(
+        "mass_matrix",
+        roots,
+        quote!(fn mass_matrix<S: Scalar>(#params, q: &#arr) -> [[S; #nl]; #nl]),
+        matrix(g, &o.mass_matrix),
+        "Metric tensor `a(q)` (SPEC §1).",
+    );
+    let roots: Vec<Id> = o.christoffel.iter().flatten().flatten().copied().collect();
+    let gamma = {
+        let planes = o.christoffel.iter().map(|m| matrix(g, m));
+        quote!([#(#planes),*])
+    };
+    function(
+        "christoffel",
+        roots,
+        quote!(fn christoffel<S: Scalar>(#params, q: &#arr) -> [[[S; #nl]; #nl]; #nl]),
+        gamma,
+        "Christoffel symbols of the first kind, `[a][b][c] = Gamma_ab,c` (SPEC §1).",
+    );
+    function(
+        "coriolis_centrifugal",
+        o.coriolis_centrifugal.clone(),
+        quote!(fn coriolis_centrifugal<S: Scalar>(#params, q: &#arr, qd: &#arr) -> #arr),
+        vector(g, &o.coriolis_centrifugal),
+        "`K_c = sum_ab Gamma_ab,c qd_a qd_b` (SPEC §1).",
+    );
+    function(
+        "gravity",
+        o.gravity.clone(),
+        quote!(fn gravity<S: Scalar>(#params, q: &#arr) -> #arr),
+        vector(g, &o.gravity),
+        "Generalised gravity force `Qg_c = sum_i m_i g.T_c(i)` (SPEC §1).",
+    );
+    function(
+        "inverse_dynamics",
+        o.inverse_dynamics.clone(),
+        quote!(fn inverse_dynamics<S: Scalar>(#params, q: &#arr, qd: &#arr, qdd: &#arr) -> #arr),
+        vector(g, &o.inverse_dynamics),
+        "`Qu = a(q) qdd + K(q, qd) - Qg(q)` (SPEC §1).",
+    );
+    function(
+        "forward_dynamics",
+        o.forward_dynamics.clone(),
+        quote!(fn forward_dynamics<S: Scalar>(#params, q: &#arr, qd: &#arr, tau: &#arr) -> #arr),
+        vector(g, &o.forward_dynamics),
+        "`qdd = a(q)^-1 (Qu - K + Qg)` by `LDL^T` (SPEC §1).",
+    );
+    let ke = operand(g, o.kinetic_energy);
+    function(
+        "kinetic_energy",
+        vec![o.kinetic_energy],
+        quote!(fn kinetic_energy<S: Scalar>(#params, q: &#arr, qd: &#arr) -> S),
+        ke,
+        "Kinetic energy `0.5 qd^T a(q) qd`.",
+    );
+    let pe = operand(g, o.potential_energy);
+    function(
+        "potential_energy",
+        vec![o.potential_energy],
+        quote!(fn potential_energy<S: Scalar>(#params, q: &#arr) -> S),
+        pe,
+        "Potential energy `V = -sum_i m_i g.r_Ci`.",
+    );
+    let roots: Vec<Id> = o
+        .link_poses
+        .iter()
+        .flat_map(|p| {
+            p.rotation
+                .iter()
+                .flatten()
+                .chain(p.translation.iter())
+                .copied()
+        })
+        .collect();
+    let poses = o.link_poses.iter().map(|p| {
+        let rows: Vec<Vec<Id>> = p.rotation.iter().map(|r| r.to_vec()).collect();
+        let r = matrix(g, &rows);
+        let t = vector(g, &p.translation);
+        quote!(Pose { rotation: #r, translation: #t })
+    });
+    function(
+        "link_poses",
+        roots,
+        quote!(fn link_poses<S: Scalar>(q: &#arr) -> [Pose<S>; #nl]),
+        quote!([#(#poses),*]),
+        "Pose of every link frame: `A_i` and `r_Oi` (SPEC §1).",
+    );
+
+    // ---- constants
+    let name = &robot.name;
+    let link_names = robot.links.iter().map(|l| &l.name);
+    let joints = robot.links.iter().map(|l| {
+        let kind = joint_kind(l.joint.kind);
+        let axis = l.joint.axis.map(float);
+        let origin = l.joint.origin.map(float);
+        let lim = &l.joint.limits;
+        let (lo, up, ve, ef) = (
+            option_f64(lim.lower),
+            option_f64(lim.upper),
+            option_f64(lim.velocity),
+            option_f64(lim.effort),
+        );
+        quote!(JointInfo {
+            kind: #kind, axis: [#(#axis),*], origin: [#(#origin),*],
+            lower: #lo, upper: #up, velocity: #ve, effort: #ef,
+        })
+    });
+    let shapes = robot.links.iter().map(|l| match &l.shape {
+        Some(Shape::Frustum {
+            direction,
+            length,
+            base_radius,
+            tip_radius,
+        }) => {
+            let dir = direction.map(float);
+            let (len, rb, rt) = (float(*length), float(*base_radius), float(*tip_radius));
+            quote!(LinkShape::Frustum { direction: [#(#dir),*], length: #len, base_radius: #rb, tip_radius: #rt })
+        }
+        None => quote!(LinkShape::None),
+    });
+    let gravity = robot.gravity.map(float);
+    let nominal = robot.nominal_params().into_iter().map(|p| {
+        let mass = float(p.mass);
+        let com = p.com.map(float);
+        let inertia = p.inertia.map(float);
+        let arm = float(p.armature);
+        quote!(LinkParams { mass: #mass, com: [#(#com),*], inertia: [#(#inertia),*], armature: #arm })
+    });
+    let doc = format!(
+        "The robot `{name}` ({n} DOF) of `{source}`.\n\nStructural zeros (parameters zero in the file, never read): {}.",
+        if d.structural_zeros.is_empty() {
+            "none".to_string()
+        } else {
+            d.structural_zeros
+                .iter()
+                .map(|v| format!("{v:?}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        }
+    );
+    let tokens = quote! {
+        #[doc = #doc]
+        #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+        pub struct #ty;
+
+        impl RobotModel<#nl> for #ty {
+            const NAME: &'static str = #name;
+            const SOURCE: &'static str = #source;
+            const YAML: &'static str = #yaml;
+            const GRAVITY: [f64; 3] = [#(#gravity),*];
+            const LINK_NAMES: [&'static str; #nl] = [#(#link_names),*];
+            const JOINTS: [JointInfo; #nl] = [#(#joints),*];
+            const SHAPES: [LinkShape; #nl] = [#(#shapes),*];
+
+            fn nominal_params() -> Params<f64, #nl> {
+                Params { links: [#(#nominal),*] }
+            }
+
+            #(#items)*
+        }
+    };
+    GeneratedRobot {
+        tokens,
+        type_name: ty,
+        functions,
+        derive_time,
+        dof: n,
+    }
+}
+
+/// One robot to put into the generated file.
+#[derive(Clone, Debug)]
+pub struct RobotSource<'a> {
+    pub robot: &'a Robot,
+    /// Path relative to the workspace root, e.g. `robots/paper_arm.yaml`.
+    pub source: &'a str,
+    pub yaml: &'a str,
+}
+
+/// The whole generated file for a set of robots (sorted by name): robot items,
+/// the registry `ROBOTS` and the dispatcher `visit_robot`.
+pub fn generate_file(robots: &[RobotSource<'_>]) -> String {
+    let mut sorted: Vec<&RobotSource<'_>> = robots.iter().collect();
+    sorted.sort_by(|a, b| a.robot.name.cmp(&b.robot.name));
+    let generated: Vec<GeneratedRobot> = sorted
+        .iter()
+        .map(|r| generate_robot(r.robot, r.source, r.yaml))
+        .collect();
+    let items = generated.iter().map(|g| &g.tokens);
+    let infos = generated.iter().map(|g| {
+        let ty = &g.type_name;
+        let n = index(g.dof);
+        quote!(crate::info::<#ty, #n>(
+            &<#ty as RobotModel<#n>>::LINK_NAMES,
+            &<#ty as RobotModel<#n>>::JOINTS,
+            &crate::Dyn::<#ty, #n>::NEW,
+        ))
+    });
+    let arms = generated.iter().zip(&sorted).map(|(g, r)| {
+        let ty = &g.type_name;
+        let n = index(g.dof);
+        let name = &r.robot.name;
+        quote!(#name => Some(visitor.visit::<#ty, #n>()),)
+    });
+    let file_tokens = quote! {
+        #(#items)*
+
+        /// Every generated robot, sorted by name.
+        pub static ROBOTS: &[crate::RobotInfo] = &[#(#infos),*];
+
+        /// Runs `visitor` with the robot called `name`; `None` when there is none.
+        pub fn visit_robot<V: crate::RobotVisitor>(name: &str, visitor: V) -> Option<V::Output> {
+            match name {
+                #(#arms)*
+                _ => None,
+            }
+        }
+    };
+    let sources: Vec<&str> = sorted.iter().map(|r| r.source).collect();
+    format_file(file_tokens, &sources)
+}
+
+/// Pretty-prints tokens with the `@generated` header.
+pub fn format_file(tokens: TokenStream, sources: &[&str]) -> String {
+    let file: syn::File = match syn::parse2(tokens) {
+        Ok(f) => f,
+        Err(e) => {
+            // emission bug: keep the raw tokens visible rather than panic
+            return format!("compile_error!(\"model-gen emitted invalid Rust: {e}\");\n");
+        }
+    };
+    let mut out = String::from("// @generated by model-gen from ");
+    out.push_str(&sources.join(", "));
+    out.push_str(". Do not edit.\n\n");
+    out.push_str(&prettyplease::unparse(&file));
+    out
+}
+
+/// The generated code of a single robot as a standalone listing.
+pub fn generate_single(robot: &Robot, source: &str, yaml: &str) -> String {
+    generate_file(&[RobotSource {
+        robot,
+        source,
+        yaml,
+    }])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn emission_is_valid_rust_and_deterministic() {
+        let robot = crate::derive::tests::test_robot();
+        let a = generate_single(&robot, "robots/mixed.yaml", "name: mixed\n");
+        let b = generate_single(&robot, "robots/mixed.yaml", "name: mixed\n");
+        assert_eq!(a, b);
+        assert!(a.starts_with("// @generated by model-gen from robots/mixed.yaml"));
+        assert!(!a.contains("compile_error"), "{a}");
+        syn::parse_file(&a).unwrap();
+        assert!(a.contains("impl RobotModel<4> for Mixed"));
+        if let Ok(path) = std::env::var("MODEL_GEN_DUMP") {
+            std::fs::write(path, &a).unwrap();
+        }
+    }
+
+    #[test]
+    fn type_names() {
+        assert_eq!(type_name("paper_arm"), "PaperArm");
+        assert_eq!(type_name("puma560"), "Puma560");
+        assert_eq!(type_name("planar_2link"), "Planar2link");
+    }
+}
+
+#[cfg(test)]
+mod stats_probe {
+    #[test]
+    #[ignore]
+    fn print_stats() {
+        let robot = crate::derive::tests::test_robot();
+        let g = super::generate_robot(&robot, "x", "");
+        for f in &g.functions {
+            println!("{:<22} {:?} flops={}", f.name, f.ops, f.ops.flops());
+        }
+    }
+}
