@@ -585,8 +585,14 @@ mod stats_probe {
     #[test]
     #[ignore]
     fn print_stats() {
-        let robot = crate::derive::tests::test_robot();
+        let robot = match std::env::var("PROBE").as_deref() {
+            Ok("puma") => crate::derive::tests::puma_like(),
+            Ok("paper") => crate::derive::tests::paper_like(),
+            _ => crate::derive::tests::test_robot(),
+        };
+        let t = std::time::Instant::now();
         let g = super::generate_robot(&robot, "x", "");
+        println!("generation {:?}", t.elapsed());
         for f in &g.functions {
             println!("{:<22} {:?} flops={}", f.name, f.ops, f.ops.flops());
         }
