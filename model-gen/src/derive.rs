@@ -207,13 +207,19 @@ impl Builder<'_> {
         let mut out = self.identity();
         for r in 0..3 {
             for col in 0..3 {
-                let diag = if r == col { c } else { self.g.zero() };
-                let ks = self.c(skew[r][col]);
-                let sk = self.g.mul(ks, s);
-                let kv = self.c(e[r] * e[col]);
-                let ve = self.g.mul(kv, vers);
-                let t = self.g.add(diag, sk);
-                out[r][col] = self.g.add(t, ve);
+                out[r][col] = if r == col {
+                    // cos q + e_r^2 (1 - cos q) = e_r^2 + (1 - e_r^2) cos q
+                    let e2 = self.c(e[r] * e[r]);
+                    let k = self.c(1.0 - e[r] * e[r]);
+                    let kc = self.g.mul(k, c);
+                    self.g.add(e2, kc)
+                } else {
+                    let ks = self.c(skew[r][col]);
+                    let sk = self.g.mul(ks, s);
+                    let kv = self.c(e[r] * e[col]);
+                    let ve = self.g.mul(kv, vers);
+                    self.g.add(sk, ve)
+                };
             }
         }
         out
@@ -429,6 +435,12 @@ pub fn derive(robot: &Robot, options: &DeriveOptions) -> Derivation {
             b.dot(kin.axis[c], h_x_g)
         };
     }
+    if options.link_frames {
+        // Qg = -(K - Qg) at zero velocity, from the link-frame recursion
+        let still = vec![zero; n];
+        let minus = link_frame_dynamics(&mut b, &frames, &links, &still, None, true);
+        gravity = minus.into_iter().map(|x| b.g.neg(x)).collect();
+    }
     let mut potential = zero;
     for i in 0..n {
         let d = b.dot(gravity_vec, kin.com[i]);
@@ -463,12 +475,15 @@ pub fn derive(robot: &Robot, options: &DeriveOptions) -> Derivation {
     }
 
     // --- forward dynamics: a qdd = tau - K + Qg by LDL^T
-    let rhs: Vec<Id> = (0..n)
-        .map(|c| {
-            let t = b.g.sub(tau[c], coriolis_centrifugal[c]);
-            b.g.add(t, gravity[c])
-        })
-        .collect();
+    // tau - K + Qg; in link frames one recursion gives K - Qg (qdd = 0)
+    let bias = if options.link_frames {
+        link_frame_dynamics(&mut b, &frames, &links, &qd, None, true)
+    } else {
+        (0..n)
+            .map(|c| b.g.sub(coriolis_centrifugal[c], gravity[c]))
+            .collect()
+    };
+    let rhs: Vec<Id> = (0..n).map(|c| b.g.sub(tau[c], bias[c])).collect();
     let forward_dynamics = ldl_solve(&mut b.g, &mass_matrix, &rhs);
 
     let link_poses = (0..n)

@@ -593,6 +593,10 @@ mod stats_probe {
         let t = std::time::Instant::now();
         let g = super::generate_robot(&robot, "x", "");
         println!("generation {:?}", t.elapsed());
+        if let Ok(path) = std::env::var("MODEL_GEN_DUMP") {
+            let code = super::format_file(g.tokens.clone(), &["probe"]);
+            std::fs::write(path, code).unwrap();
+        }
         for f in &g.functions {
             println!("{:<22} {:?} flops={}", f.name, f.ops, f.ops.flops());
         }

@@ -230,6 +230,9 @@ impl Graph {
             match (self.nodes[a.index()], self.nodes[b.index()]) {
                 (_, Node::Neg(y)) => return self.sub(a, y),
                 (Node::Neg(x), _) => return self.sub(b, x),
+                // a + (x - a) = x
+                (_, Node::Sub(x, y)) if y == a => return x,
+                (Node::Sub(x, y), _) if y == b => return x,
                 _ => {}
             }
             // merge like terms: c1*x + c2*x = (c1+c2)*x
