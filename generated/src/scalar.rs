@@ -26,10 +26,20 @@ pub trait Scalar:
     fn from_f64(x: f64) -> Self;
     fn sin_cos(self) -> (Self, Self);
     fn sqrt(self) -> Self;
-    /// `self * a + b`.
+    /// `self * a + b`, fused (one rounding) where the target has FMA.
     #[inline(always)]
     fn mul_add(self, a: Self, b: Self) -> Self {
         self * a + b
+    }
+    /// `self * a - b`, fused where the target has FMA.
+    #[inline(always)]
+    fn mul_sub(self, a: Self, b: Self) -> Self {
+        self * a - b
+    }
+    /// `b - self * a`, fused where the target has FMA.
+    #[inline(always)]
+    fn neg_mul_add(self, a: Self, b: Self) -> Self {
+        b - self * a
     }
     #[inline(always)]
     fn zero() -> Self {
@@ -55,6 +65,21 @@ impl Scalar for f64 {
     fn sqrt(self) -> Self {
         f64::sqrt(self)
     }
+    #[cfg(target_feature = "fma")]
+    #[inline(always)]
+    fn mul_add(self, a: Self, b: Self) -> Self {
+        f64::mul_add(self, a, b)
+    }
+    #[cfg(target_feature = "fma")]
+    #[inline(always)]
+    fn mul_sub(self, a: Self, b: Self) -> Self {
+        f64::mul_add(self, a, -b)
+    }
+    #[cfg(target_feature = "fma")]
+    #[inline(always)]
+    fn neg_mul_add(self, a: Self, b: Self) -> Self {
+        f64::mul_add(-self, a, b)
+    }
 }
 
 impl Scalar for f32 {
@@ -70,6 +95,21 @@ impl Scalar for f32 {
     #[inline(always)]
     fn sqrt(self) -> Self {
         f32::sqrt(self)
+    }
+    #[cfg(target_feature = "fma")]
+    #[inline(always)]
+    fn mul_add(self, a: Self, b: Self) -> Self {
+        f32::mul_add(self, a, b)
+    }
+    #[cfg(target_feature = "fma")]
+    #[inline(always)]
+    fn mul_sub(self, a: Self, b: Self) -> Self {
+        f32::mul_add(self, a, -b)
+    }
+    #[cfg(target_feature = "fma")]
+    #[inline(always)]
+    fn neg_mul_add(self, a: Self, b: Self) -> Self {
+        f32::mul_add(-self, a, b)
     }
 }
 
@@ -87,6 +127,18 @@ impl Scalar for wide::f64x4 {
     fn sqrt(self) -> Self {
         wide::f64x4::sqrt(self)
     }
+    #[inline(always)]
+    fn mul_add(self, a: Self, b: Self) -> Self {
+        wide::f64x4::mul_add(self, a, b)
+    }
+    #[inline(always)]
+    fn mul_sub(self, a: Self, b: Self) -> Self {
+        wide::f64x4::mul_sub(self, a, b)
+    }
+    #[inline(always)]
+    fn neg_mul_add(self, a: Self, b: Self) -> Self {
+        wide::f64x4::mul_neg_add(self, a, b)
+    }
 }
 
 impl Scalar for wide::f32x8 {
@@ -102,5 +154,17 @@ impl Scalar for wide::f32x8 {
     #[inline(always)]
     fn sqrt(self) -> Self {
         wide::f32x8::sqrt(self)
+    }
+    #[inline(always)]
+    fn mul_add(self, a: Self, b: Self) -> Self {
+        wide::f32x8::mul_add(self, a, b)
+    }
+    #[inline(always)]
+    fn mul_sub(self, a: Self, b: Self) -> Self {
+        wide::f32x8::mul_sub(self, a, b)
+    }
+    #[inline(always)]
+    fn neg_mul_add(self, a: Self, b: Self) -> Self {
+        wide::f32x8::mul_neg_add(self, a, b)
     }
 }

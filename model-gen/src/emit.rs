@@ -28,6 +28,9 @@ pub struct OpCounts {
     pub trig: usize,
     /// `let` bindings.
     pub temporaries: usize,
+    /// Multiply-add pairs fused into one `mul_add` / `mul_sub` / `neg_mul_add`
+    /// (each still counted once in `adds` and once in `muls`).
+    pub fused: usize,
 }
 
 impl OpCounts {
@@ -177,8 +180,38 @@ fn body(g: &Graph, roots: &[Id]) -> Body {
         statements.push(quote!(let (#s, #c) = q[#q].sin_cos();));
         ops.trig += 1;
     }
+    // a product used once, by a sum, is fused into it
+    let mut uses = vec![0u32; g.len()];
+    for (i, node) in g.nodes().iter().enumerate() {
+        if reach[i] {
+            for c in node.children() {
+                uses[c.index()] += 1;
+            }
+        }
+    }
+    for r in roots {
+        uses[r.index()] += 1;
+    }
+    let fusable = |id: Id| matches!(g.node(id), Node::Mul(..)) && uses[id.index()] == 1;
+    let mut fused = vec![false; g.len()];
     for (i, node) in g.nodes().iter().enumerate() {
         if !reach[i] {
+            continue;
+        }
+        if let Node::Add(a, b) | Node::Sub(a, b) = *node {
+            if fusable(a) {
+                fused[a.index()] = true;
+            } else if fusable(b) {
+                fused[b.index()] = true;
+            }
+        }
+    }
+    let factors = |id: Id| match g.node(id) {
+        Node::Mul(x, y) => (operand(g, x), operand(g, y)),
+        _ => unreachable!("only products are fused"),
+    };
+    for (i, node) in g.nodes().iter().enumerate() {
+        if !reach[i] || fused[i] {
             continue;
         }
         let name = format_ident!("x{}", i);
@@ -195,15 +228,37 @@ fn body(g: &Graph, roots: &[Id]) -> Body {
                 let a = operand(g, a);
                 quote!(#a.sin_cos().1)
             }
-            Node::Add(a, b) => {
+            Node::Add(a, b) | Node::Sub(a, b) => {
                 ops.adds += 1;
-                let (a, b) = (operand(g, a), operand(g, b));
-                quote!(#a + #b)
-            }
-            Node::Sub(a, b) => {
-                ops.adds += 1;
-                let (a, b) = (operand(g, a), operand(g, b));
-                quote!(#a - #b)
+                let is_add = matches!(node, Node::Add(..));
+                if fused[a.index()] {
+                    ops.muls += 1;
+                    ops.fused += 1;
+                    let (x, y) = factors(a);
+                    let c = operand(g, b);
+                    if is_add {
+                        quote!(#x.mul_add(#y, #c))
+                    } else {
+                        quote!(#x.mul_sub(#y, #c))
+                    }
+                } else if fused[b.index()] {
+                    ops.muls += 1;
+                    ops.fused += 1;
+                    let (x, y) = factors(b);
+                    let c = operand(g, a);
+                    if is_add {
+                        quote!(#x.mul_add(#y, #c))
+                    } else {
+                        quote!(#x.neg_mul_add(#y, #c))
+                    }
+                } else {
+                    let (a, b) = (operand(g, a), operand(g, b));
+                    if is_add {
+                        quote!(#a + #b)
+                    } else {
+                        quote!(#a - #b)
+                    }
+                }
             }
             Node::Mul(a, b) => {
                 ops.muls += 1;
