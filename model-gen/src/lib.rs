@@ -9,7 +9,11 @@
 //!
 //! The loader API ([`load`]) runs stages 1 and 2; [`write`] turns a robot back into YAML.
 
+pub mod derive;
+pub mod driver;
+pub mod emit;
 pub mod error;
+pub mod expr;
 pub mod load;
 pub mod model;
 pub mod parse;
