@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use crate::emit::{generate_file, RobotSource};
 use crate::error::LoadError;
-use crate::load::load_robot_dir;
+use crate::load::{load_robot_dir, robot_files};
 
 /// The generated source of a robot directory, with the inputs it was made from.
 #[derive(Clone, Debug)]
@@ -15,22 +15,6 @@ pub struct GeneratedSource {
     pub code: String,
     /// Every file read (for `cargo:rerun-if-changed`).
     pub inputs: Vec<PathBuf>,
-}
-
-/// The robot files of a directory, sorted by name.
-pub fn robot_files(dir: &Path) -> io::Result<Vec<PathBuf>> {
-    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| {
-            p.is_file()
-                && matches!(
-                    p.extension().and_then(|e| e.to_str()),
-                    Some("yaml") | Some("yml")
-                )
-        })
-        .collect();
-    files.sort();
-    Ok(files)
 }
 
 /// Generates the code of every robot in `dir`. Paths in the output are given
@@ -59,7 +43,7 @@ pub fn generate_dir(dir: &Path, workspace_root: &Path) -> Result<GeneratedSource
         })
         .collect();
     let code = generate_file(&sources);
-    let inputs = robot_files(dir).unwrap_or_default();
+    let inputs = robot_files(dir)?;
     Ok(GeneratedSource { code, inputs })
 }
 
