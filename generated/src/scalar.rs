@@ -26,6 +26,17 @@ pub trait Scalar:
     fn from_f64(x: f64) -> Self;
     fn sin_cos(self) -> (Self, Self);
     fn sqrt(self) -> Self;
+    /// `sin` and `cos` of several values at once (the generated kernels call this
+    /// once with every joint angle they need, so a type can vectorise it).
+    #[inline(always)]
+    fn sin_cos_array<const K: usize>(x: [Self; K]) -> ([Self; K], [Self; K]) {
+        let mut sin = x;
+        let mut cos = x;
+        for k in 0..K {
+            (sin[k], cos[k]) = x[k].sin_cos();
+        }
+        (sin, cos)
+    }
     /// `self * a + b`, fused (one rounding) where the target has FMA.
     #[inline(always)]
     fn mul_add(self, a: Self, b: Self) -> Self {
@@ -53,6 +64,37 @@ pub trait Scalar:
 
 impl Scalar for f64 {
     const LANES: usize = 1;
+    /// All angles in one `wide::f64x4` / `f64x8` evaluation (within 1 ulp of
+    /// `f64::sin_cos`) instead of one libm call each.
+    #[inline(always)]
+    fn sin_cos_array<const K: usize>(x: [Self; K]) -> ([Self; K], [Self; K]) {
+        let mut sin = [0.0; K];
+        let mut cos = [0.0; K];
+        if K == 1 {
+            (sin[0], cos[0]) = x[0].sin_cos();
+            return (sin, cos);
+        }
+        if K > 4 {
+            // one 8-lane evaluation (AVX-512 where the target has it)
+            let mut start = 0;
+            while start < K {
+                let len = (K - start).min(8);
+                let mut lanes = [0.0; 8];
+                lanes[..len].copy_from_slice(&x[start..start + len]);
+                let (s, c) = wide::f64x8::from(lanes).sin_cos();
+                sin[start..start + len].copy_from_slice(&s.to_array()[..len]);
+                cos[start..start + len].copy_from_slice(&c.to_array()[..len]);
+                start += 8;
+            }
+            return (sin, cos);
+        }
+        let mut lanes = [0.0; 4];
+        lanes[..K].copy_from_slice(&x);
+        let (s, c) = wide::f64x4::from(lanes).sin_cos();
+        sin.copy_from_slice(&s.to_array()[..K]);
+        cos.copy_from_slice(&c.to_array()[..K]);
+        (sin, cos)
+    }
     #[inline(always)]
     fn from_f64(x: f64) -> Self {
         x

@@ -174,11 +174,16 @@ fn body(g: &Graph, roots: &[Id]) -> Body {
             }
         }
     }
-    for &j in angles.keys() {
-        let (s, c) = (format_ident!("s{}", j), format_ident!("c{}", j));
-        let q = index(j as usize);
-        statements.push(quote!(let (#s, #c) = q[#q].sin_cos();));
-        ops.trig += 1;
+    if !angles.is_empty() {
+        let sines = angles.keys().map(|j| format_ident!("s{}", j));
+        let cosines = angles.keys().map(|j| format_ident!("c{}", j));
+        let qs = angles.keys().map(|&j| {
+            let j = index(j as usize);
+            quote!(q[#j])
+        });
+        statements
+            .push(quote!(let ([#(#sines),*], [#(#cosines),*]) = S::sin_cos_array([#(#qs),*]);));
+        ops.trig += angles.len();
     }
     // a product used once, by a sum, is fused into it
     let mut uses = vec![0u32; g.len()];
@@ -655,5 +660,39 @@ mod stats_probe {
         for f in &g.functions {
             println!("{:<22} {:?} flops={}", f.name, f.ops, f.ops.flops());
         }
+    }
+}
+
+#[cfg(test)]
+mod param_probe {
+    use crate::expr::{Node, Var};
+
+    #[test]
+    #[ignore]
+    fn param_only_ops() {
+        let robot = crate::derive::tests::puma_like();
+        let d = crate::derive::derive(&robot, &crate::derive::DeriveOptions::default());
+        let g = &d.graph;
+        let mut dynamic = vec![false; g.len()];
+        for (i, n) in g.nodes().iter().enumerate() {
+            dynamic[i] = match n {
+                Node::Var(v) => matches!(v, Var::Q(_) | Var::Qd(_) | Var::Qdd(_) | Var::Tau(_)),
+                Node::Const(_) => false,
+                _ => n.children().any(|c| dynamic[c.index()]),
+            };
+        }
+        let reach = g.reachable(d.outputs.inverse_dynamics.iter().copied());
+        let ops = |f: &dyn Fn(usize) -> bool| {
+            g.nodes()
+                .iter()
+                .enumerate()
+                .filter(|(i, n)| reach[*i] && f(*i) && !matches!(n, Node::Var(_) | Node::Const(_)))
+                .count()
+        };
+        println!(
+            "ID ops: param-only {} dynamic {}",
+            ops(&|i| !dynamic[i]),
+            ops(&|i| dynamic[i])
+        );
     }
 }

@@ -108,8 +108,7 @@ impl RobotModel<3> for PaperArm {
     ///Metric tensor `a(q)` (SPEC §1).
     #[inline]
     fn mass_matrix<S: Scalar>(p: &Params<S, 3>, q: &[S; 3]) -> [[S; 3]; 3] {
-        let (s1, c1) = q[1].sin_cos();
-        let (s2, c2) = q[2].sin_cos();
+        let ([s1, s2], [c1, c2]) = S::sin_cos_array([q[1], q[2]]);
         let x133 = p.links[2].mass * p.links[2].com[0];
         let x134 = p.links[2].com[0] * p.links[2].com[0];
         let x135 = p.links[2].mass * x134;
@@ -167,8 +166,7 @@ impl RobotModel<3> for PaperArm {
     ///Christoffel symbols of the first kind, `[a][b][c] = Gamma_ab,c` (SPEC §1).
     #[inline]
     fn christoffel<S: Scalar>(p: &Params<S, 3>, q: &[S; 3]) -> [[[S; 3]; 3]; 3] {
-        let (s1, c1) = q[1].sin_cos();
-        let (s2, c2) = q[2].sin_cos();
+        let ([s1, s2], [c1, c2]) = S::sin_cos_array([q[1], q[2]]);
         let x133 = p.links[2].mass * p.links[2].com[0];
         let x134 = p.links[2].com[0] * p.links[2].com[0];
         let x137 = p.links[2].mass.mul_add(x134, p.links[2].inertia[2]);
@@ -262,8 +260,7 @@ impl RobotModel<3> for PaperArm {
         q: &[S; 3],
         qd: &[S; 3],
     ) -> [S; 3] {
-        let (s1, c1) = q[1].sin_cos();
-        let (s2, c2) = q[2].sin_cos();
+        let ([s1, s2], [c1, c2]) = S::sin_cos_array([q[1], q[2]]);
         let x133 = p.links[2].mass * p.links[2].com[0];
         let x134 = p.links[2].com[0] * p.links[2].com[0];
         let x135 = p.links[2].mass * x134;
@@ -353,8 +350,7 @@ impl RobotModel<3> for PaperArm {
     ///Generalised gravity force `Qg_c = sum_i m_i g.T_c(i)` (SPEC §1).
     #[inline]
     fn gravity<S: Scalar>(p: &Params<S, 3>, q: &[S; 3]) -> [S; 3] {
-        let (s1, c1) = q[1].sin_cos();
-        let (s2, c2) = q[2].sin_cos();
+        let ([s1, s2], [c1, c2]) = S::sin_cos_array([q[1], q[2]]);
         let x70 = s1 * c2;
         let x72 = c1 * s2;
         let x76 = s1 * s2;
@@ -383,8 +379,7 @@ impl RobotModel<3> for PaperArm {
         qd: &[S; 3],
         qdd: &[S; 3],
     ) -> [S; 3] {
-        let (s1, c1) = q[1].sin_cos();
-        let (s2, c2) = q[2].sin_cos();
+        let ([s1, s2], [c1, c2]) = S::sin_cos_array([q[1], q[2]]);
         let x133 = p.links[2].mass * p.links[2].com[0];
         let x134 = p.links[2].com[0] * p.links[2].com[0];
         let x135 = p.links[2].mass * x134;
@@ -494,8 +489,7 @@ impl RobotModel<3> for PaperArm {
         qd: &[S; 3],
         tau: &[S; 3],
     ) -> [S; 3] {
-        let (s1, c1) = q[1].sin_cos();
-        let (s2, c2) = q[2].sin_cos();
+        let ([s1, s2], [c1, c2]) = S::sin_cos_array([q[1], q[2]]);
         let x133 = p.links[2].mass * p.links[2].com[0];
         let x134 = p.links[2].com[0] * p.links[2].com[0];
         let x135 = p.links[2].mass * x134;
@@ -642,8 +636,7 @@ impl RobotModel<3> for PaperArm {
     ///Kinetic energy `0.5 qd^T a(q) qd`.
     #[inline]
     fn kinetic_energy<S: Scalar>(p: &Params<S, 3>, q: &[S; 3], qd: &[S; 3]) -> S {
-        let (s1, c1) = q[1].sin_cos();
-        let (s2, c2) = q[2].sin_cos();
+        let ([s1, s2], [c1, c2]) = S::sin_cos_array([q[1], q[2]]);
         let x133 = p.links[2].mass * p.links[2].com[0];
         let x134 = p.links[2].com[0] * p.links[2].com[0];
         let x135 = p.links[2].mass * x134;
@@ -708,8 +701,7 @@ impl RobotModel<3> for PaperArm {
     ///Potential energy `V = -sum_i m_i g.r_Ci`.
     #[inline]
     fn potential_energy<S: Scalar>(p: &Params<S, 3>, q: &[S; 3]) -> S {
-        let (s1, c1) = q[1].sin_cos();
-        let (s2, c2) = q[2].sin_cos();
+        let ([s1, s2], [c1, c2]) = S::sin_cos_array([q[1], q[2]]);
         let x50 = p.links[1].com[0].neg_mul_add(s1, S::from_f64(0.5));
         let x72 = c1 * s2;
         let x74 = s1.mul_add(c2, x72);
@@ -726,9 +718,7 @@ impl RobotModel<3> for PaperArm {
     ///Pose of every link frame: `A_i` and `r_Oi` (SPEC §1).
     #[inline]
     fn link_poses<S: Scalar>(q: &[S; 3]) -> [Pose<S>; 3] {
-        let (s0, c0) = q[0].sin_cos();
-        let (s1, c1) = q[1].sin_cos();
-        let (s2, c2) = q[2].sin_cos();
+        let ([s0, s1, s2], [c0, c1, c2]) = S::sin_cos_array([q[0], q[1], q[2]]);
         let x36 = -s0;
         let x41 = -s1;
         let x42 = c0 * c1;
