@@ -1,1 +1,17 @@
-//! Independent numeric references used by the end-to-end tests.
+//! Independent numeric references and helpers for the end-to-end tests (issue 2,
+//! "Verification"; SPEC §1–§2).
+//!
+//! - [`reference`]: RNEA / CRBA / energies / kinematics / Christoffel symbols in plain
+//!   nalgebra, sharing no code with model-gen's symbolic derivation;
+//! - [`random`]: seeded random robots, parameter sets and states;
+//! - [`compare`]: relative comparisons that collect every disagreement;
+//! - [`convert`]: between model-gen's and the generated crate's parameter types;
+//! - [`integrate`]: a fixed-step RK4 integrator for the energy-conservation checks.
+
+pub mod compare;
+pub mod convert;
+pub mod integrate;
+pub mod random;
+pub mod reference;
+
+pub use reference::ReferenceModel;
