@@ -1,1 +1,156 @@
-fn main() {}
+//! `model-gen`: inspect what the generator makes of a robot file without building.
+//!
+//! * `model-gen check FILE`: validate (all problems listed, exit 1 when any);
+//! * `model-gen emit FILE`: print the generated Rust;
+//! * `model-gen stats FILE`: per function, operation counts and generation time.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::Context;
+use clap::{Parser, Subcommand};
+
+use model_gen::derive::{derive, DeriveOptions};
+use model_gen::emit::{emit_robot, format_file};
+
+#[derive(Parser)]
+#[command(
+    name = "model-gen",
+    version,
+    about = "Symbolic Rodrigues dynamics for robot YAML files"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Validate a robot file and report every problem
+    Check { file: PathBuf },
+    /// Print the Rust code generated for a robot file
+    Emit { file: PathBuf },
+    /// Print per-function operation counts and generation time
+    Stats {
+        file: PathBuf,
+        /// Machine-readable output
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+fn load(file: &Path) -> anyhow::Result<(model_gen::model::Robot, String)> {
+    let text =
+        std::fs::read_to_string(file).with_context(|| format!("cannot read {}", file.display()))?;
+    let robot = model_gen::load::load_robot_str(&text, file).map_err(|e| anyhow::anyhow!("{e}"))?;
+    Ok((robot, text))
+}
+
+fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Command::Check { file } => {
+            let (robot, _) = load(&file)?;
+            let kinds: Vec<&str> = robot.links.iter().map(|l| l.joint.kind.as_str()).collect();
+            println!(
+                "ok: {}: robot `{}`, {} DOF ({})",
+                file.display(),
+                robot.name,
+                robot.dof(),
+                kinds.join(", ")
+            );
+        }
+        Command::Emit { file } => {
+            let (robot, text) = load(&file)?;
+            let source = file.to_string_lossy().replace('\\', "/");
+            print!(
+                "{}",
+                model_gen::emit::generate_single(&robot, &source, &text)
+            );
+        }
+        Command::Stats { file, json } => {
+            let (robot, text) = load(&file)?;
+            let source = file.to_string_lossy().replace('\\', "/");
+            let start = Instant::now();
+            let derivation = derive(&robot, &DeriveOptions::default());
+            let derive_time = start.elapsed();
+            let generated = emit_robot(&robot, &derivation, &source, &text, derive_time);
+            let start = Instant::now();
+            let code = format_file(generated.tokens.clone(), &[&source]);
+            let format_time = start.elapsed();
+            if json {
+                let functions: Vec<String> = generated
+                    .functions
+                    .iter()
+                    .map(|f| {
+                        format!(
+                            "{{\"name\":\"{}\",\"adds\":{},\"muls\":{},\"fused\":{},\"divs\":{},\"negs\":{},\"trig\":{},\"temporaries\":{},\"emit_ms\":{:.3}}}",
+                            f.name, f.ops.adds, f.ops.muls, f.ops.fused, f.ops.divs, f.ops.negs, f.ops.trig,
+                            f.ops.temporaries, f.emit_time.as_secs_f64() * 1e3
+                        )
+                    })
+                    .collect();
+                println!(
+                    "{{\"robot\":\"{}\",\"dof\":{},\"graph_nodes\":{},\"derive_ms\":{:.3},\"format_ms\":{:.3},\"lines\":{},\"functions\":[{}]}}",
+                    robot.name,
+                    robot.dof(),
+                    derivation.graph.len(),
+                    derive_time.as_secs_f64() * 1e3,
+                    format_time.as_secs_f64() * 1e3,
+                    code.lines().count(),
+                    functions.join(",")
+                );
+            } else {
+                println!(
+                    "robot `{}`: {} DOF, {} graph nodes, derivation {:.1} ms, formatting {:.1} ms, {} lines",
+                    robot.name,
+                    robot.dof(),
+                    derivation.graph.len(),
+                    derive_time.as_secs_f64() * 1e3,
+                    format_time.as_secs_f64() * 1e3,
+                    code.lines().count()
+                );
+                println!(
+                    "{:<22} {:>7} {:>7} {:>6} {:>5} {:>6} {:>5} {:>6} {:>9}",
+                    "function", "adds", "muls", "fused", "divs", "negs", "trig", "temps", "emit ms"
+                );
+                for f in &generated.functions {
+                    println!(
+                        "{:<22} {:>7} {:>7} {:>6} {:>5} {:>6} {:>5} {:>6} {:>9.2}",
+                        f.name,
+                        f.ops.adds,
+                        f.ops.muls,
+                        f.ops.fused,
+                        f.ops.divs,
+                        f.ops.negs,
+                        f.ops.trig,
+                        f.ops.temporaries,
+                        f.emit_time.as_secs_f64() * 1e3
+                    );
+                }
+                if !derivation.structural_zeros.is_empty() {
+                    println!(
+                        "structural zeros (zero in the file, not read): {}",
+                        derivation
+                            .structural_zeros
+                            .iter()
+                            .map(|v| format!("{v:?}"))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    );
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    match run(Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("{e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
