@@ -1,4 +1,19 @@
 //! rodilc runtime: iterative learning control of a simulated, uncertain robot
 //! (SPEC §3–§5).
+//!
+//! Pieces, from the inside out: [`trajectory`] (desired motion), [`control`]
+//! (feedback linearisation, PD, learning laws), [`plant`] (the real robot's
+//! parameters), [`integrator`] (zero-order-hold integration), [`trial`] (one
+//! trial for a SIMD batch of candidate gains), [`pso`] (the particle swarm),
+//! [`experiment`] (experiment files), [`run`] (the trial loop of each case),
+//! [`output`] (result files and tables) and [`observer`] (hooks for progress
+//! bars and recorders).
 
+pub mod control;
+pub mod integrator;
+pub mod lanes;
 pub mod observer;
+pub mod plant;
+pub mod pso;
+pub mod trajectory;
+pub mod trial;

@@ -1,0 +1,152 @@
+//! The control laws of SPEC §3: the nominal-model feedback linearisation (inner
+//! loop), PD feedback and the learning feed-forward update (outer loop).
+//!
+//! Outer loop of trial `k`: `u^k(t) = uff^k(t) + Kp e^k(t) + Kv ed^k(t)` with
+//! `e = q_d - q`, `ed = qd_d - qd`. Inner loop:
+//! `Qu = a_N(q) u + K_N(q, qd) - Qg_N(q)`, which is exactly the nominal model's
+//! inverse dynamics with `u` as acceleration.
+//!
+//! Every learning law here changes the feed-forward as
+//! `uff^k = base^{k-1} + M^k direction^{k-1}` (per sample and joint), with `M^k` the
+//! diagonal learning gain that is constant or tuned by PSO before each trial:
+//!
+//! | law | `base` | `direction` |
+//! | --- | --- | --- |
+//! | sign-D (paper) | `uff^{k-1}` | `sgn(ed^{k-1})`, `sgn(0) = 0` |
+//! | D-type (Arimoto) | `uff^{k-1}` | `ed^{k-1}` |
+//! | P-type | `uff^{k-1}` | `e^{k-1}` |
+//! | PD-type | `uff^{k-1} + Gamma_p e^{k-1}` | `ed^{k-1}` |
+
+use generated::{Params, RobotModel, Scalar};
+
+/// Sign with `sgn(0) = 0` (SPEC §3; `f64::signum(0.0)` is `1.0`). NaN gives 0.
+#[inline]
+pub fn sgn(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+/// Inner loop: the generalised forces that make the nominal model accelerate by
+/// `u`, `Qu = a_N(q) u + K_N(q, qd) - Qg_N(q)`.
+#[inline(always)]
+pub fn feedback_linearisation<R: RobotModel<N>, S: Scalar, const N: usize>(
+    nominal: &Params<S, N>,
+    q: &[S; N],
+    qd: &[S; N],
+    u: &[S; N],
+) -> [S; N] {
+    R::inverse_dynamics(nominal, q, qd, u)
+}
+
+/// Outer loop: `u = uff + Kp e + Kv ed` (diagonal gains).
+#[inline(always)]
+pub fn pd_command<S: Scalar, const N: usize>(
+    feedforward: &[S; N],
+    kp: &[S; N],
+    kv: &[S; N],
+    e: &[S; N],
+    ed: &[S; N],
+) -> [S; N] {
+    std::array::from_fn(|i| feedforward[i] + kp[i] * e[i] + kv[i] * ed[i])
+}
+
+/// The iterative learning law that updates the feed-forward between trials.
+#[derive(Clone, Debug, PartialEq)]
+pub enum LearningLaw {
+    /// `uff^k = uff^{k-1} + M sgn(ed^{k-1})` — the paper's law.
+    SignD,
+    /// `uff^k = uff^{k-1} + M ed^{k-1}` — Arimoto's D-type law.
+    DType,
+    /// `uff^k = uff^{k-1} + M e^{k-1}`.
+    PType,
+    /// `uff^k = uff^{k-1} + Gamma_p e^{k-1} + M ed^{k-1}`, `Gamma_p` fixed per joint.
+    PdType { proportional: Vec<f64> },
+}
+
+impl LearningLaw {
+    /// Name used in experiment files.
+    pub fn name(&self) -> &'static str {
+        match self {
+            LearningLaw::SignD => "sign_d",
+            LearningLaw::DType => "d",
+            LearningLaw::PType => "p",
+            LearningLaw::PdType { .. } => "pd",
+        }
+    }
+
+    /// `(base, direction)` of the next trial at one sample and joint `joint`, from
+    /// the last trial's feed-forward and errors there. Non-finite errors (the rest
+    /// of a diverged trial) count as zero, so they leave the feed-forward unchanged.
+    #[inline]
+    pub fn next_feedforward_terms(&self, joint: usize, uff: f64, e: f64, ed: f64) -> (f64, f64) {
+        let e = if e.is_finite() { e } else { 0.0 };
+        let ed = if ed.is_finite() { ed } else { 0.0 };
+        match self {
+            LearningLaw::SignD => (uff, sgn(ed)),
+            LearningLaw::DType => (uff, ed),
+            LearningLaw::PType => (uff, e),
+            LearningLaw::PdType { proportional } => (uff + proportional[joint] * e, ed),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sgn_of_zero_is_zero_unlike_signum() {
+        assert_eq!(sgn(0.0), 0.0);
+        assert_eq!(sgn(-0.0), 0.0);
+        assert_eq!(0.0f64.signum(), 1.0);
+        assert_eq!(sgn(1e-300), 1.0);
+        assert_eq!(sgn(-3.0), -1.0);
+        assert_eq!(sgn(f64::NAN), 0.0);
+    }
+
+    #[test]
+    fn learning_laws_split_into_base_and_gain_direction() {
+        let pd = LearningLaw::PdType {
+            proportional: vec![0.5, 2.0],
+        };
+        assert_eq!(
+            LearningLaw::SignD.next_feedforward_terms(0, 1.0, 0.3, -0.2),
+            (1.0, -1.0)
+        );
+        assert_eq!(
+            LearningLaw::SignD.next_feedforward_terms(0, 1.0, 0.3, 0.0),
+            (1.0, 0.0)
+        );
+        assert_eq!(
+            LearningLaw::DType.next_feedforward_terms(0, 1.0, 0.3, -0.2),
+            (1.0, -0.2)
+        );
+        assert_eq!(
+            LearningLaw::PType.next_feedforward_terms(0, 1.0, 0.3, -0.2),
+            (1.0, 0.3)
+        );
+        assert_eq!(pd.next_feedforward_terms(1, 1.0, 0.25, -0.2), (1.5, -0.2));
+        assert_eq!(
+            LearningLaw::DType.next_feedforward_terms(0, 1.0, f64::NAN, f64::INFINITY),
+            (1.0, 0.0)
+        );
+    }
+
+    #[test]
+    fn pd_command_is_feedforward_plus_diagonal_feedback() {
+        let u: [f64; 2] = pd_command(
+            &[1.0, -1.0],
+            &[10.0, 10.0],
+            &[6.3, 6.3],
+            &[0.01, -0.02],
+            &[0.1, 0.0],
+        );
+        assert!((u[0] - (1.0 + 0.1 + 0.63)).abs() < 1e-15);
+        assert!((u[1] - (-1.0 - 0.2)).abs() < 1e-15);
+    }
+}

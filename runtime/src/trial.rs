@@ -1,0 +1,470 @@
+//! One trial of the learning experiment, simulated for a batch of candidate
+//! learning gains at once (SPEC §3 control, §4 simulation and conventions).
+//!
+//! A trial has samples `j = 0..=N`, `N = T / dt`, at `t_j = (j / N) T`. At each
+//! sample the controller reads the plant state, forms
+//! `uff_j = base_j + M direction_j` (the learning update, see [`crate::control`]),
+//! `u_j = uff_j + Kp e_j + Kv ed_j` and the torque
+//! `Qu_j = a_N(q) u_j + K_N - Qg_N`, which is held while the real plant is
+//! integrated to the next sample. The cost sums over all `N + 1` samples:
+//! `J = dt (w_u sum |u_j - u_j^{k-1}|^2 + w_e sum |e_j|^2) + w_max max |e|`.
+//!
+//! Each SIMD lane carries one candidate gain `M`; lanes never interact
+//! (except for the shared step size of the adaptive integrator), so a lane's
+//! result does not depend on its neighbours. Nothing is allocated while a trial
+//! runs. A lane whose state stops being finite or leaves the divergence limits
+//! is frozen at the desired state, flagged, and costs `+inf`; the trial ends as
+//! soon as every lane has diverged.
+
+use crate::control::{feedback_linearisation, pd_command, LearningLaw};
+use crate::integrator::{IntegrationMethod, ZeroOrderHoldIntegrator};
+use crate::lanes::{Lanes, MAX_LANES};
+use crate::observer::TrialSeries;
+use crate::trajectory::JointTrajectory;
+use generated::{Params, RobotModel};
+use std::marker::PhantomData;
+
+/// Weights of the learning cost `J` (SPEC §3; `w_max` is the optional max-norm term).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CostWeights {
+    /// `w_u`, on `||u^k - u^{k-1}||^2`.
+    pub input_change: f64,
+    /// `w_e`, on `||e^k||^2`.
+    pub error: f64,
+    /// `w_max`, on `max_{j,i} |e_ij|`.
+    pub max_error: f64,
+}
+
+/// A trial diverges when any joint leaves these bounds or turns non-finite.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DivergenceLimits {
+    pub max_position: f64,
+    pub max_velocity: f64,
+}
+
+/// Everything about a trial that stays fixed over a case.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrialSettings<const N: usize> {
+    pub duration: f64,
+    /// Number of control intervals `N = T / dt`; samples are `0..=intervals`.
+    pub intervals: usize,
+    pub kp: [f64; N],
+    pub kv: [f64; N],
+    pub method: IntegrationMethod,
+    pub limits: DivergenceLimits,
+    pub weights: CostWeights,
+}
+
+impl<const N: usize> TrialSettings<N> {
+    pub fn dt(&self) -> f64 {
+        self.duration / self.intervals as f64
+    }
+    pub fn samples(&self) -> usize {
+        self.intervals + 1
+    }
+    /// `t_j = (j / N) T`.
+    pub fn time(&self, j: usize) -> f64 {
+        j as f64 / self.intervals as f64 * self.duration
+    }
+}
+
+/// What the controller needs at one sample: the desired state and the
+/// learning memory from the previous trial.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SampleInput<const N: usize> {
+    pub q_desired: [f64; N],
+    pub qd_desired: [f64; N],
+    /// `uff_j = uff_base_j + M direction_j`.
+    pub uff_base: [f64; N],
+    pub direction: [f64; N],
+    /// `u_j` of the previous trial (zero before trial 0).
+    pub u_previous: [f64; N],
+}
+
+/// The per-sample inputs of the next trial (desired motion and learning memory).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrialInputs<const N: usize> {
+    pub initial_q: [f64; N],
+    pub initial_qd: [f64; N],
+    pub samples: Vec<SampleInput<N>>,
+}
+
+impl<const N: usize> TrialInputs<N> {
+    /// Inputs of trial 0: the desired motion, no feed-forward (`uff^0 = 0`), no
+    /// previous input. Each trial starts at the desired initial state.
+    pub fn first_trial(trajectory: &JointTrajectory<N>, intervals: usize) -> Self {
+        let samples = (0..=intervals)
+            .map(|j| {
+                let d = trajectory.at_sample(j, intervals);
+                SampleInput {
+                    q_desired: d.q,
+                    qd_desired: d.qd,
+                    uff_base: [0.0; N],
+                    direction: [0.0; N],
+                    u_previous: [0.0; N],
+                }
+            })
+            .collect::<Vec<_>>();
+        TrialInputs {
+            initial_q: samples[0].q_desired,
+            initial_qd: samples[0].qd_desired,
+            samples,
+        }
+    }
+
+    /// Learn from the trial just recorded in `series`: the next trial's
+    /// feed-forward terms and previous input.
+    pub fn learn_from(&mut self, law: &LearningLaw, series: &TrialSeries) {
+        for (j, sample) in self.samples.iter_mut().enumerate() {
+            for i in 0..N {
+                let at = j * N + i;
+                let (base, direction) =
+                    law.next_feedforward_terms(i, series.u_ff[at], series.e[at], series.ed[at]);
+                sample.uff_base[i] = base;
+                sample.direction[i] = direction;
+                sample.u_previous[i] = series.u[at];
+            }
+        }
+    }
+}
+
+/// Metrics of one lane's trial.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LaneOutcome<const N: usize> {
+    /// `J`, `+inf` when diverged.
+    pub cost: f64,
+    /// `max_j |e_ij|` per joint (over the samples before a divergence).
+    pub max_abs_error: [f64; N],
+    /// `sqrt(mean_j e_ij^2)` per joint (over the samples before a divergence).
+    pub rms_error: [f64; N],
+    pub diverged: bool,
+    /// First sample at which the state was out of bounds.
+    pub diverged_at: Option<usize>,
+}
+
+impl<const N: usize> Default for LaneOutcome<N> {
+    fn default() -> Self {
+        LaneOutcome {
+            cost: f64::INFINITY,
+            max_abs_error: [0.0; N],
+            rms_error: [0.0; N],
+            diverged: false,
+            diverged_at: None,
+        }
+    }
+}
+
+/// Lane-0 values of one sample, for recording.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RecordedSample<const N: usize> {
+    pub t: f64,
+    pub q_desired: [f64; N],
+    pub qd_desired: [f64; N],
+    pub q: [f64; N],
+    pub qd: [f64; N],
+    pub e: [f64; N],
+    pub ed: [f64; N],
+    pub u: [f64; N],
+    pub u_ff: [f64; N],
+    pub torque: [f64; N],
+}
+
+/// Receives lane 0's samples during a trial ([`NoRecording`] compiles to nothing).
+pub trait Recorder<const N: usize> {
+    const ACTIVE: bool;
+    fn record(&mut self, j: usize, sample: &RecordedSample<N>);
+}
+
+/// Records nothing (the swarm's evaluations).
+pub struct NoRecording;
+
+impl<const N: usize> Recorder<N> for NoRecording {
+    const ACTIVE: bool = false;
+    #[inline(always)]
+    fn record(&mut self, _j: usize, _sample: &RecordedSample<N>) {}
+}
+
+/// A [`TrialSeries`] with room for `samples` samples of `dof` joints.
+pub fn empty_series(dof: usize, samples: usize) -> TrialSeries {
+    let signal = vec![0.0; dof * samples];
+    TrialSeries {
+        dof,
+        t: vec![0.0; samples],
+        q_desired: signal.clone(),
+        q: signal.clone(),
+        qd_desired: signal.clone(),
+        qd: signal.clone(),
+        e: signal.clone(),
+        ed: signal.clone(),
+        u: signal.clone(),
+        u_ff: signal.clone(),
+        torque: signal,
+    }
+}
+
+/// Writes into a pre-sized [`TrialSeries`] (see [`empty_series`]).
+impl<const N: usize> Recorder<N> for TrialSeries {
+    const ACTIVE: bool = true;
+    #[inline]
+    fn record(&mut self, j: usize, s: &RecordedSample<N>) {
+        self.t[j] = s.t;
+        let range = j * N..(j + 1) * N;
+        self.q_desired[range.clone()].copy_from_slice(&s.q_desired);
+        self.qd_desired[range.clone()].copy_from_slice(&s.qd_desired);
+        self.q[range.clone()].copy_from_slice(&s.q);
+        self.qd[range.clone()].copy_from_slice(&s.qd);
+        self.e[range.clone()].copy_from_slice(&s.e);
+        self.ed[range.clone()].copy_from_slice(&s.ed);
+        self.u[range.clone()].copy_from_slice(&s.u);
+        self.u_ff[range.clone()].copy_from_slice(&s.u_ff);
+        self.torque[range].copy_from_slice(&s.torque);
+    }
+}
+
+/// Simulates trials of robot `R` for batches of `S::LANES` candidate gains.
+#[derive(Clone, Debug)]
+pub struct BatchSimulator<R, S, const N: usize> {
+    nominal: Params<S, N>,
+    plant: Params<S, N>,
+    settings: TrialSettings<N>,
+    robot: PhantomData<R>,
+}
+
+#[inline(always)]
+fn lane0<S: Lanes, const N: usize>(x: &[S; N]) -> [f64; N] {
+    std::array::from_fn(|i| x[i].to_lanes()[0])
+}
+
+impl<R: RobotModel<N>, S: Lanes, const N: usize> BatchSimulator<R, S, N> {
+    /// `nominal` is what the controller knows, `plant` the real robot.
+    pub fn new(
+        nominal: &Params<f64, N>,
+        plant: &Params<f64, N>,
+        settings: TrialSettings<N>,
+    ) -> Self {
+        BatchSimulator {
+            nominal: nominal.splat(),
+            plant: plant.splat(),
+            settings,
+            robot: PhantomData,
+        }
+    }
+
+    pub fn settings(&self) -> &TrialSettings<N> {
+        &self.settings
+    }
+
+    /// Simulates one trial for each of `gains` (at most `S::LANES`; missing lanes
+    /// repeat the first gain and are ignored) and returns one outcome per gain in
+    /// the first `gains.len()` entries. Lane 0 is passed to `recorder`.
+    pub fn simulate<Rec: Recorder<N>>(
+        &self,
+        inputs: &TrialInputs<N>,
+        gains: &[[f64; N]],
+        recorder: &mut Rec,
+    ) -> [LaneOutcome<N>; MAX_LANES] {
+        let width = S::LANES;
+        let used = gains.len();
+        assert!(
+            used >= 1 && used <= width,
+            "batch of {used} gains for {width} lanes"
+        );
+        assert_eq!(
+            inputs.samples.len(),
+            self.settings.samples(),
+            "inputs have the wrong number of samples"
+        );
+        let settings = &self.settings;
+        let dt = settings.dt();
+        let gain: [S; N] = std::array::from_fn(|i| {
+            let mut lanes = [0.0; MAX_LANES];
+            for (lane, value) in lanes.iter_mut().enumerate().take(width) {
+                *value = gains[if lane < used { lane } else { 0 }][i];
+            }
+            S::from_lanes(&lanes)
+        });
+        let kp = settings.kp.map(S::from_f64);
+        let kv = settings.kv.map(S::from_f64);
+        let mut q = inputs.initial_q.map(S::from_f64);
+        let mut qd = inputs.initial_qd.map(S::from_f64);
+        let mut integrator = ZeroOrderHoldIntegrator::new(settings.method, dt);
+
+        let mut active = [false; MAX_LANES];
+        active[..used].fill(true);
+        let mut diverged_at: [Option<usize>; MAX_LANES] = [None; MAX_LANES];
+        let mut any_frozen = false;
+        let mut sum_du2 = [S::zero(); N];
+        let mut sum_e2 = [S::zero(); N];
+        let mut max_e = [S::zero(); N];
+
+        for (j, input) in inputs.samples.iter().enumerate() {
+            let q_desired = input.q_desired.map(S::from_f64);
+            let qd_desired = input.qd_desired.map(S::from_f64);
+            if any_frozen {
+                freeze_diverged_lanes(
+                    &mut q,
+                    &mut qd,
+                    &input.q_desired,
+                    &input.qd_desired,
+                    &active,
+                    used,
+                );
+            }
+            let e: [S; N] = std::array::from_fn(|i| q_desired[i] - q[i]);
+            let ed: [S; N] = std::array::from_fn(|i| qd_desired[i] - qd[i]);
+            let uff: [S; N] = std::array::from_fn(|i| {
+                S::from_f64(input.uff_base[i]) + gain[i] * S::from_f64(input.direction[i])
+            });
+            let u = pd_command(&uff, &kp, &kv, &e, &ed);
+            let torque = feedback_linearisation::<R, S, N>(&self.nominal, &q, &qd, &u);
+            for i in 0..N {
+                let du = u[i] - S::from_f64(input.u_previous[i]);
+                sum_du2[i] += du * du;
+                sum_e2[i] += e[i] * e[i];
+                max_e[i] = Lanes::max(max_e[i], Lanes::abs(e[i]));
+            }
+            if Rec::ACTIVE {
+                let lane0_diverged = !active[0];
+                let masked = |x: &[S; N]| {
+                    if lane0_diverged {
+                        [f64::NAN; N]
+                    } else {
+                        lane0(x)
+                    }
+                };
+                recorder.record(
+                    j,
+                    &RecordedSample {
+                        t: settings.time(j),
+                        q_desired: input.q_desired,
+                        qd_desired: input.qd_desired,
+                        q: masked(&q),
+                        qd: masked(&qd),
+                        e: masked(&e),
+                        ed: masked(&ed),
+                        u: lane0(&u),
+                        u_ff: lane0(&uff),
+                        torque: masked(&torque),
+                    },
+                );
+            }
+            if j == settings.intervals {
+                break;
+            }
+            let failed = integrator
+                .advance::<R, S, N>(&self.plant, &mut q, &mut qd, &torque, &active)
+                .is_err();
+            let newly = out_of_bounds(&q, &qd, &settings.limits, failed);
+            for lane in 0..used {
+                if active[lane] && newly[lane] {
+                    active[lane] = false;
+                    diverged_at[lane] = Some(j + 1);
+                    any_frozen = true;
+                }
+            }
+            if any_frozen && !active[..used].iter().any(|&a| a) {
+                // record the remaining samples as diverged
+                if Rec::ACTIVE {
+                    for (rest, input) in inputs.samples.iter().enumerate().skip(j + 1) {
+                        let uff = std::array::from_fn(|i| {
+                            input.uff_base[i] + gains[0][i] * input.direction[i]
+                        });
+                        recorder.record(
+                            rest,
+                            &RecordedSample {
+                                t: settings.time(rest),
+                                q_desired: input.q_desired,
+                                qd_desired: input.qd_desired,
+                                q: [f64::NAN; N],
+                                qd: [f64::NAN; N],
+                                e: [f64::NAN; N],
+                                ed: [f64::NAN; N],
+                                u: uff,
+                                u_ff: uff,
+                                torque: [f64::NAN; N],
+                            },
+                        );
+                    }
+                }
+                break;
+            }
+        }
+
+        let du2 = sum_du2.map(S::to_lanes);
+        let e2 = sum_e2.map(S::to_lanes);
+        let emax = max_e.map(S::to_lanes);
+        let w = &settings.weights;
+        let mut out = [LaneOutcome::default(); MAX_LANES];
+        for lane in 0..used {
+            let counted = diverged_at[lane].unwrap_or(settings.samples());
+            let o = &mut out[lane];
+            let (mut sum_u, mut sum_e, mut worst) = (0.0, 0.0, 0.0f64);
+            for i in 0..N {
+                sum_u += du2[i][lane];
+                sum_e += e2[i][lane];
+                worst = worst.max(emax[i][lane]);
+                o.max_abs_error[i] = emax[i][lane];
+                o.rms_error[i] = (e2[i][lane] / counted as f64).sqrt();
+            }
+            o.diverged = diverged_at[lane].is_some();
+            o.diverged_at = diverged_at[lane];
+            o.cost = if o.diverged {
+                f64::INFINITY
+            } else {
+                dt * (w.input_change * sum_u + w.error * sum_e) + w.max_error * worst
+            };
+        }
+        out
+    }
+}
+
+/// Lanes whose state is non-finite or out of the limits (or all, if the
+/// integrator failed).
+#[inline]
+fn out_of_bounds<S: Lanes, const N: usize>(
+    q: &[S; N],
+    qd: &[S; N],
+    limits: &DivergenceLimits,
+    integrator_failed: bool,
+) -> [bool; MAX_LANES] {
+    if integrator_failed {
+        return [true; MAX_LANES];
+    }
+    let mut bad = [false; MAX_LANES];
+    for i in 0..N {
+        let (position, velocity) = (q[i].to_lanes(), qd[i].to_lanes());
+        for lane in 0..S::LANES {
+            // written so that NaN counts as out of bounds
+            let inside = position[lane].abs() <= limits.max_position
+                && velocity[lane].abs() <= limits.max_velocity;
+            bad[lane] |= !inside;
+        }
+    }
+    bad
+}
+
+/// Puts the desired state into every diverged lane, so its (ignored) values
+/// stay finite and its errors are zero from then on.
+#[cold]
+fn freeze_diverged_lanes<S: Lanes, const N: usize>(
+    q: &mut [S; N],
+    qd: &mut [S; N],
+    q_desired: &[f64; N],
+    qd_desired: &[f64; N],
+    active: &[bool; MAX_LANES],
+    used: usize,
+) {
+    for i in 0..N {
+        let (mut position, mut velocity) = (q[i].to_lanes(), qd[i].to_lanes());
+        for lane in 0..S::LANES {
+            // padding lanes (>= used) copy lane 0's gain; freeze them with it
+            let source = if lane < used { lane } else { 0 };
+            if !active[source] {
+                position[lane] = q_desired[i];
+                velocity[lane] = qd_desired[i];
+            }
+        }
+        q[i] = S::from_lanes(&position);
+        qd[i] = S::from_lanes(&velocity);
+    }
+}
