@@ -10,6 +10,7 @@
 //! bars and recorders).
 
 pub mod control;
+pub mod experiment;
 pub mod integrator;
 pub mod lanes;
 pub mod observer;

@@ -1,0 +1,235 @@
+use super::*;
+
+const PAPER: &str = include_str!("../../../experiments/paper.yaml");
+
+fn robots() -> Vec<AvailableRobot<'static>> {
+    vec![
+        AvailableRobot {
+            name: "paper_arm",
+            dof: 3,
+        },
+        AvailableRobot {
+            name: "planar",
+            dof: 2,
+        },
+    ]
+}
+
+fn parse(text: &str, overrides: &[&str]) -> Result<Experiment, ConfigErrors> {
+    let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    Experiment::parse(text, "exp.yaml", "exp", &overrides, &robots())
+}
+
+fn messages(text: &str, overrides: &[&str]) -> Vec<String> {
+    parse(text, overrides)
+        .unwrap_err()
+        .0
+        .iter()
+        .map(ToString::to_string)
+        .collect()
+}
+
+#[test]
+fn paper_experiment_has_the_papers_values() {
+    let e = parse(PAPER, &[]).unwrap();
+    assert_eq!(e.name, "paper");
+    assert_eq!(e.robot, "paper_arm");
+    assert_eq!((e.dof, e.trials, e.intervals, e.seed), (3, 50, 5000, 1));
+    assert_eq!((e.duration, e.dt), (5.0, 0.001));
+    assert_eq!(e.integrator, IntegrationMethod::Rk4 { substeps: 1 });
+    assert_eq!(e.uncertainty.mass_scale, vec![1.15; 3]);
+    assert_eq!(e.trajectory.goal, vec![1.5708, 0.7854, 0.5236]);
+    assert_eq!(e.trajectory.goal_velocity, vec![0.0; 3]);
+    assert_eq!((e.kp.clone(), e.kv.clone()), (vec![10.0; 3], vec![6.3; 3]));
+    assert_eq!(e.learning, LearningLaw::SignD);
+    assert_eq!(e.error_bound, 0.008);
+    assert_eq!(e.pso.swarm, SwarmSettings::default());
+    assert_eq!(e.pso.upper, vec![1.0, 0.5, 0.3]);
+    assert_eq!(
+        e.pso.weights,
+        CostWeights {
+            input_change: 0.001,
+            error: 1.0,
+            max_error: 0.0
+        }
+    );
+    assert_eq!(e.cases.len(), 2);
+    assert_eq!(e.cases[0].schedule, GainSchedule::Pso);
+    assert_eq!(
+        e.cases[1].schedule,
+        GainSchedule::Constant {
+            gains: vec![0.05, 0.095, 0.06]
+        }
+    );
+    assert_eq!(e.output, PathBuf::from("results/paper"));
+}
+
+#[test]
+fn defaults_fill_everything_optional() {
+    let e = parse(
+        "robot: paper_arm\ntrajectory: { goal: 1 }\ncases: [{ name: c, schedule: pso }]\n",
+        &[],
+    )
+    .unwrap();
+    assert_eq!(e.name, "exp");
+    assert_eq!(e.output, PathBuf::from("results/exp"));
+    assert_eq!(e.trajectory.goal, vec![1.0; 3]);
+    assert_eq!(e.uncertainty.mass_scale, vec![1.0; 3]);
+    assert_eq!(e.pso.upper, vec![1.0, 0.5, 0.3]);
+    assert_eq!(e.pso.weights.input_change, 0.001);
+    assert_eq!((e.trials, e.intervals), (50, 5000));
+}
+
+#[test]
+fn overrides_change_any_field() {
+    let e = parse(
+        PAPER,
+        &[
+            "pso.w_u=0.01",
+            "trials=80",
+            "pso.topology=lbest",
+            "cases.1.gains=[0.1, 0.2, 0.3]",
+            "integrator={method: dopri5, relative_tolerance: 1e-10}",
+            "uncertainty.payload.mass=0.5",
+            "uncertainty.payload.position=[0.3, 0, 0]",
+        ],
+    )
+    .unwrap();
+    assert_eq!(e.pso.weights.input_change, 0.01);
+    assert_eq!(e.trials, 80);
+    assert_eq!(e.pso.swarm.topology, Topology::Ring);
+    assert_eq!(
+        e.cases[1].schedule,
+        GainSchedule::Constant {
+            gains: vec![0.1, 0.2, 0.3]
+        }
+    );
+    let IntegrationMethod::DormandPrince(dp) = e.integrator else {
+        panic!("{:?}", e.integrator)
+    };
+    assert_eq!(dp.relative_tolerance, 1e-10);
+    assert_eq!(
+        e.uncertainty.payload,
+        Some(Payload {
+            mass: 0.5,
+            position: [0.3, 0.0, 0.0]
+        })
+    );
+}
+
+#[test]
+fn unknown_robot_lists_the_available_ones() {
+    let m = messages(PAPER, &["robot=scara"]);
+    assert_eq!(
+        m,
+        vec!["--set robot=scara: robot: unknown robot `scara`; available robots: `paper_arm`, `planar` (add a robot file to robots/ for another)"]
+    );
+    let text = PAPER.replace("robot: paper_arm", "robot: puma");
+    let m = messages(&text, &[]);
+    assert_eq!(m.len(), 1);
+    assert!(
+        m[0].starts_with("exp.yaml:5:8: robot: unknown robot `puma`"),
+        "{}",
+        m[0]
+    );
+}
+
+#[test]
+fn all_errors_are_collected_with_file_line_field_and_expectation() {
+    let text = "\
+robot: paper_arm
+trials: many
+dt: -1
+trajectory:
+  goal: [1, 2]
+feedback: { kp: [1, 2, x] }
+pso: { upper: [1, 1, 1], lower: [0, 2, 0], colour: red }
+cases:
+  - { name: pso, schedule: swarm }
+  - { name: constant, schedule: constant }
+";
+    let m = messages(text, &[]);
+    let expected = [
+        "exp.yaml:2:9: trials: expected a whole number >= 0, found `many`",
+        "exp.yaml:3:5: dt: expected a positive sample time in seconds, found -1",
+        "exp.yaml:5:9: trajectory.goal: expected 3 numbers (one per joint), found 2",
+        "exp.yaml:6:24: feedback.kp.2: expected a gain >= 0, found `x`",
+        "exp.yaml:7:44: pso.colour: unknown field, expected one of `particles`, `iterations`, `inertia`, `c1`, `c2`, `topology`, `lower`, `upper`, `w_u`, `w_e`, `w_max`",
+        "exp.yaml:7:15: pso.upper.1: upper bound 1 is below the lower bound 2",
+        "exp.yaml:9:28: cases.0.schedule: unknown value `swarm`, expected one of `pso`, `constant`",
+        "exp.yaml:10:7: cases.1: missing field `gains` (3 numbers, a learning gain >= 0)",
+    ];
+    for e in expected {
+        assert!(
+            m.iter().any(|x| x == e),
+            "missing {e:?} in\n{}",
+            m.join("\n")
+        );
+    }
+    assert_eq!(m.len(), expected.len(), "{}", m.join("\n"));
+}
+
+#[test]
+fn structural_mistakes_are_explained() {
+    let m = messages("robot: paper_arm\n", &[]);
+    assert!(m.contains(&"exp.yaml:1:1: missing field `trajectory` (the desired motion, `{ start: [..], goal: [..] }`)".to_string()), "{m:?}");
+    assert!(m.iter().any(|x| x.contains("missing field `cases`")));
+    let m = messages("- a\n- b\n", &[]);
+    assert_eq!(m.len(), 1);
+    assert!(
+        m[0].starts_with("exp.yaml:1:1: expected a mapping with fields `name`, `robot`"),
+        "{}",
+        m[0]
+    );
+    let m = messages("robot: [paper_arm\n", &[]);
+    assert!(
+        m[0].starts_with("exp.yaml:") && m[0].contains("invalid YAML"),
+        "{m:?}"
+    );
+    let m = messages(PAPER, &["duration=5.0005"]);
+    assert!(
+        m[0].contains("dt: duration 5.0005 s is not a whole number of samples of 0.001 s"),
+        "{m:?}"
+    );
+    let m = messages(
+        PAPER,
+        &[
+            "learning.proportional=[1, 1, 1]",
+            "integrator.substeps=0",
+            "cases.0.gains=1",
+        ],
+    );
+    assert!(
+        m.iter().any(|x| x
+            .ends_with("learning.proportional: only used with `law: pd`; remove it or switch law")),
+        "{m:?}"
+    );
+    assert!(
+        m.iter()
+            .any(|x| x.contains("integrator.substeps: expected a whole number >= 1, found `0`")),
+        "{m:?}"
+    );
+    assert!(
+        m.iter()
+            .any(|x| x.contains("cases.0.gains: only used with `schedule: constant`")),
+        "{m:?}"
+    );
+    let m = messages(PAPER, &["cases.1.name=pso"]);
+    assert!(m[0].contains("duplicate case name `pso`"), "{m:?}");
+    let m = messages(PAPER, &["cases.5.name=x", "nonsense"]);
+    assert_eq!(m.len(), 2, "{m:?}");
+    assert!(
+        m[0].starts_with("--set cases.5.name=x: `cases.5`: the list has 2 items"),
+        "{m:?}"
+    );
+}
+
+#[test]
+fn messages_are_lowercase_without_trailing_period() {
+    let m = messages("robot: x\ntrials: -3\n", &[]);
+    for line in m {
+        let message = line.rsplit(": ").next().unwrap();
+        assert!(!line.ends_with('.'), "{line}");
+        assert!(!message.starts_with(|c: char| c.is_uppercase()), "{line}");
+    }
+}
