@@ -163,7 +163,7 @@ impl ZeroOrderHoldIntegrator {
                 }
             } else {
                 h = step * factor.min(1.0);
-                if !(h > 1e-14 * dt) {
+                if h.is_nan() || h <= 1e-14 * dt {
                     return Err(IntegrationFailure {
                         reason: "step size underflow",
                     });

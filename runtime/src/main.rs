@@ -1,1 +1,240 @@
-fn main() {}
+//! `rodilc`: run iterative-learning-control experiments on the generated robots
+//! (SPEC §3–§5), list the robots, and evaluate their dynamics.
+
+use anyhow::{bail, Context, Result};
+use clap::{Args, Parser, Subcommand};
+use runtime::experiment::{registered_robots, Experiment};
+use runtime::observer::Observer;
+use runtime::output::{case_table, write_results};
+use runtime::progress::ProgressObserver;
+use runtime::run::run_experiment;
+use serde_json::json;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// The experiment run when `rodilc` is called without arguments.
+const PAPER_EXPERIMENT: &str = "experiments/paper.yaml";
+
+#[derive(Parser)]
+#[command(
+    name = "rodilc",
+    version,
+    about = "Iterative learning control of robots generated from robots/*.yaml",
+    long_about = "Iterative learning control of robots generated from robots/*.yaml: feedback \
+                  linearisation with the nominal model, PD feedback and a sign-D learning \
+                  feed-forward whose gains a particle swarm tunes before every trial, on a \
+                  simulated robot that differs from the model.\n\nWithout a command, runs \
+                  experiments/paper.yaml (the paper's experiment, both cases)."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run an experiment file and write its results
+    Run(RunArgs),
+    /// List the generated robots
+    Robots,
+    /// Print a robot's nominal dynamics at one state as JSON
+    Dynamics(DynamicsArgs),
+}
+
+/// Options of `rodilc run` (observers such as recorders add their flags here).
+#[derive(Args, Debug, Clone)]
+struct RunArgs {
+    /// Experiment file (YAML, see experiments/paper.yaml)
+    #[arg(default_value = PAPER_EXPERIMENT)]
+    file: PathBuf,
+    /// Override a field of the file, as a dotted path and a YAML value, e.g.
+    /// `--set pso.w_u=0.01 --set trials=80 --set cases.1.gains=[0.1,0.1,0.1]`
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    overrides: Vec<String>,
+    /// Write the results here instead of the file's `output` folder
+    #[arg(long, value_name = "DIR")]
+    output: Option<PathBuf>,
+    /// Worker threads for the swarm's simulations (default: one per core);
+    /// results are identical for any number
+    #[arg(long, value_name = "N")]
+    threads: Option<usize>,
+    /// No progress bar
+    #[arg(long)]
+    quiet: bool,
+    /// Do not print the per-trial tables
+    #[arg(long)]
+    no_table: bool,
+}
+
+#[derive(Args, Debug)]
+struct DynamicsArgs {
+    /// Robot name (see `rodilc robots`)
+    robot: String,
+    /// Joint positions, comma separated (e.g. `--q 0.1,-0.2,0.3`)
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, num_args = 1.., required = true)]
+    q: Vec<f64>,
+    /// Joint velocities (default zero)
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, num_args = 1..)]
+    qd: Vec<f64>,
+    /// Joint accelerations: also print the inverse dynamics `Qu`
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, num_args = 1..)]
+    qdd: Option<Vec<f64>>,
+    /// Joint torques / forces: also print the forward dynamics `qdd`
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, num_args = 1..)]
+    tau: Option<Vec<f64>>,
+}
+
+fn main() -> Result<()> {
+    let cli = Cli::parse();
+    match cli.command {
+        None => run(default_run_args()),
+        Some(Command::Run(args)) => run(args),
+        Some(Command::Robots) => robots(),
+        Some(Command::Dynamics(args)) => dynamics(&args),
+    }
+}
+
+fn default_run_args() -> RunArgs {
+    let mut file = PathBuf::from(PAPER_EXPERIMENT);
+    if !file.exists() {
+        // `cargo run` from inside the workspace but not at its root
+        let in_workspace = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("..")
+            .join(PAPER_EXPERIMENT);
+        if in_workspace.exists() {
+            file = in_workspace;
+        }
+    }
+    RunArgs {
+        file,
+        overrides: Vec::new(),
+        output: None,
+        threads: None,
+        quiet: false,
+        no_table: false,
+    }
+}
+
+/// The observers of a run, from the command-line options.
+fn build_observers(args: &RunArgs, experiment: &Experiment) -> Vec<Box<dyn Observer>> {
+    let mut observers: Vec<Box<dyn Observer>> = Vec::new();
+    if !args.quiet {
+        observers.push(Box::new(ProgressObserver::new(experiment)));
+    }
+    observers
+}
+
+fn run(args: RunArgs) -> Result<()> {
+    let mut experiment = Experiment::load(&args.file, &args.overrides, &registered_robots())
+        .map_err(|errors| anyhow::anyhow!("{errors}"))
+        .with_context(|| format!("invalid experiment {}", args.file.display()))?;
+    if let Some(output) = &args.output {
+        experiment.output.clone_from(output);
+    }
+    if let Some(threads) = args.threads {
+        if threads == 0 {
+            bail!("--threads must be at least 1");
+        }
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build_global()
+            .context("cannot start the worker threads")?;
+    }
+    let mut observers = build_observers(&args, &experiment);
+    let started = Instant::now();
+    let result = run_experiment(&experiment, &mut observers)?;
+    let elapsed = started.elapsed();
+    drop(observers);
+    if !args.no_table {
+        for case in &result.cases {
+            println!("{}", case_table(case));
+        }
+    }
+    for case in &result.cases {
+        match case.first_converged_trial {
+            Some(k) => println!(
+                "{}: every joint below {} rad from trial {k} on",
+                case.info.name, experiment.error_bound
+            ),
+            None => println!(
+                "{}: never stays below {} rad",
+                case.info.name, experiment.error_bound
+            ),
+        }
+    }
+    let files = write_results(&result).with_context(|| {
+        format!(
+            "cannot write the results to {}",
+            experiment.output.display()
+        )
+    })?;
+    println!(
+        "ran in {:.2} s; results in {}",
+        elapsed.as_secs_f64(),
+        experiment.output.display()
+    );
+    for f in files {
+        println!("  {}", f.display());
+    }
+    Ok(())
+}
+
+fn robots() -> Result<()> {
+    if generated::ROBOTS.is_empty() {
+        println!("no robots generated (add robot files to robots/)");
+    }
+    for r in generated::ROBOTS {
+        let joints: Vec<&str> = r.joints.iter().map(|j| j.kind.as_str()).collect();
+        println!(
+            "{:<24} {} joints ({})  {}",
+            r.name,
+            r.dof,
+            joints.join(", "),
+            r.source
+        );
+    }
+    Ok(())
+}
+
+fn dynamics(args: &DynamicsArgs) -> Result<()> {
+    let Some(robot) = generated::ROBOTS.iter().find(|r| r.name == args.robot) else {
+        let names: Vec<&str> = generated::ROBOTS.iter().map(|r| r.name).collect();
+        bail!(
+            "unknown robot `{}`; available robots: {}",
+            args.robot,
+            if names.is_empty() {
+                "none".into()
+            } else {
+                names.join(", ")
+            }
+        );
+    };
+    let d = robot.dynamics;
+    let qd = if args.qd.is_empty() {
+        vec![0.0; robot.dof]
+    } else {
+        args.qd.clone()
+    };
+    let err = |e: String| anyhow::anyhow!("{e} for robot `{}`", robot.name);
+    let mut out = json!({
+        "robot": robot.name,
+        "q": args.q,
+        "qd": qd,
+        "mass_matrix": d.mass_matrix(&args.q).map_err(err)?,
+        "christoffel": d.christoffel(&args.q).map_err(err)?,
+        "coriolis_centrifugal": d.coriolis_centrifugal(&args.q, &qd).map_err(err)?,
+        "gravity": d.gravity(&args.q).map_err(err)?,
+        "kinetic_energy": d.kinetic_energy(&args.q, &qd).map_err(err)?,
+        "potential_energy": d.potential_energy(&args.q).map_err(err)?,
+    });
+    if let Some(qdd) = &args.qdd {
+        out["qdd"] = json!(qdd);
+        out["inverse_dynamics"] = json!(d.inverse_dynamics(&args.q, &qd, qdd).map_err(err)?);
+    }
+    if let Some(tau) = &args.tau {
+        out["tau"] = json!(tau);
+        out["forward_dynamics"] = json!(d.forward_dynamics(&args.q, &qd, tau).map_err(err)?);
+    }
+    println!("{}", serde_json::to_string_pretty(&out)?);
+    Ok(())
+}

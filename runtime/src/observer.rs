@@ -76,3 +76,25 @@ pub trait Observer {
     fn trial_finished(&mut self, _case: &CaseInfo, _record: &TrialRecord, _series: &TrialSeries) {}
     fn case_finished(&mut self, _case: &CaseInfo, _first_converged_trial: Option<usize>) {}
 }
+
+/// Several observers, each hook called on every one in order (what the CLI
+/// builds: progress bar, recorders, ...).
+impl Observer for Vec<Box<dyn Observer>> {
+    fn case_started(&mut self, case: &CaseInfo) {
+        self.iter_mut().for_each(|o| o.case_started(case));
+    }
+    fn swarm_iteration(&mut self, case: &CaseInfo, swarm: &SwarmSnapshot<'_>) {
+        self.iter_mut().for_each(|o| o.swarm_iteration(case, swarm));
+    }
+    fn trial_finished(&mut self, case: &CaseInfo, record: &TrialRecord, series: &TrialSeries) {
+        self.iter_mut()
+            .for_each(|o| o.trial_finished(case, record, series));
+    }
+    fn case_finished(&mut self, case: &CaseInfo, first_converged_trial: Option<usize>) {
+        self.iter_mut()
+            .for_each(|o| o.case_finished(case, first_converged_trial));
+    }
+}
+
+/// An observer that ignores everything.
+impl Observer for () {}

@@ -123,12 +123,12 @@ mod tests {
     #[test]
     fn rest_to_rest_matches_the_minimum_jerk_closed_form() {
         // Independent reference: q0 + h (10 s^3 - 15 s^4 + 6 s^5), s = t / T.
-        let traj = JointTrajectory::rest_to_rest([0.2, -0.1], [1.5708, 0.7854], 5.0);
+        let traj = JointTrajectory::rest_to_rest([0.2, -0.1], [1.3, 0.7], 5.0);
         for k in 0..=50 {
             let t = 5.0 * k as f64 / 50.0;
             let s = t / 5.0;
             let d = traj.at_time(t);
-            for (i, (q0, qf)) in [(0.2, 1.5708), (-0.1, 0.7854)].into_iter().enumerate() {
+            for (i, (q0, qf)) in [(0.2, 1.3), (-0.1, 0.7)].into_iter().enumerate() {
                 let h = qf - q0;
                 let q = q0 + h * (10.0 * s.powi(3) - 15.0 * s.powi(4) + 6.0 * s.powi(5));
                 let qd = h * (30.0 * s.powi(2) - 60.0 * s.powi(3) + 30.0 * s.powi(4)) / 5.0;

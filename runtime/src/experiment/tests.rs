@@ -30,6 +30,7 @@ fn messages(text: &str, overrides: &[&str]) -> Vec<String> {
 }
 
 #[test]
+#[allow(clippy::approx_constant)] // the paper's rounded targets, as written in the file
 fn paper_experiment_has_the_papers_values() {
     let e = parse(PAPER, &[]).unwrap();
     assert_eq!(e.name, "paper");

@@ -1,0 +1,304 @@
+//! The experiment runner (SPEC §3–§4): for each case, trial 0 without
+//! feed-forward, then learning trials `1..=trials`, each with its learning gain
+//! `M^k` constant or tuned by the particle swarm, and the learning memory
+//! updated from the trial's record. Observers are told about every case,
+//! swarm iteration and trial.
+//!
+//! Conventions (SPEC §4): before learning trial `k` a fresh swarm (positions
+//! uniform in the box, zero velocities) searches `diag(M^k)`, each candidate
+//! costed by simulating trial `k` with it; trial `k`'s record is the simulation
+//! at the swarm's best gains. The swarm's candidates are simulated in SIMD
+//! batches of four (`wide::f64x4`, one candidate per lane, batch `b` holding
+//! particles `4b..4b+3`), batches in parallel with rayon; lanes do not interact
+//! and every reduction runs in a fixed order, so results are bit-identical for
+//! any number of threads. The record is re-simulated in lane 0, which gives
+//! bit for bit what the swarm computed for that candidate.
+
+use crate::experiment::{Experiment, GainSchedule};
+use crate::lanes::MAX_LANES;
+use crate::observer::{CaseInfo, Observer, SwarmSnapshot, TrialRecord, TrialSeries};
+use crate::plant::{true_params, PlantError};
+use crate::pso::{Bounds, ParticleSwarm, SwarmError};
+use crate::trajectory::{BoundaryState, JointTrajectory};
+use crate::trial::{
+    empty_series, BatchSimulator, LaneOutcome, NoRecording, TrialInputs, TrialSettings,
+};
+use generated::{RobotModel, RobotVisitor};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use thiserror::Error;
+use wide::f64x4;
+
+/// The scalar the swarm is simulated with: four candidates per call.
+pub type BatchScalar = f64x4;
+
+/// The results of one case.
+#[derive(Clone, Debug)]
+pub struct CaseResult {
+    pub info: CaseInfo,
+    /// Trials `0..=trials`.
+    pub trials: Vec<TrialRecord>,
+    pub first_converged_trial: Option<usize>,
+    /// The time series of the last trial.
+    pub final_series: TrialSeries,
+}
+
+#[derive(Clone, Debug)]
+pub struct ExperimentResult {
+    pub experiment: Experiment,
+    pub cases: Vec<CaseResult>,
+}
+
+#[derive(Debug, Error)]
+pub enum RunError {
+    #[error("robot `{0}` is not in the generated registry (see `rodilc robots`)")]
+    UnknownRobot(String),
+    #[error("experiment is for {expected} joints but robot `{robot}` has {found}")]
+    Dof {
+        robot: String,
+        expected: usize,
+        found: usize,
+    },
+    #[error("{file}: {error}")]
+    Plant { file: String, error: PlantError },
+    #[error("{file}: pso: {error}")]
+    Swarm { file: String, error: SwarmError },
+}
+
+/// The first trial from which every later trial (itself included) has every
+/// joint's maximum absolute error below `bound` and did not diverge.
+pub fn first_converged_trial(trials: &[TrialRecord], bound: f64) -> Option<usize> {
+    let ok = |t: &TrialRecord| !t.diverged && t.max_abs_error.iter().all(|&e| e < bound);
+    let failing_after = trials.iter().rposition(|t| !ok(t));
+    match failing_after {
+        None => trials.first().map(|t| t.trial),
+        Some(i) => trials.get(i + 1).map(|t| t.trial),
+    }
+}
+
+/// Runs every case of `experiment` on the robot it names.
+pub fn run_experiment(
+    experiment: &Experiment,
+    observer: &mut dyn Observer,
+) -> Result<ExperimentResult, RunError> {
+    struct Visit<'a> {
+        experiment: &'a Experiment,
+        observer: &'a mut dyn Observer,
+    }
+    impl RobotVisitor for Visit<'_> {
+        type Output = Result<ExperimentResult, RunError>;
+        fn visit<R: RobotModel<N>, const N: usize>(self) -> Self::Output {
+            run_experiment_on::<R, N>(self.experiment, self.observer)
+        }
+    }
+    generated::visit_robot(
+        &experiment.robot,
+        Visit {
+            experiment,
+            observer,
+        },
+    )
+    .unwrap_or_else(|| Err(RunError::UnknownRobot(experiment.robot.clone())))
+}
+
+fn array<const N: usize>(v: &[f64]) -> [f64; N] {
+    std::array::from_fn(|i| v[i])
+}
+
+/// The trial settings of `experiment` for a robot with `N` joints.
+pub fn trial_settings<const N: usize>(experiment: &Experiment) -> TrialSettings<N> {
+    TrialSettings {
+        duration: experiment.duration,
+        intervals: experiment.intervals,
+        kp: array(&experiment.kp),
+        kv: array(&experiment.kv),
+        method: experiment.integrator,
+        limits: experiment.divergence,
+        weights: experiment.pso.weights,
+    }
+}
+
+/// The desired motion of `experiment`.
+pub fn desired_trajectory<const N: usize>(experiment: &Experiment) -> JointTrajectory<N> {
+    let t = &experiment.trajectory;
+    let start = std::array::from_fn(|i| BoundaryState {
+        position: t.start[i],
+        velocity: t.start_velocity[i],
+        acceleration: t.start_acceleration[i],
+    });
+    let end = std::array::from_fn(|i| BoundaryState {
+        position: t.goal[i],
+        velocity: t.goal_velocity[i],
+        acceleration: t.goal_acceleration[i],
+    });
+    JointTrajectory::from_boundary(start, end, experiment.duration)
+}
+
+/// Runs every case of `experiment` on robot `R` (which must have `experiment.dof` joints).
+pub fn run_experiment_on<R: RobotModel<N>, const N: usize>(
+    experiment: &Experiment,
+    observer: &mut dyn Observer,
+) -> Result<ExperimentResult, RunError> {
+    if experiment.dof != N {
+        return Err(RunError::Dof {
+            robot: R::NAME.to_string(),
+            expected: experiment.dof,
+            found: N,
+        });
+    }
+    let nominal = R::nominal_params();
+    let plant =
+        true_params(&nominal, &R::LINK_NAMES, &experiment.uncertainty).map_err(|error| {
+            RunError::Plant {
+                file: experiment.source.clone(),
+                error,
+            }
+        })?;
+    let simulator =
+        BatchSimulator::<R, BatchScalar, N>::new(&nominal, &plant, trial_settings(experiment));
+    let trajectory = desired_trajectory::<N>(experiment);
+    let mut cases = Vec::new();
+    for case in &experiment.cases {
+        let (lower, upper) = match case.schedule {
+            GainSchedule::Pso => (experiment.pso.lower.clone(), experiment.pso.upper.clone()),
+            GainSchedule::Constant { .. } => (Vec::new(), Vec::new()),
+        };
+        let info = CaseInfo {
+            name: case.name.clone(),
+            schedule: case.schedule.name().to_string(),
+            robot: experiment.robot.clone(),
+            dof: N,
+            trials: experiment.trials,
+            dt: experiment.dt,
+            samples: experiment.intervals + 1,
+            error_bound: experiment.error_bound,
+            gain_lower: lower,
+            gain_upper: upper,
+        };
+        let mut runner = CaseRunner {
+            simulator: &simulator,
+            experiment,
+            info,
+            inputs: TrialInputs::first_trial(&trajectory, experiment.intervals),
+            series: empty_series(N, experiment.intervals + 1),
+            records: Vec::with_capacity(experiment.trials + 1),
+        };
+        cases.push(runner.run(&case.schedule, observer)?);
+    }
+    Ok(ExperimentResult {
+        experiment: experiment.clone(),
+        cases,
+    })
+}
+
+struct CaseRunner<'a, R, const N: usize> {
+    simulator: &'a BatchSimulator<R, BatchScalar, N>,
+    experiment: &'a Experiment,
+    info: CaseInfo,
+    inputs: TrialInputs<N>,
+    series: TrialSeries,
+    records: Vec<TrialRecord>,
+}
+
+impl<R: RobotModel<N>, const N: usize> CaseRunner<'_, R, N> {
+    fn run(
+        &mut self,
+        schedule: &GainSchedule,
+        observer: &mut dyn Observer,
+    ) -> Result<CaseResult, RunError> {
+        observer.case_started(&self.info);
+        let mut rng = ChaCha8Rng::seed_from_u64(self.experiment.seed);
+        self.record_trial(0, [0.0; N], observer);
+        for trial in 1..=self.experiment.trials {
+            let gains = match schedule {
+                GainSchedule::Constant { gains } => array(gains),
+                GainSchedule::Pso => self.tune_gains(trial, &mut rng, observer)?,
+            };
+            self.record_trial(trial, gains, observer);
+        }
+        let first = first_converged_trial(&self.records, self.experiment.error_bound);
+        observer.case_finished(&self.info, first);
+        Ok(CaseResult {
+            info: self.info.clone(),
+            trials: std::mem::take(&mut self.records),
+            first_converged_trial: first,
+            final_series: self.series.clone(),
+        })
+    }
+
+    /// Simulates trial `trial` with `gains`, records it, tells the observers and
+    /// learns from it for the next trial.
+    fn record_trial(&mut self, trial: usize, gains: [f64; N], observer: &mut dyn Observer) {
+        let outcome = self
+            .simulator
+            .simulate(&self.inputs, &[gains], &mut self.series)[0];
+        let record = TrialRecord {
+            trial,
+            max_abs_error: outcome.max_abs_error.to_vec(),
+            rms_error: outcome.rms_error.to_vec(),
+            gains: gains.to_vec(),
+            cost: outcome.cost,
+            diverged: outcome.diverged,
+        };
+        observer.trial_finished(&self.info, &record, &self.series);
+        self.records.push(record);
+        self.inputs
+            .learn_from(&self.experiment.learning, &self.series);
+    }
+
+    /// Runs the swarm that picks `diag(M^trial)`.
+    fn tune_gains(
+        &self,
+        trial: usize,
+        rng: &mut ChaCha8Rng,
+        observer: &mut dyn Observer,
+    ) -> Result<[f64; N], RunError> {
+        let pso = &self.experiment.pso;
+        let swarm_error = |error| RunError::Swarm {
+            file: self.experiment.source.clone(),
+            error,
+        };
+        let bounds = Bounds::new(pso.lower.clone(), pso.upper.clone()).map_err(swarm_error)?;
+        let mut swarm = ParticleSwarm::new(pso.swarm, bounds, rng).map_err(swarm_error)?;
+        let info = &self.info;
+        swarm.minimise(
+            |positions, costs| evaluate_swarm(self.simulator, &self.inputs, positions, costs),
+            |swarm, costs| {
+                observer.swarm_iteration(
+                    info,
+                    &SwarmSnapshot {
+                        trial,
+                        iteration: swarm.iteration() - 1,
+                        positions: swarm.positions(),
+                        costs,
+                        global_best: swarm.global_best(),
+                        global_best_cost: swarm.global_best_cost(),
+                    },
+                )
+            },
+        );
+        Ok(array(swarm.global_best()))
+    }
+}
+
+/// Costs of every particle: batch `b` simulates particles `4b..4b+3` in the
+/// lanes of one SIMD trial; batches run in parallel.
+pub fn evaluate_swarm<R: RobotModel<N>, const N: usize>(
+    simulator: &BatchSimulator<R, BatchScalar, N>,
+    inputs: &TrialInputs<N>,
+    positions: &[Vec<f64>],
+    costs: &mut [f64],
+) {
+    let gains: Vec<[f64; N]> = positions.iter().map(|p| array(p)).collect();
+    costs
+        .par_chunks_mut(MAX_LANES)
+        .zip(gains.par_chunks(MAX_LANES))
+        .for_each(|(costs, gains)| {
+            let outcomes: [LaneOutcome<N>; MAX_LANES] =
+                simulator.simulate(inputs, gains, &mut NoRecording);
+            for (cost, outcome) in costs.iter_mut().zip(&outcomes) {
+                *cost = outcome.cost;
+            }
+        });
+}
