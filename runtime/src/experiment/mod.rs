@@ -441,6 +441,8 @@ impl Reader<'_> {
         let node = match (fields.get(key), default) {
             (Some(node), _) => node,
             (None, Some(d)) => return Some(vec![d; dof]),
+            // the length is unknown without a robot, which is reported already
+            (None, None) if dof == 0 => return None,
             (None, None) => {
                 let message = format!("missing field `{key}` ({dof} numbers, {what})");
                 self.error(fields.origin, &fields.path, message);
@@ -449,7 +451,7 @@ impl Reader<'_> {
         };
         let values = match &node.value {
             Value::Sequence(items) => {
-                if items.len() != dof {
+                if dof != 0 && items.len() != dof {
                     let message = format!(
                         "expected {dof} numbers (one per joint), found {}",
                         items.len()
@@ -524,7 +526,7 @@ impl Reader<'_> {
             None => Some(default_name.to_string()),
         };
         let robot = self.robot(&top, robots);
-        // without a known robot, vectors are checked against a length of their own
+        // without a known robot (dof 0) lists of any length pass; everything else is still checked
         let dof = robot.map_or(0, |r| r.dof);
         let output = match top.get("output") {
             Some(node) => self
@@ -562,20 +564,12 @@ impl Reader<'_> {
             _ => None,
         };
         let integrator = self.integrator(&top);
-        let uncertainty = self.uncertainty(&top, dof, robot.is_some());
-        let trajectory = self.trajectory(&top, dof, robot.is_some());
-        let (kp, kv, learning, pso, cases) = if robot.is_some() {
-            let (kp, kv) = self.feedback(&top, dof);
-            (
-                kp,
-                kv,
-                self.learning(&top, dof),
-                self.pso(&top, dof),
-                self.cases(&top, dof),
-            )
-        } else {
-            (None, None, None, None, None)
-        };
+        let uncertainty = self.uncertainty(&top, dof);
+        let trajectory = self.trajectory(&top, dof);
+        let (kp, kv) = self.feedback(&top, dof);
+        let learning = self.learning(&top, dof);
+        let pso = self.pso(&top, dof);
+        let cases = self.cases(&top, dof);
         let error_bound = self.number(
             &top,
             "error_bound",
@@ -704,7 +698,7 @@ impl Reader<'_> {
         }
     }
 
-    fn uncertainty(&mut self, top: &Fields<'_>, dof: usize, known: bool) -> Option<Uncertainty> {
+    fn uncertainty(&mut self, top: &Fields<'_>, dof: usize) -> Option<Uncertainty> {
         let Some(node) = top.get("uncertainty") else {
             return Some(Uncertainty {
                 mass_scale: vec![1.0; dof],
@@ -713,18 +707,14 @@ impl Reader<'_> {
         };
         let fields = self.fields(node, "uncertainty", &["mass_scale", "payload"])?;
         let positive = |x: f64| x > 0.0 && x.is_finite();
-        let mass_scale = if known {
-            self.vector(
-                &fields,
-                "mass_scale",
-                dof,
-                Some(1.0),
-                "a positive mass factor",
-                positive,
-            )
-        } else {
-            Some(Vec::new())
-        };
+        let mass_scale = self.vector(
+            &fields,
+            "mass_scale",
+            dof,
+            Some(1.0),
+            "a positive mass factor",
+            positive,
+        );
         let payload = match fields.get("payload") {
             None => Some(None),
             Some(node) => {
@@ -746,7 +736,7 @@ impl Reader<'_> {
         })
     }
 
-    fn trajectory(&mut self, top: &Fields<'_>, dof: usize, known: bool) -> Option<TrajectorySpec> {
+    fn trajectory(&mut self, top: &Fields<'_>, dof: usize) -> Option<TrajectorySpec> {
         let node = self.required(
             top,
             "trajectory",
@@ -764,9 +754,6 @@ impl Reader<'_> {
                 "goal_acceleration",
             ],
         )?;
-        if !known {
-            return None;
-        }
         let finite = f64::is_finite;
         let start = self.vector(&fields, "start", dof, Some(0.0), "a joint position", finite);
         let goal = self.vector(&fields, "goal", dof, None, "a joint position", finite);

@@ -227,7 +227,16 @@ fn structural_mistakes_are_explained() {
 
 #[test]
 fn messages_are_lowercase_without_trailing_period() {
-    let m = messages("robot: x\ntrials: -3\n", &[]);
+    let m = messages(
+        "robot: x\ntrials: -3\npso: { w_u: -1, lower: [0, 0] }\ntrajectory: { goal: [1, 2] }\ncases: [{ name: a, schedule: pso }]\n",
+        &[],
+    );
+    // with an unknown robot the other fields are still checked
+    assert_eq!(m.len(), 3, "{m:?}");
+    assert!(
+        m[2].contains("pso.w_u: expected a weight >= 0, found -1"),
+        "{m:?}"
+    );
     for line in m {
         let message = line.rsplit(": ").next().unwrap();
         assert!(!line.ends_with('.'), "{line}");
