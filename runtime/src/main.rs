@@ -71,16 +71,16 @@ struct DynamicsArgs {
     /// Robot name (see `rodilc robots`)
     robot: String,
     /// Joint positions, comma separated (e.g. `--q 0.1,-0.2,0.3`)
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, num_args = 1.., required = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, required = true)]
     q: Vec<f64>,
     /// Joint velocities (default zero)
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, num_args = 1..)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     qd: Vec<f64>,
     /// Joint accelerations: also print the inverse dynamics `Qu`
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, num_args = 1..)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     qdd: Option<Vec<f64>>,
     /// Joint torques / forces: also print the forward dynamics `qdd`
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, num_args = 1..)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     tau: Option<Vec<f64>>,
 }
 
