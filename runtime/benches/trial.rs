@@ -1,7 +1,7 @@
 //! One 5 s trial at 1 ms of the paper's robot (SPEC §4), simulated for one
-//! candidate gain (`f64`), and for four at once (`wide::f64x4`, one per lane,
-//! how the swarm is evaluated). Trials per second = 1 / time (f64) or
-//! 4 / time (f64x4).
+//! candidate gain (`f64`), for four at once (`wide::f64x4`, one per lane) and
+//! for eight (`F64x8`, how the swarm is evaluated). Trials per second =
+//! lanes / time.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use generated::{RobotModel, RobotVisitor};
@@ -44,6 +44,11 @@ impl RobotVisitor for Bench<'_> {
     fn visit<R: RobotModel<N>, const N: usize>(self) {
         bench_scalar::<R, f64, N>(self.0, &self.1, "trial_5s_1ms/f64_one_candidate");
         bench_scalar::<R, wide::f64x4, N>(self.0, &self.1, "trial_5s_1ms/f64x4_four_candidates");
+        bench_scalar::<R, runtime::lanes::F64x8, N>(
+            self.0,
+            &self.1,
+            "trial_5s_1ms/f64x8_eight_candidates",
+        );
     }
 }
 

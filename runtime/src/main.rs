@@ -71,7 +71,12 @@ struct DynamicsArgs {
     /// Robot name (see `rodilc robots`)
     robot: String,
     /// Joint positions, comma separated (e.g. `--q 0.1,-0.2,0.3`)
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, required = true)]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        required = true
+    )]
     q: Vec<f64>,
     /// Joint velocities (default zero)
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]

@@ -430,6 +430,10 @@ fn out_of_bounds<S: Lanes, const N: usize>(
     if integrator_failed {
         return [true; MAX_LANES];
     }
+    // fast path: every lane inside (one vector comparison per value)
+    if S::all_within(q, limits.max_position) && S::all_within(qd, limits.max_velocity) {
+        return [false; MAX_LANES];
+    }
     let mut bad = [false; MAX_LANES];
     for i in 0..N {
         let (position, velocity) = (q[i].to_lanes(), qd[i].to_lanes());

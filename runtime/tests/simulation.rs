@@ -9,7 +9,7 @@ use runtime::control::LearningLaw;
 use runtime::integrator::{
     rk4_step, DormandPrinceSettings, IntegrationMethod, ZeroOrderHoldIntegrator,
 };
-use runtime::lanes::MAX_LANES;
+use runtime::lanes::{F64x8, MAX_LANES};
 use runtime::plant::{true_params, Uncertainty};
 use runtime::trial::{empty_series, BatchSimulator, NoRecording};
 use wide::f64x4;
@@ -130,6 +130,13 @@ fn simd_lanes_equal_the_same_candidate_simulated_alone() {
         let alone = sim.simulate(&inputs, &[*g], &mut NoRecording);
         assert_eq!(batch[lane], alone[0], "lane {lane}");
     }
+    // eight lanes compute exactly what four do
+    let wide8 =
+        BatchSimulator::<TwoLinkArm, F64x8, 2>::new(&nominal(), &heavier(), sim.settings().clone());
+    let eight: Vec<[f64; 2]> = gains.iter().chain(gains.iter().rev()).copied().collect();
+    let batch8 = wide8.simulate(&inputs, &eight, &mut NoRecording);
+    assert_eq!(batch8[..4], batch[..4]);
+    assert_eq!(batch8[4], batch[3]);
     // the scalar f64 path differs only by rounding (std vs SIMD sin/cos)
     let scalar =
         BatchSimulator::<TwoLinkArm, f64, 2>::new(&nominal(), &heavier(), sim.settings().clone());
