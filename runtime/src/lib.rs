@@ -2,3 +2,4 @@
 //! (SPEC §3–§5).
 
 pub mod observer;
+pub mod urdf;
