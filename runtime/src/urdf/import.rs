@@ -326,7 +326,7 @@ impl<'a> Converter<'a> {
                     doc.links[link].at,
                     format!("link `{}`", urdf.links[link].name),
                     format!(
-                        "is the child of {} joints ({}): closed loops and links with several parents are not supported; a URDF must be a tree",
+                        "has {} parent joints ({}): closed loops and links with several parents are not supported; a URDF must be a tree",
                         joints.len(),
                         list.join(", ")
                     ),
@@ -402,7 +402,12 @@ impl<'a> Converter<'a> {
                 format!(
                     "joints {} form a closed loop through links {}; only open chains (trees) are supported",
                     joints.join(" -> "),
-                    cycle.iter().rev().map(|&l| format!("`{}`", self.link_name(l))).collect::<Vec<_>>().join(", ")
+                    cycle
+                        .iter()
+                        .rev()
+                        .map(|&l| format!("`{}`", self.urdf.joints[joint_of(l)].parent.link))
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 ),
             ));
         }
