@@ -6,6 +6,7 @@
 mod common;
 
 use common::{assert_close, fixture, max_relative_difference, Tree};
+use model_gen::derive::{derive, DeriveOptions};
 use model_gen::model::{JointKind, Robot};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -102,13 +103,60 @@ fn random_states(robot: &Robot, seed: u64) -> Vec<(Vec<f64>, Vec<f64>, Vec<f64>)
         .collect()
 }
 
-/// The imported model (evaluated by Newton–Euler over its world-aligned frames)
-/// against the URDF's own frames.
+/// The imported model, evaluated by model-gen's derivation (the Rodrigues
+/// approach, interpreted), against Newton–Euler on the URDF's own frames.
 #[test]
 fn imported_dynamics_match_newton_euler_on_the_urdf_frames() {
     for (c, case) in CASES.iter().enumerate() {
         let imported = import(case);
         assert_eq!(imported.joint_names, case.chain, "{}", case.file);
+        let urdf = reference(case);
+        let derivation = derive(&imported.robot, &DeriveOptions::default());
+        let params = imported.robot.nominal_params();
+        let mut worst = 0.0f64;
+        for (q, qd, qdd) in random_states(&imported.robot, 100 + c as u64) {
+            let what = |name: &str| format!("{} (tip {:?}) {name} at q = {q:?}", case.file, case.tip);
+            let e = derivation.evaluate(&params, &q, &qd, &qdd, &[]);
+            let m_ref = urdf.mass_matrix(&q);
+            let m: Vec<f64> = (0..q.len()).flat_map(|col| e.mass_matrix.iter().map(move |row| row[col])).collect();
+            assert_close(&what("a(q)"), &m, m_ref.as_slice(), TOLERANCE);
+            let k_ref = urdf.coriolis_centrifugal(&q, &qd);
+            let k_from_christoffel: Vec<f64> = (0..q.len())
+                .map(|c| {
+                    let mut sum = 0.0;
+                    for a in 0..q.len() {
+                        for b in 0..q.len() {
+                            sum += e.christoffel[a][b][c] * qd[a] * qd[b];
+                        }
+                    }
+                    sum
+                })
+                .collect();
+            assert_close(&what("K"), &e.coriolis_centrifugal, k_ref.as_slice(), TOLERANCE);
+            assert_close(&what("sum Gamma qd qd"), &k_from_christoffel, k_ref.as_slice(), TOLERANCE);
+            let g_ref = urdf.gravity_force(&q);
+            assert_close(&what("Qg"), &e.gravity, g_ref.as_slice(), TOLERANCE);
+            let tau_ref = urdf.inverse_dynamics(&q, &qd, &qdd, true);
+            assert_close(&what("Qu"), &e.inverse_dynamics, tau_ref.as_slice(), TOLERANCE);
+            let t_ref = urdf.kinetic_energy(&q, &qd);
+            assert_close(&what("T"), &[e.kinetic_energy], &[t_ref], TOLERANCE);
+            worst = worst
+                .max(max_relative_difference(&m, m_ref.as_slice()))
+                .max(max_relative_difference(&e.coriolis_centrifugal, k_ref.as_slice()))
+                .max(max_relative_difference(&k_from_christoffel, k_ref.as_slice()))
+                .max(max_relative_difference(&e.gravity, g_ref.as_slice()))
+                .max(max_relative_difference(&e.inverse_dynamics, tau_ref.as_slice()));
+        }
+        eprintln!("{} tip {:?}: model-gen vs URDF Newton-Euler, worst relative difference {worst:e}", case.file, case.tip);
+    }
+}
+
+/// The same comparison with the imported model evaluated by Newton–Euler over
+/// its own world-aligned frames (independent of model-gen's derivation).
+#[test]
+fn imported_frames_match_newton_euler_on_the_urdf_frames() {
+    for (c, case) in CASES.iter().enumerate() {
+        let imported = import(case);
         let urdf = reference(case);
         let model = Tree::from_robot(&imported.robot);
         let mut worst = 0.0f64;
@@ -132,7 +180,7 @@ fn imported_dynamics_match_newton_euler_on_the_urdf_frames() {
                 .max(max_relative_difference(g.as_slice(), g_ref.as_slice()))
                 .max(max_relative_difference(tau.as_slice(), tau_ref.as_slice()));
         }
-        eprintln!("{} tip {:?}: worst relative difference {worst:e}", case.file, case.tip);
+        eprintln!("{} tip {:?}: converted frames vs URDF frames, worst relative difference {worst:e}", case.file, case.tip);
     }
 }
 
