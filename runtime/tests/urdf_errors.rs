@@ -10,7 +10,9 @@ use std::path::Path;
 fn error_of(file: &str, options: &ImportOptions) -> String {
     match import_urdf_file(&fixture(file), options) {
         Ok(_) => panic!("{file} imported without error"),
-        Err(e) => e.to_string().replace(&fixture(file).display().to_string(), file),
+        Err(e) => e
+            .to_string()
+            .replace(&fixture(file).display().to_string(), file),
     }
 }
 
@@ -65,7 +67,10 @@ fn missing_inertial_on_a_moving_link() {
         "",
     );
     let message = inline_error(&text, &default()).to_string();
-    assert!(message.starts_with("inline.urdf:4:3: link `link2`: moved by joint `j2`"), "{message}");
+    assert!(
+        message.starts_with("inline.urdf:4:3: link `link2`: moved by joint `j2`"),
+        "{message}"
+    );
     assert!(message.contains("it has zero mass"), "{message}");
 }
 
@@ -120,7 +125,10 @@ fn a_cycle_of_joints_is_a_closed_loop() {
         "",
     );
     let message = inline_error(&self_loop, &default()).to_string();
-    assert!(message.contains("joint `j2`: connects link `link2` to itself"), "{message}");
+    assert!(
+        message.contains("joint `j2`: connects link `link2` to itself"),
+        "{message}"
+    );
 }
 
 #[test]
@@ -130,7 +138,12 @@ fn floating_planar_and_mimic_are_refused_together() {
     assert_eq!(lines.len(), 4, "{message}");
     assert_eq!(lines[0], "3 problems in invalid_unsupported_joints.urdf:");
     assert!(lines[1].starts_with("invalid_unsupported_joints.urdf:10:3: joint `world_to_base`: floating joints are not supported"), "{message}");
-    assert!(lines[2].starts_with("invalid_unsupported_joints.urdf:13:3: joint `slider`: planar joints are not supported"), "{message}");
+    assert!(
+        lines[2].starts_with(
+            "invalid_unsupported_joints.urdf:13:3: joint `slider`: planar joints are not supported"
+        ),
+        "{message}"
+    );
     assert_eq!(
         lines[3],
         "invalid_unsupported_joints.urdf:23:5: joint `j3` <mimic>: mimic joints are not supported: every joint of the chain must be an independent coordinate"
@@ -153,7 +166,10 @@ fn a_branching_tree_without_tip_lists_the_candidates() {
         "branching_tree.urdf: robot: the kinematic tree branches below `base`, so the chain is ambiguous; choose it with --tip, candidate tips are `left_fore`, `right_fore`"
     );
     let message = error_of("branching_tree.urdf", &tip("hand"));
-    assert!(message.contains("--tip `hand`: no such link; the links are base, camera_link, head,"), "{message}");
+    assert!(
+        message.contains("--tip `hand`: no such link; the links are base, camera_link, head,"),
+        "{message}"
+    );
     let message = error_of(
         "branching_tree.urdf",
         &ImportOptions {
@@ -167,7 +183,14 @@ fn a_branching_tree_without_tip_lists_the_candidates() {
         "{message}"
     );
     // A tip reached only through fixed joints has nothing to move.
-    let message = error_of("branching_tree.urdf", &ImportOptions { base: Some("torso".into()), tip: Some("camera_link".into()), name: None });
+    let message = error_of(
+        "branching_tree.urdf",
+        &ImportOptions {
+            base: Some("torso".into()),
+            tip: Some("camera_link".into()),
+            name: None,
+        },
+    );
     assert!(message.contains("link `camera_link`: no revolute, continuous or prismatic joint between the base `torso` and the tip"), "{message}");
 }
 
@@ -182,7 +205,10 @@ fn structural_mistakes_are_all_reported() {
 </robot>"#;
     let err = inline_error(text, &default());
     let problems = err.problems();
-    let rendered: Vec<String> = problems.iter().map(|p| format!("{}: {}: {}", p.location.unwrap(), p.element, p.message)).collect();
+    let rendered: Vec<String> = problems
+        .iter()
+        .map(|p| format!("{}: {}: {}", p.location.unwrap(), p.element, p.message))
+        .collect();
     assert_eq!(
         rendered,
         [
@@ -213,7 +239,10 @@ fn bad_values_are_named() {
         "",
     );
     let message = inline_error(&swapped, &default()).to_string();
-    assert!(message.contains("joint `j2` <limit>: lower=\"0.5\" is above upper=\"-0.5\"; swap them"), "{message}");
+    assert!(
+        message.contains("joint `j2` <limit>: lower=\"0.5\" is above upper=\"-0.5\"; swap them"),
+        "{message}"
+    );
 
     let negative_velocity = chain_with(
         INERTIAL,
@@ -221,11 +250,17 @@ fn bad_values_are_named() {
         "",
     );
     let message = inline_error(&negative_velocity, &default()).to_string();
-    assert!(message.contains("joint `j2` <limit>: velocity=\"-3\" is negative; limits are magnitudes"), "{message}");
+    assert!(
+        message.contains("joint `j2` <limit>: velocity=\"-3\" is negative; limits are magnitudes"),
+        "{message}"
+    );
 
     let not_a_number = chain_with(INERTIAL, &JOINT2.replace("0 0 0.3", "0 zero 0.3"), "");
     let message = inline_error(&not_a_number, &default()).to_string();
-    assert!(message.starts_with("inline.urdf: robot: urdf-rs cannot read the file:"), "{message}");
+    assert!(
+        message.starts_with("inline.urdf: robot: urdf-rs cannot read the file:"),
+        "{message}"
+    );
 
     let bad_rotor = chain_with(
         INERTIAL,
@@ -235,28 +270,48 @@ fn bad_values_are_named() {
     )
     .replace("<robot name=\"r\">", "<robot name=\"r\" xmlns:drake=\"http://drake.mit.edu\">");
     let message = inline_error(&bad_rotor, &default()).to_string();
-    assert!(message.contains("transmission `t` <drake:rotor_inertia>: value=\"lots\" is not a nonnegative number"), "{message}");
+    assert!(
+        message.contains(
+            "transmission `t` <drake:rotor_inertia>: value=\"lots\" is not a nonnegative number"
+        ),
+        "{message}"
+    );
 
     let bad_name = ImportOptions {
         name: Some("My Arm".to_string()),
         ..default()
     };
     let message = inline_error(&chain_with(INERTIAL, JOINT2, ""), &bad_name).to_string();
-    assert!(message.contains("--name `My Arm`: expected a snake_case identifier"), "{message}");
+    assert!(
+        message.contains("--name `My Arm`: expected a snake_case identifier"),
+        "{message}"
+    );
 }
 
 #[test]
 fn not_a_urdf() {
-    let err = inline_error("<robot name=\"r\">\n  <link name=\"a\">\n</robot>", &default());
+    let err = inline_error(
+        "<robot name=\"r\">\n  <link name=\"a\">\n</robot>",
+        &default(),
+    );
     let p = &err.problems()[0];
     assert!(p.message.starts_with("malformed XML"), "{p:?}");
     assert_eq!(p.location.map(|l| l.line), Some(3));
 
-    let err = inline_error("<?xml version=\"1.0\"?>\n<sdf version=\"1.7\"><model name=\"m\"/></sdf>", &default());
-    assert_eq!(err.to_string(), "inline.urdf:2:1: <sdf>: the root element must be <robot>; is this a URDF file?");
+    let err = inline_error(
+        "<?xml version=\"1.0\"?>\n<sdf version=\"1.7\"><model name=\"m\"/></sdf>",
+        &default(),
+    );
+    assert_eq!(
+        err.to_string(),
+        "inline.urdf:2:1: <sdf>: the root element must be <robot>; is this a URDF file?"
+    );
 
     let err = inline_error("", &default());
-    assert_eq!(err.to_string(), "inline.urdf: xml: the file has no <robot> element; is this a URDF file?");
+    assert_eq!(
+        err.to_string(),
+        "inline.urdf: xml: the file has no <robot> element; is this a URDF file?"
+    );
 
     let xacro = r#"<robot name="r" xmlns:xacro="http://www.ros.org/wiki/xacro">
   <xacro:property name="l" value="0.3"/>
@@ -273,7 +328,12 @@ fn not_a_urdf() {
     );
 
     let missing = import_urdf_file(Path::new("/nonexistent/arm.urdf"), &default()).unwrap_err();
-    assert!(missing.to_string().starts_with("/nonexistent/arm.urdf: cannot read the file:"), "{missing}");
+    assert!(
+        missing
+            .to_string()
+            .starts_with("/nonexistent/arm.urdf: cannot read the file:"),
+        "{missing}"
+    );
 }
 
 /// Every prefix of a valid file, and a few corruptions of it, give an error or

@@ -92,12 +92,18 @@ fn random_states(robot: &Robot, seed: u64) -> Vec<(Vec<f64>, Vec<f64>, Vec<f64>)
                 .links
                 .iter()
                 .map(|l| match l.joint.kind {
-                    JointKind::Revolute => rng.random_range(-std::f64::consts::PI..std::f64::consts::PI),
+                    JointKind::Revolute => {
+                        rng.random_range(-std::f64::consts::PI..std::f64::consts::PI)
+                    }
                     JointKind::Prismatic => rng.random_range(-0.5..0.5),
                 })
                 .collect();
-            let qd = (0..robot.dof()).map(|_| rng.random_range(-2.0..2.0)).collect();
-            let qdd = (0..robot.dof()).map(|_| rng.random_range(-3.0..3.0)).collect();
+            let qd = (0..robot.dof())
+                .map(|_| rng.random_range(-2.0..2.0))
+                .collect();
+            let qdd = (0..robot.dof())
+                .map(|_| rng.random_range(-3.0..3.0))
+                .collect();
             (q, qd, qdd)
         })
         .collect()
@@ -115,10 +121,13 @@ fn imported_dynamics_match_newton_euler_on_the_urdf_frames() {
         let params = imported.robot.nominal_params();
         let mut worst = 0.0f64;
         for (q, qd, qdd) in random_states(&imported.robot, 100 + c as u64) {
-            let what = |name: &str| format!("{} (tip {:?}) {name} at q = {q:?}", case.file, case.tip);
+            let what =
+                |name: &str| format!("{} (tip {:?}) {name} at q = {q:?}", case.file, case.tip);
             let e = derivation.evaluate(&params, &q, &qd, &qdd, &[]);
             let m_ref = urdf.mass_matrix(&q);
-            let m: Vec<f64> = (0..q.len()).flat_map(|col| e.mass_matrix.iter().map(move |row| row[col])).collect();
+            let m: Vec<f64> = (0..q.len())
+                .flat_map(|col| e.mass_matrix.iter().map(move |row| row[col]))
+                .collect();
             assert_close(&what("a(q)"), &m, m_ref.as_slice(), TOLERANCE);
             let k_ref = urdf.coriolis_centrifugal(&q, &qd);
             let k_from_christoffel: Vec<f64> = (0..q.len())
@@ -132,22 +141,49 @@ fn imported_dynamics_match_newton_euler_on_the_urdf_frames() {
                     sum
                 })
                 .collect();
-            assert_close(&what("K"), &e.coriolis_centrifugal, k_ref.as_slice(), TOLERANCE);
-            assert_close(&what("sum Gamma qd qd"), &k_from_christoffel, k_ref.as_slice(), TOLERANCE);
+            assert_close(
+                &what("K"),
+                &e.coriolis_centrifugal,
+                k_ref.as_slice(),
+                TOLERANCE,
+            );
+            assert_close(
+                &what("sum Gamma qd qd"),
+                &k_from_christoffel,
+                k_ref.as_slice(),
+                TOLERANCE,
+            );
             let g_ref = urdf.gravity_force(&q);
             assert_close(&what("Qg"), &e.gravity, g_ref.as_slice(), TOLERANCE);
             let tau_ref = urdf.inverse_dynamics(&q, &qd, &qdd, true);
-            assert_close(&what("Qu"), &e.inverse_dynamics, tau_ref.as_slice(), TOLERANCE);
+            assert_close(
+                &what("Qu"),
+                &e.inverse_dynamics,
+                tau_ref.as_slice(),
+                TOLERANCE,
+            );
             let t_ref = urdf.kinetic_energy(&q, &qd);
             assert_close(&what("T"), &[e.kinetic_energy], &[t_ref], TOLERANCE);
             worst = worst
                 .max(max_relative_difference(&m, m_ref.as_slice()))
-                .max(max_relative_difference(&e.coriolis_centrifugal, k_ref.as_slice()))
-                .max(max_relative_difference(&k_from_christoffel, k_ref.as_slice()))
+                .max(max_relative_difference(
+                    &e.coriolis_centrifugal,
+                    k_ref.as_slice(),
+                ))
+                .max(max_relative_difference(
+                    &k_from_christoffel,
+                    k_ref.as_slice(),
+                ))
                 .max(max_relative_difference(&e.gravity, g_ref.as_slice()))
-                .max(max_relative_difference(&e.inverse_dynamics, tau_ref.as_slice()));
+                .max(max_relative_difference(
+                    &e.inverse_dynamics,
+                    tau_ref.as_slice(),
+                ));
         }
-        eprintln!("{} tip {:?}: model-gen vs URDF Newton-Euler, worst relative difference {worst:e}", case.file, case.tip);
+        eprintln!(
+            "{} tip {:?}: model-gen vs URDF Newton-Euler, worst relative difference {worst:e}",
+            case.file, case.tip
+        );
     }
 }
 
@@ -161,10 +197,16 @@ fn imported_frames_match_newton_euler_on_the_urdf_frames() {
         let model = Tree::from_robot(&imported.robot);
         let mut worst = 0.0f64;
         for (q, qd, qdd) in random_states(&imported.robot, 100 + c as u64) {
-            let what = |name: &str| format!("{} (tip {:?}) {name} at q = {q:?}", case.file, case.tip);
+            let what =
+                |name: &str| format!("{} (tip {:?}) {name} at q = {q:?}", case.file, case.tip);
             let m_ref = urdf.mass_matrix(&q);
             let m = model.mass_matrix(&q);
-            assert_close(&what("mass matrix"), m.as_slice(), m_ref.as_slice(), TOLERANCE);
+            assert_close(
+                &what("mass matrix"),
+                m.as_slice(),
+                m_ref.as_slice(),
+                TOLERANCE,
+            );
             let k_ref = urdf.coriolis_centrifugal(&q, &qd);
             let k = model.coriolis_centrifugal(&q, &qd);
             assert_close(&what("K"), k.as_slice(), k_ref.as_slice(), TOLERANCE);
@@ -180,7 +222,10 @@ fn imported_frames_match_newton_euler_on_the_urdf_frames() {
                 .max(max_relative_difference(g.as_slice(), g_ref.as_slice()))
                 .max(max_relative_difference(tau.as_slice(), tau_ref.as_slice()));
         }
-        eprintln!("{} tip {:?}: converted frames vs URDF frames, worst relative difference {worst:e}", case.file, case.tip);
+        eprintln!(
+            "{} tip {:?}: converted frames vs URDF frames, worst relative difference {worst:e}",
+            case.file, case.tip
+        );
     }
 }
 
@@ -194,12 +239,20 @@ fn the_reference_obeys_energy_identities() {
         let imported = import(case);
         let tree = reference(case);
         let n = tree.dof;
-        for (q, qd, _) in random_states(&imported.robot, 200 + c as u64).into_iter().take(5) {
+        for (q, qd, _) in random_states(&imported.robot, 200 + c as u64)
+            .into_iter()
+            .take(5)
+        {
             let m = tree.mass_matrix(&q);
             let qd_vec = nalgebra::DVector::from_vec(qd.clone());
             let two_t = (qd_vec.transpose() * &m * &qd_vec)[0];
             let t = tree.kinetic_energy(&q, &qd);
-            assert!((two_t - 2.0 * t).abs() < 1e-11 * t.abs().max(1.0), "{}: {two_t} vs 2 T = {}", case.file, 2.0 * t);
+            assert!(
+                (two_t - 2.0 * t).abs() < 1e-11 * t.abs().max(1.0),
+                "{}: {two_t} vs 2 T = {}",
+                case.file,
+                2.0 * t
+            );
             assert!((&m - m.transpose()).abs().max() < 1e-12);
 
             let shifted = |k: usize, d: f64| {
@@ -210,8 +263,16 @@ fn the_reference_obeys_energy_identities() {
             let g = tree.gravity_force(&q);
             let k_terms = tree.coriolis_centrifugal(&q, &qd);
             for k in 0..n {
-                let dv = (tree.potential_energy(&shifted(k, h)) - tree.potential_energy(&shifted(k, -h))) / (2.0 * h);
-                assert!((g[k] + dv).abs() < 1e-6 * dv.abs().max(1.0), "{}: Qg[{k}] = {} vs -dV/dq = {}", case.file, g[k], -dv);
+                let dv = (tree.potential_energy(&shifted(k, h))
+                    - tree.potential_energy(&shifted(k, -h)))
+                    / (2.0 * h);
+                assert!(
+                    (g[k] + dv).abs() < 1e-6 * dv.abs().max(1.0),
+                    "{}: Qg[{k}] = {} vs -dV/dq = {}",
+                    case.file,
+                    g[k],
+                    -dv
+                );
             }
             // (da/dt) qd along qd, and the gradient of qd^T a qd.
             let q_plus: Vec<f64> = q.iter().zip(&qd).map(|(a, b)| a + h * b).collect();
@@ -260,7 +321,12 @@ fn serial_fixture_converts_frames_into_base_axes() {
     let o1 = t1.fixed_view::<3, 1>(0, 3).into_owned();
     let o2 = t2.fixed_view::<3, 1>(0, 3).into_owned();
     assert_close("rho_11", &robot.links[0].joint.origin, o1.as_slice(), 1e-15);
-    assert_close("rho_22", &robot.links[1].joint.origin, (o2 - o1).as_slice(), 1e-15);
+    assert_close(
+        "rho_22",
+        &robot.links[1].joint.origin,
+        (o2 - o1).as_slice(),
+        1e-15,
+    );
     // e_2: (0, 0.6, 0.8) in the upper_arm frame, rotated into base axes.
     let e2 = t2.fixed_view::<3, 3>(0, 0) * nalgebra::Vector3::new(0.0, 0.6, 0.8);
     assert_close("e_2", &robot.links[1].joint.axis, e2.as_slice(), 1e-15);
@@ -274,11 +340,13 @@ fn serial_fixture_converts_frames_into_base_axes() {
         (Some(-1.9), Some(1.7), Some(2.4), Some(60.0))
     );
     // The inertia tensor is rotated, not just copied: rotating back recovers the URDF's.
-    let r = t1.fixed_view::<3, 3>(0, 0) * *nalgebra::Rotation3::from_euler_angles(0.3, -0.2, 0.5).matrix();
+    let r = t1.fixed_view::<3, 3>(0, 0)
+        * *nalgebra::Rotation3::from_euler_angles(0.3, -0.2, 0.5).matrix();
     let j = robot.links[0].body.inertia;
     let j_world = nalgebra::Matrix3::from_fn(|a, b| j[a][b]);
     let local = r.transpose() * j_world * r;
-    let expected = nalgebra::Matrix3::new(0.05, 0.004, -0.003, 0.004, 0.06, 0.002, -0.003, 0.002, 0.04);
+    let expected =
+        nalgebra::Matrix3::new(0.05, 0.004, -0.003, 0.004, 0.06, 0.002, -0.003, 0.002, 0.04);
     assert!((local - expected).abs().max() < 1e-15, "{local}");
 }
 
@@ -290,7 +358,15 @@ fn fixed_links_merge_and_armature_and_limits_are_read() {
     let names: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
     assert_eq!(names, ["carriage", "turret_link", "boom", "wrist_link"]);
     let kinds: Vec<JointKind> = robot.links.iter().map(|l| l.joint.kind).collect();
-    assert_eq!(kinds, [JointKind::Prismatic, JointKind::Revolute, JointKind::Prismatic, JointKind::Revolute]);
+    assert_eq!(
+        kinds,
+        [
+            JointKind::Prismatic,
+            JointKind::Revolute,
+            JointKind::Prismatic,
+            JointKind::Revolute
+        ]
+    );
     // carriage + column; turret_link + massless bracket + boom_mount.
     let masses: Vec<f64> = robot.links.iter().map(|l| l.body.mass).collect();
     assert_close("masses", &masses, &[6.0 + 2.5, 1.8 + 0.5, 0.9, 0.4], 1e-15);
@@ -298,9 +374,15 @@ fn fixed_links_merge_and_armature_and_limits_are_read() {
     assert_eq!(armature, [0.3, 0.5, 0.0, 0.0]);
     // Continuous: no position limits, velocity and effort kept.
     let turret = &robot.links[1].joint.limits;
-    assert_eq!((turret.lower, turret.upper, turret.velocity, turret.effort), (None, None, Some(3.0), Some(30.0)));
+    assert_eq!(
+        (turret.lower, turret.upper, turret.velocity, turret.effort),
+        (None, None, Some(3.0), Some(30.0))
+    );
     let extend = &robot.links[2].joint.limits;
-    assert_eq!((extend.lower, extend.upper, extend.velocity, extend.effort), (Some(0.0), Some(0.4), Some(0.5), Some(50.0)));
+    assert_eq!(
+        (extend.lower, extend.upper, extend.velocity, extend.effort),
+        (Some(0.0), Some(0.4), Some(0.5), Some(50.0))
+    );
     // The merged centre of mass is the mass-weighted mean of the parts, in base axes.
     let t_carriage = rotation([0.2, 0.0, 0.1], [0.0, 0.0, 0.4]);
     let c_carriage = t_carriage * nalgebra::Vector4::new(0.02, -0.01, 0.03, 1.0);
@@ -318,15 +400,30 @@ fn off_chain_branches_are_held_and_reported() {
     let robot = &imported.robot;
     // torso + head + the whole right arm (held at q = 0); left_fore + left_tool.
     let masses: Vec<f64> = robot.links.iter().map(|l| l.body.mass).collect();
-    assert_close("masses", &masses, &[10.0 + 1.5 + 2.0 + 0.8, 2.2, 1.1 + 0.3], 1e-15);
+    assert_close(
+        "masses",
+        &masses,
+        &[10.0 + 1.5 + 2.0 + 0.8, 2.2, 1.1 + 0.3],
+        1e-15,
+    );
     let notes = imported.notes.join("\n");
     assert!(
         notes.contains("joint `right_shoulder` is not on the chain from `base` to `left_fore`: it is held at its zero position and link `right_upper` is merged into the body of `torso`"),
         "{notes}"
     );
-    assert!(notes.contains("joint `right_slide` is not on the chain"), "{notes}");
+    assert!(
+        notes.contains("joint `right_slide` is not on the chain"),
+        "{notes}"
+    );
     // With --base torso, the torso and everything on it is fixed base.
     let from_torso = import(&CASES[4]);
     assert_eq!(from_torso.robot.dof(), 2);
-    assert!(from_torso.notes.iter().any(|n| n.contains("`torso`") && n.contains("fixed base")), "{:?}", from_torso.notes);
+    assert!(
+        from_torso
+            .notes
+            .iter()
+            .any(|n| n.contains("`torso`") && n.contains("fixed base")),
+        "{:?}",
+        from_torso.notes
+    );
 }

@@ -16,16 +16,24 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 pub fn fixture(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/fixtures/urdf").join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../tests/fixtures/urdf")
+        .join(name)
 }
 
 #[derive(Clone, Copy, Debug)]
 pub enum Motion {
     Fixed,
     /// Rotation about `axis` (unit, joint frame) by coordinate `dof`.
-    Revolute { axis: Vector3<f64>, dof: usize },
+    Revolute {
+        axis: Vector3<f64>,
+        dof: usize,
+    },
     /// Translation along `axis` (unit, joint frame) by coordinate `dof`.
-    Prismatic { axis: Vector3<f64>, dof: usize },
+    Prismatic {
+        axis: Vector3<f64>,
+        dof: usize,
+    },
 }
 
 #[derive(Clone, Debug)]
@@ -93,16 +101,28 @@ impl Tree {
     /// The whole subtree of the URDF below `base`, every link a body.
     /// `chain` lists the joints that are coordinates, in order; every other
     /// joint (fixed, or moving but off the chain) is held at zero.
-    pub fn from_urdf(urdf: &urdf_rs::Robot, base: &str, chain: &[&str], armature: &[(&str, f64)]) -> Tree {
+    pub fn from_urdf(
+        urdf: &urdf_rs::Robot,
+        base: &str,
+        chain: &[&str],
+        armature: &[(&str, f64)],
+    ) -> Tree {
         let mut bodies = Vec::new();
         let mut index: HashMap<String, usize> = HashMap::new();
         // Breadth first from the base, following joints whose parent is known.
         let mut frontier = vec![base.to_string()];
         while let Some(parent_link) = frontier.pop() {
             for joint in urdf.joints.iter().filter(|j| j.parent.link == parent_link) {
-                let link = urdf.links.iter().find(|l| l.name == joint.child.link).expect("child link");
+                let link = urdf
+                    .links
+                    .iter()
+                    .find(|l| l.name == joint.child.link)
+                    .expect("child link");
                 let axis = Vector3::from(joint.axis.xyz.0).normalize();
-                let motion = match (chain.iter().position(|c| *c == joint.name), &joint.joint_type) {
+                let motion = match (
+                    chain.iter().position(|c| *c == joint.name),
+                    &joint.joint_type,
+                ) {
                     (Some(dof), urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous) => {
                         Motion::Revolute { axis, dof }
                     }
@@ -112,7 +132,9 @@ impl Tree {
                 };
                 let inertial = &link.inertial;
                 let i = &inertial.inertia;
-                let local = Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz);
+                let local = Matrix3::new(
+                    i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
+                );
                 let frame = urdf_origin(inertial.origin.xyz.0, inertial.origin.rpy.0);
                 let r = rotation_of(&frame);
                 bodies.push(TreeBody {
@@ -131,7 +153,10 @@ impl Tree {
         let dof = chain.len();
         let mut arm = vec![0.0; dof];
         for (joint, value) in armature {
-            arm[chain.iter().position(|c| c == joint).expect("armature joint on the chain")] += value;
+            arm[chain
+                .iter()
+                .position(|c| c == joint)
+                .expect("armature joint on the chain")] += value;
         }
         Tree {
             bodies,
@@ -173,7 +198,13 @@ impl Tree {
         }
     }
 
-    fn kinematics(&self, q: &[f64], qd: &[f64], qdd: &[f64], base_acceleration: Vector3<f64>) -> Vec<State> {
+    fn kinematics(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        base_acceleration: Vector3<f64>,
+    ) -> Vec<State> {
         let mut states: Vec<State> = Vec::with_capacity(self.bodies.len());
         for body in &self.bodies {
             let (parent_pose, omega, alpha, v, a) = match body.parent {
@@ -181,7 +212,13 @@ impl Tree {
                     let s = &states[p];
                     (s.pose, s.omega, s.alpha, s.velocity, s.acceleration)
                 }
-                None => (Matrix4::identity(), Vector3::zeros(), Vector3::zeros(), Vector3::zeros(), base_acceleration),
+                None => (
+                    Matrix4::identity(),
+                    Vector3::zeros(),
+                    Vector3::zeros(),
+                    Vector3::zeros(),
+                    base_acceleration,
+                ),
             };
             let joint_frame = parent_pose * body.origin;
             let (motion, axis_local, rate, rate2) = match body.motion {
@@ -192,9 +229,12 @@ impl Tree {
                     qd[dof],
                     qdd[dof],
                 ),
-                Motion::Prismatic { axis, dof } => {
-                    (homogeneous(Matrix3::identity(), axis * q[dof]), axis, qd[dof], qdd[dof])
-                }
+                Motion::Prismatic { axis, dof } => (
+                    homogeneous(Matrix3::identity(), axis * q[dof]),
+                    axis,
+                    qd[dof],
+                    qdd[dof],
+                ),
             };
             let pose = joint_frame * motion;
             let axis = rotation_of(&joint_frame) * axis_local;
@@ -226,12 +266,25 @@ impl Tree {
     /// Centre of mass and inertia of body `i` in base coordinates.
     fn world_mass(&self, i: usize, pose: &Matrix4<f64>) -> (Vector3<f64>, Matrix3<f64>) {
         let r = rotation_of(pose);
-        (transform_point(pose, &self.bodies[i].com), r * self.bodies[i].inertia * r.transpose())
+        (
+            transform_point(pose, &self.bodies[i].com),
+            r * self.bodies[i].inertia * r.transpose(),
+        )
     }
 
     /// Joint forces `a(q) qdd + K(q, qd) - Qg(q)` (+ armature), by Newton–Euler.
-    pub fn inverse_dynamics(&self, q: &[f64], qd: &[f64], qdd: &[f64], with_gravity: bool) -> DVector<f64> {
-        let g = if with_gravity { self.gravity } else { Vector3::zeros() };
+    pub fn inverse_dynamics(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        with_gravity: bool,
+    ) -> DVector<f64> {
+        let g = if with_gravity {
+            self.gravity
+        } else {
+            Vector3::zeros()
+        };
         let states = self.kinematics(q, qd, qdd, -g);
         let n = self.bodies.len();
         // Wrench of each subtree about its body frame origin, base coordinates.
@@ -298,9 +351,12 @@ impl Tree {
         for (i, s) in states.iter().enumerate() {
             let (com, inertia) = self.world_mass(i, &s.pose);
             let v_com = s.velocity + s.omega.cross(&(com - translation_of(&s.pose)));
-            e += 0.5 * self.bodies[i].mass * v_com.norm_squared() + 0.5 * s.omega.dot(&(inertia * s.omega));
+            e += 0.5 * self.bodies[i].mass * v_com.norm_squared()
+                + 0.5 * s.omega.dot(&(inertia * s.omega));
         }
-        e + (0..self.dof).map(|k| 0.5 * self.armature[k] * qd[k] * qd[k]).sum::<f64>()
+        e + (0..self.dof)
+            .map(|k| 0.5 * self.armature[k] * qd[k] * qd[k])
+            .sum::<f64>()
     }
 
     /// `V = -sum m g . r_C`.
