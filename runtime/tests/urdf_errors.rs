@@ -175,7 +175,7 @@ fn a_branching_tree_without_tip_lists_the_candidates() {
         &ImportOptions {
             base: Some("left_upper".to_string()),
             tip: Some("right_fore".to_string()),
-            name: None,
+            ..ImportOptions::default()
         },
     );
     assert!(
@@ -188,7 +188,7 @@ fn a_branching_tree_without_tip_lists_the_candidates() {
         &ImportOptions {
             base: Some("torso".into()),
             tip: Some("camera_link".into()),
-            name: None,
+            ..ImportOptions::default()
         },
     );
     assert!(message.contains("link `camera_link`: no revolute, continuous or prismatic joint between the base `torso` and the tip"), "{message}");
@@ -283,7 +283,23 @@ fn bad_values_are_named() {
     };
     let message = inline_error(&chain_with(INERTIAL, JOINT2, ""), &bad_name).to_string();
     assert!(
-        message.contains("--name `My Arm`: expected a snake_case identifier"),
+        message.contains("--name `My Arm`: robot name `My Arm` is not a snake_case identifier; use lowercase ascii letters"),
+        "{message}"
+    );
+
+    // What only the robot-file validation sees is reported with the URDF names.
+    let flat = chain_with(
+        r#"<inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.05"/></inertial>"#,
+        JOINT2,
+        "",
+    );
+    let message = inline_error(&flat, &default()).to_string();
+    assert!(
+        message.starts_with("inline.urdf: link `link2` (moved by joint `j2`): the converted robot is invalid: links[1].body.inertia: inertia breaks the triangle inequality"),
+        "{message}"
+    );
+    assert!(
+        message.ends_with("check the <inertial> of this link and of the links fixed to it"),
         "{message}"
     );
 }

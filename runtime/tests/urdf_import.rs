@@ -73,7 +73,7 @@ fn import(case: &Case) -> ImportedRobot {
     let options = ImportOptions {
         base: case.base.map(str::to_string),
         tip: case.tip.map(str::to_string),
-        name: None,
+        ..ImportOptions::default()
     };
     import_urdf_file(&fixture(case.file), &options).unwrap_or_else(|e| panic!("{}: {e}", case.file))
 }

@@ -5,131 +5,44 @@ mod common;
 
 use common::{assert_close, fixture, Tree};
 use model_gen::derive::{derive, DeriveOptions};
-use model_gen::model::{Body, Joint, JointKind, JointLimits, Link, Robot, Shape};
+use model_gen::model::{Robot, Shape};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use runtime::urdf::export::{joint_name, robot_to_urdf};
 use runtime::urdf::{import_urdf_file, import_urdf_str, ImportOptions, ImportedRobot};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-fn tensor(xx: f64, yy: f64, zz: f64, xy: f64, xz: f64, yz: f64) -> [[f64; 3]; 3] {
-    [[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]
-}
+/// A robot exercising every feature the export writes, loaded like any robot
+/// file: frustum shapes along oblique directions, armature, a prismatic joint,
+/// partial and full limits, an explicit body with off-diagonal inertia, and
+/// gravity that is not `-z`.
+const TEST_ROBOT: &str = r#"
+name: export_test_arm
+gravity: [0.5, -0.2, -9.7]
+links:
+  - name: link1
+    joint: { type: revolute, axis: [0, 0, 1], origin: [0, 0, 0] }
+    armature: 1.0
+    frustum: { direction: [0, 0, 1], length: 0.5, base_radius: 0.05, tip_radius: 0.04, mass: 4.0 }
+  - name: link2
+    joint: { type: revolute, axis: [0, 1, 0], origin: [0, 0, 0.5],
+             limits: { lower: -1.2, upper: 2.3, velocity: 1.5, effort: 80 } }
+    armature: 0.7
+    frustum: { direction: [1, 0, 0], length: 0.4, base_radius: 0.04, tip_radius: 0.03, density: 2700 }
+  - name: slider
+    joint: { type: prismatic, axis: [1, -1, 1], origin: [0.4, 0.01, -0.02], limits: { lower: -0.1, upper: 0.25 } }
+    frustum: { direction: [1, -1, 1], length: 0.3, base_radius: 0.03, tip_radius: 0.02, mass: 0.7 }
+  - name: wrist
+    joint: { type: revolute, axis: [-0.6, 0, 0.8], origin: [0.1, 0.1, 0.1], limits: { velocity: 6.0 } }
+    armature: 0.05
+    body:
+      mass: 0.3
+      com: [0.0, 0.0, -0.03]
+      inertia: { xx: 0.0002, yy: 0.00025, zz: 0.0001, xy: 0.00001, xz: 0.0, yz: -0.00002 }
+"#;
 
-/// A robot exercising every feature the export writes: frustum shapes along
-/// oblique directions, armature, a prismatic joint, partial and full limits.
 fn test_robot() -> Robot {
-    let s = 1.0 / 3f64.sqrt();
-    let link = |name: &str, kind, axis, origin, limits, armature, body: Body, shape| Link {
-        name: name.to_string(),
-        joint: Joint {
-            kind,
-            axis,
-            origin,
-            limits,
-        },
-        armature,
-        body,
-        shape,
-    };
-    Robot {
-        name: "export_test_arm".to_string(),
-        source: PathBuf::from("robots/export_test_arm.yaml"),
-        gravity: [0.0, 0.0, -9.81],
-        links: vec![
-            link(
-                "link1",
-                JointKind::Revolute,
-                [0.0, 0.0, 1.0],
-                [0.0, 0.0, 0.0],
-                JointLimits::default(),
-                1.0,
-                Body {
-                    mass: 4.0,
-                    com: [0.0, 0.0, 0.2345],
-                    inertia: tensor(0.0791, 0.0791, 0.0041, 0.0, 0.0, 0.0),
-                },
-                Some(Shape::Frustum {
-                    direction: [0.0, 0.0, 1.0],
-                    length: 0.5,
-                    base_radius: 0.05,
-                    tip_radius: 0.04,
-                }),
-            ),
-            link(
-                "link2",
-                JointKind::Revolute,
-                [0.0, 1.0, 0.0],
-                [0.0, 0.0, 0.5],
-                JointLimits {
-                    lower: Some(-1.2),
-                    upper: Some(2.3),
-                    velocity: Some(1.5),
-                    effort: Some(80.0),
-                },
-                0.7,
-                Body {
-                    mass: 3.0,
-                    com: [0.18, 0.0, 0.0],
-                    inertia: tensor(0.0019, 0.0402, 0.0402, 0.0, 0.0, 0.0),
-                },
-                Some(Shape::Frustum {
-                    direction: [1.0, 0.0, 0.0],
-                    length: 0.4,
-                    base_radius: 0.04,
-                    tip_radius: 0.03,
-                }),
-            ),
-            link(
-                "slider",
-                JointKind::Prismatic,
-                [s, -s, s],
-                [0.4, 0.01, -0.02],
-                JointLimits {
-                    lower: Some(-0.1),
-                    upper: Some(0.25),
-                    velocity: None,
-                    effort: None,
-                },
-                0.0,
-                Body {
-                    mass: 0.7,
-                    com: [0.05, -0.05, 0.05],
-                    inertia: tensor(0.003, 0.004, 0.0035, 0.0002, -0.0001, 0.0003),
-                },
-                Some(Shape::Frustum {
-                    direction: [s, -s, s],
-                    length: 0.3,
-                    base_radius: 0.03,
-                    tip_radius: 0.02,
-                }),
-            ),
-            link(
-                "wrist",
-                JointKind::Revolute,
-                [-0.6, 0.0, 0.8],
-                [0.1, 0.1, 0.1],
-                JointLimits {
-                    lower: None,
-                    upper: None,
-                    velocity: Some(6.0),
-                    effort: None,
-                },
-                0.05,
-                Body {
-                    mass: 0.3,
-                    com: [0.0, 0.0, -0.03],
-                    inertia: tensor(0.0002, 0.00025, 0.0001, 0.00001, 0.0, -0.00002),
-                },
-                Some(Shape::Frustum {
-                    direction: [0.0, 0.0, -1.0],
-                    length: 0.08,
-                    base_radius: 0.02,
-                    tip_radius: 0.02,
-                }),
-            ),
-        ],
-    }
+    model_gen::load::load_robot_str(TEST_ROBOT, Path::new("robots/export_test_arm.yaml")).unwrap()
 }
 
 fn reimport(urdf: &str) -> ImportedRobot {
@@ -217,11 +130,12 @@ fn robot_to_urdf_to_robot_is_exact() {
         ["link1_joint", "link2_joint", "slider_joint", "wrist_joint"]
     );
     assert_same_model("robot -> URDF -> robot", &robot, &back.robot, 1e-12);
-    // Numbers are written in shortest round-trip form: most come back bit for bit.
+    // Numbers are written in shortest round-trip form: masses, tensors and
+    // armatures come back bit for bit. (Axes may move by an ulp: the loader
+    // normalises `[-0.5999999999999999, 0, 0.8]` to `[-0.6, 0, 0.8000000000000002]`.)
     for (a, b) in robot.links.iter().zip(&back.robot.links) {
         assert_eq!(a.body.mass, b.body.mass);
         assert_eq!(a.body.inertia, b.body.inertia);
-        assert_eq!(a.joint.axis, b.joint.axis);
         assert_eq!(a.armature, b.armature);
     }
     assert_same_dynamics("robot -> URDF -> robot", &robot, &back.robot, 1e-12);
@@ -241,6 +155,10 @@ fn exported_urdf_has_world_aligned_frames_exact_inertials_and_shapes() {
     let text = robot_to_urdf(&robot);
     let urdf = urdf_rs::read_from_string(&text).unwrap();
     assert_eq!(urdf.links.len(), 5);
+    assert!(
+        text.contains("<rodilc:gravity xyz=\"0.5 -0.2 -9.7\"/>"),
+        "{text}"
+    );
     assert_eq!(urdf.links[0].name, "base_link");
     let kinds: Vec<_> = urdf.joints.iter().map(|j| j.joint_type.clone()).collect();
     assert_eq!(
@@ -292,7 +210,8 @@ fn exported_urdf_has_world_aligned_frames_exact_inertials_and_shapes() {
             tip_radius,
         }) = robot.links[i].shape
         else {
-            unreachable!()
+            assert!(link.visual.is_empty() && link.collision.is_empty());
+            continue;
         };
         assert_eq!((link.visual.len(), link.collision.len()), (1, 1));
         let visual = &link.visual[0];
@@ -324,7 +243,15 @@ fn exported_urdf_has_world_aligned_frames_exact_inertials_and_shapes() {
 /// exported URDF has the same dynamics as the original, on its own frames.
 #[test]
 fn urdf_to_robot_to_urdf_preserves_the_dynamics() {
-    let cases: &[(&str, Option<&str>, &str, &[&str], &[(&str, f64)])] = &[
+    // (file, tip, reference base link, chain joints, armature per joint)
+    type Case<'a> = (
+        &'a str,
+        Option<&'a str>,
+        &'a str,
+        &'a [&'a str],
+        &'a [(&'a str, f64)],
+    );
+    let cases: &[Case] = &[
         (
             "serial_rpy.urdf",
             None,
@@ -394,5 +321,97 @@ fn urdf_to_robot_to_urdf_preserves_the_dynamics() {
                 1e-9,
             );
         }
+    }
+}
+
+fn shipped_robots() -> Vec<Robot> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots");
+    model_gen::load::load_robot_dir(&dir).unwrap()
+}
+
+/// YAML → URDF → YAML for every robot in `robots/`: the model and its dynamics
+/// come back to 1e-12.
+#[test]
+fn yaml_to_urdf_to_yaml_preserves_every_shipped_robot() {
+    let robots = shipped_robots();
+    assert!(robots.len() >= 3, "{} robots", robots.len());
+    for robot in robots {
+        let urdf = robot_to_urdf(&robot);
+        let back = reimport(&urdf);
+        let yaml = back.to_yaml();
+        let reloaded = model_gen::load::load_robot_str(&yaml, Path::new("reimported.yaml"))
+            .unwrap_or_else(|e| panic!("{}: {e}\n{yaml}", robot.name));
+        assert_eq!(reloaded.name, robot.name);
+        assert_same_model(
+            &format!("{}: YAML -> URDF -> YAML", robot.name),
+            &robot,
+            &reloaded,
+            1e-12,
+        );
+        assert_same_dynamics(
+            &format!("{}: YAML -> URDF -> YAML", robot.name),
+            &robot,
+            &reloaded,
+            1e-12,
+        );
+    }
+}
+
+/// URDF → YAML → URDF: the YAML loads, and the URDF written from it has the
+/// original URDF's dynamics; importing that URDF again gives the same YAML model.
+#[test]
+fn urdf_to_yaml_to_urdf_preserves_the_dynamics() {
+    let imported = import_urdf_file(
+        &fixture("gantry_fixed_links.urdf"),
+        &ImportOptions::default(),
+    )
+    .unwrap();
+    let yaml = imported.to_yaml();
+    assert!(
+        yaml.starts_with("# imported by `rodilc import-urdf` from "),
+        "{yaml}"
+    );
+    assert!(yaml.contains("# links and their URDF joints: carriage <- joint `rail`, turret_link <- joint `turret`"), "{yaml}");
+    let from_yaml =
+        model_gen::load::load_robot_str(&yaml, Path::new("robots/gantry_fixed_links.yaml"))
+            .unwrap();
+    assert_same_model("URDF -> YAML", &imported.robot, &from_yaml, 1e-15);
+    let urdf_again = robot_to_urdf(&from_yaml);
+    let again = reimport(&urdf_again);
+    assert_same_model(
+        "URDF -> YAML -> URDF -> robot",
+        &from_yaml,
+        &again.robot,
+        1e-12,
+    );
+
+    let chain = ["rail", "turret", "extend", "wrist"];
+    let original = Tree::from_urdf(
+        &urdf_rs::read_file(fixture("gantry_fixed_links.urdf")).unwrap(),
+        "base_link",
+        &chain,
+        &[("turret", 0.5), ("rail", 0.3)],
+    );
+    let names: Vec<String> = (0..4).map(|i| joint_name(&from_yaml, i)).collect();
+    let names: Vec<&str> = names.iter().map(String::as_str).collect();
+    let exported = Tree::from_urdf(
+        &urdf_rs::read_from_string(&urdf_again).unwrap(),
+        "base_link",
+        &names,
+        &[(names[0], 0.3), (names[1], 0.5)],
+    );
+    for (q, qd, qdd) in random_states(4, 11) {
+        assert_close(
+            "URDF -> YAML -> URDF: Qu",
+            exported.inverse_dynamics(&q, &qd, &qdd, true).as_slice(),
+            original.inverse_dynamics(&q, &qd, &qdd, true).as_slice(),
+            1e-9,
+        );
+        assert_close(
+            "URDF -> YAML -> URDF: a(q)",
+            exported.mass_matrix(&q).as_slice(),
+            original.mass_matrix(&q).as_slice(),
+            1e-9,
+        );
     }
 }

@@ -14,11 +14,15 @@
 //! - Armature is written with Drake's transmission extension
 //!   (`<drake:rotor_inertia>` with `<drake:gear_ratio value="1"/>`), which the
 //!   importer reads back; other tools ignore it.
+//! - Gravity is written as `<rodilc:gravity xyz="..."/>` (namespace
+//!   `urn:rodilc:urdf`), which the importer reads back; URDF has no gravity and
+//!   other tools assume `z` up.
 //! - A frustum link gets a `<visual>` and a `<collision>` cylinder along its
 //!   direction (visual: the mean radius; collision: the larger radius, so it
 //!   encloses the frustum).
 
 use super::geometry::{matrix_to_rpy, rotation_z_to, scale};
+use super::import::RODILC_NAMESPACE;
 use model_gen::model::{JointKind, Robot, Shape};
 use std::fmt::Write;
 
@@ -66,15 +70,21 @@ pub fn robot_to_urdf(robot: &Robot) -> String {
         escape(&robot.source.display().to_string()),
         vec3(robot.gravity)
     );
-    if has_armature {
-        let _ = writeln!(
-            out,
-            "<robot name=\"{}\" xmlns:drake=\"http://drake.mit.edu\">",
-            escape(&robot.name)
-        );
+    let drake = if has_armature {
+        " xmlns:drake=\"http://drake.mit.edu\""
     } else {
-        let _ = writeln!(out, "<robot name=\"{}\">", escape(&robot.name));
-    }
+        ""
+    };
+    let _ = writeln!(
+        out,
+        "<robot name=\"{}\" xmlns:rodilc=\"{RODILC_NAMESPACE}\"{drake}>",
+        escape(&robot.name)
+    );
+    let _ = writeln!(
+        out,
+        "  <!-- URDF has no gravity: rodilc's extension carries it (base axes, m/s^2) -->"
+    );
+    let _ = writeln!(out, "  <rodilc:gravity xyz=\"{}\"/>", vec3(robot.gravity));
     let _ = writeln!(out, "  <link name=\"{}\"/>", escape(&base));
     let mut parent = base;
     for (i, link) in robot.links.iter().enumerate() {

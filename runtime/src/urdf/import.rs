@@ -30,7 +30,9 @@
 //! continuous joint has no position limits; velocity or effort `0`, the usual
 //! placeholder, means "not given"). Armature (reflected rotor inertia) is read
 //! from Drake's transmission extension: `rotor_inertia * gear_ratio^2` of the
-//! `<actuator>` of a `<transmission>` that names the joint.
+//! `<actuator>` of a `<transmission>` that names the joint. Gravity is
+//! `(0, 0, -9.81)` (URDF is `z` up) unless the file carries rodilc's
+//! `<rodilc:gravity xyz="..."/>` or the caller gives one.
 
 use super::error::{Problem, UrdfError};
 use super::geometry::{
@@ -39,11 +41,16 @@ use super::geometry::{
 };
 use super::scan::{self, ScannedDocument};
 use model_gen::model::{Body, Joint, JointKind, JointLimits, Link, Robot};
+use model_gen::validate::{normalise, robot_name_problem, MIN_AXIS_LENGTH};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 /// Gravity of an imported robot: URDF's convention is `z` up.
 pub const URDF_GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
+
+/// XML namespace of rodilc's URDF extension elements (`<rodilc:gravity xyz="..."/>`,
+/// a child of `<robot>`: URDF itself has no gravity).
+pub const RODILC_NAMESPACE: &str = "urn:rodilc:urdf";
 
 /// What to import from a URDF file.
 #[derive(Clone, Debug, Default)]
@@ -54,6 +61,9 @@ pub struct ImportOptions {
     pub tip: Option<String>,
     /// Registry name of the robot (default: the URDF's robot name in snake_case).
     pub name: Option<String>,
+    /// Gravity in base axes (default: the file's `<rodilc:gravity>`, else
+    /// [`URDF_GRAVITY`]).
+    pub gravity: Option<[f64; 3]>,
 }
 
 /// An imported robot, with remarks about what the conversion did.
@@ -66,6 +76,36 @@ pub struct ImportedRobot {
     pub tip: String,
     /// Things the user should know (locked branches, ignored values), lowercase.
     pub notes: Vec<String>,
+}
+
+impl ImportedRobot {
+    /// The robot file: a header saying where it came from, then the robot YAML.
+    pub fn to_yaml(&self) -> String {
+        let one_line = |s: &str| s.replace(['\n', '\r'], " ");
+        let mut out = format!(
+            "# imported by `rodilc import-urdf` from {}: the chain from link `{}` to link `{}`,\n\
+             # in the reference configuration of SPEC §1 (q = 0, the base link's axes, z up)\n",
+            one_line(&self.robot.source.display().to_string()),
+            one_line(&self.base),
+            one_line(&self.tip)
+        );
+        let pairs: Vec<String> = self
+            .robot
+            .links
+            .iter()
+            .zip(&self.joint_names)
+            .map(|(l, j)| format!("{} <- joint `{}`", l.name, one_line(j)))
+            .collect();
+        out.push_str(&format!(
+            "# links and their URDF joints: {}\n",
+            pairs.join(", ")
+        ));
+        for note in &self.notes {
+            out.push_str(&format!("# note: {}\n", one_line(note)));
+        }
+        out.push_str(&model_gen::write::robot_to_yaml(&self.robot));
+        out
+    }
 }
 
 /// Reads and imports a URDF file.
@@ -112,9 +152,47 @@ pub fn import_urdf_str(
             ),
         )]));
     }
-    Converter::new(&doc, &urdf, path, options)
+    let mut imported = Converter::new(&doc, &urdf, path, options)
         .and_then(|c| c.convert())
-        .map_err(invalid)
+        .map_err(invalid)?;
+    // The robot file we would write must load: run it through the loader, which
+    // checks what the conversion cannot (positive definite inertia, triangle
+    // inequality, name rules) and gives the canonical robot.
+    let yaml = model_gen::write::robot_to_yaml(&imported.robot);
+    match model_gen::load::load_robot_str(&yaml, path) {
+        Ok(robot) => imported.robot = robot,
+        Err(e) => {
+            let problems = e
+                .diagnostics()
+                .iter()
+                .map(|d| loader_problem(&imported, d))
+                .collect();
+            return Err(invalid(problems));
+        }
+    }
+    Ok(imported)
+}
+
+/// A loader diagnostic about the converted robot, named by the URDF elements it came from.
+fn loader_problem(imported: &ImportedRobot, d: &model_gen::error::Diagnostic) -> Problem {
+    let field = d.field_path();
+    let link = field
+        .strip_prefix("links[")
+        .and_then(|rest| rest.split(']').next())
+        .and_then(|i| i.parse::<usize>().ok())
+        .and_then(|i| Some((imported.robot.links.get(i)?, imported.joint_names.get(i)?)));
+    let element = match link {
+        Some((link, joint)) => format!("link `{}` (moved by joint `{joint}`)", link.name),
+        None => "robot".to_string(),
+    };
+    let mut message = format!("the converted robot is invalid: {field}: {}", d.message());
+    if let Some(help) = d.help() {
+        message.push_str(&format!("; {help}"));
+    }
+    if field.contains(".body") {
+        message.push_str("; check the <inertial> of this link and of the links fixed to it");
+    }
+    Problem::new(None, element, message)
 }
 
 fn lowercase_first(s: &str) -> String {
@@ -669,12 +747,13 @@ impl<'a> Converter<'a> {
             previous_point = point;
         }
         let name = self.robot_name(&mut problems);
+        let gravity = self.gravity(&mut problems);
         all_ok(problems)?;
         Ok(ImportedRobot {
             robot: Robot {
                 name,
                 source: PathBuf::from(self.path),
-                gravity: URDF_GRAVITY,
+                gravity,
                 links,
             },
             joint_names: moving
@@ -730,7 +809,7 @@ impl<'a> Converter<'a> {
         let local = self.urdf.joints[j].axis.xyz.0;
         let at = self.doc.joints[j].axis.or(self.doc.joints[j].at);
         let length = norm(local);
-        if !length.is_finite() || length < 1e-12 {
+        if !length.is_finite() || length < MIN_AXIS_LENGTH {
             problems.push(Problem::new(
                 at,
                 format!("{} <axis>", self.joint_element(j)),
@@ -741,9 +820,10 @@ impl<'a> Converter<'a> {
             ));
             return None;
         }
-        let world = mat_vec(&frame.rotation, scale(1.0 / length, local));
-        let snapped = snap_vector(world);
-        Some(scale(1.0 / norm(snapped), snapped))
+        // The loader's normalisation keeps unit vectors to the bit, so an axis
+        // written by the exporter comes back unchanged.
+        let world = mat_vec(&frame.rotation, normalise(local));
+        Some(normalise(snap_vector(world)))
     }
 
     /// The link's mass properties in base axes; `None` if it has no `<inertial>` or no mass.
@@ -891,7 +971,7 @@ impl<'a> Converter<'a> {
                     &element,
                     format!("{name}=\"{v}\" is negative; limits are magnitudes"),
                 )),
-                Some(v) if v == 0.0 => notes.push(format!(
+                Some(0.0) => notes.push(format!(
                     "joint `{}`: {name}=\"0\" is read as \"no {name} limit\"",
                     joint.name
                 )),
@@ -953,19 +1033,47 @@ impl<'a> Converter<'a> {
         out
     }
 
+    fn gravity(&self, problems: &mut Vec<Problem>) -> [f64; 3] {
+        if let Some(g) = self.options.gravity {
+            return g;
+        }
+        let Some(written) = &self.doc.gravity else {
+            return URDF_GRAVITY;
+        };
+        let values: Vec<f64> = written
+            .text
+            .split_whitespace()
+            .map(|v| v.parse::<f64>().unwrap_or(f64::NAN))
+            .collect();
+        match <[f64; 3]>::try_from(values) {
+            Ok(g) if g.iter().all(|x| x.is_finite()) => g,
+            _ => {
+                problems.push(Problem::new(
+                    written.at,
+                    "<rodilc:gravity>",
+                    format!(
+                        "xyz=\"{}\" is not three finite numbers; write e.g. xyz=\"0 0 -9.81\"",
+                        written.text
+                    ),
+                ));
+                URDF_GRAVITY
+            }
+        }
+    }
+
     fn robot_name(&self, problems: &mut Vec<Problem>) -> String {
         match &self.options.name {
             Some(name) => {
-                if !is_snake_case_identifier(name) {
+                if let Some((message, help)) = robot_name_problem(name) {
                     problems.push(Problem::new(
                         None,
                         format!("--name `{name}`"),
-                        "expected a snake_case identifier such as `my_arm` (lowercase letters, digits, underscores; starting with a letter)",
+                        format!("{message}; {help}"),
                     ));
                 }
                 name.clone()
             }
-            None => snake_case(self.doc.robot_name.as_deref().unwrap_or("")),
+            None => registry_name(self.doc.robot_name.as_deref().unwrap_or("")),
         }
     }
 }
@@ -982,11 +1090,15 @@ fn snap_tensor(t: Mat3) -> Mat3 {
     t.map(|row| row.map(|x| if x.abs() <= 1e-14 * largest { 0.0 } else { x }))
 }
 
-/// `^[a-z][a-z0-9_]*$`.
-pub fn is_snake_case_identifier(name: &str) -> bool {
-    let mut chars = name.chars();
-    chars.next().is_some_and(|c| c.is_ascii_lowercase())
-        && chars.all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
+/// The registry name for a URDF robot name: its snake_case form, with `_robot`
+/// appended when that is a Rust keyword or a reserved type name.
+pub fn registry_name(urdf_name: &str) -> String {
+    let name = snake_case(urdf_name);
+    if robot_name_problem(&name).is_some() {
+        format!("{name}_robot")
+    } else {
+        name
+    }
 }
 
 /// A robot name in snake_case: `KukaIiwa-14` → `kuka_iiwa_14`.
@@ -1025,10 +1137,10 @@ mod tests {
         assert_eq!(snake_case("  my robot!! "), "my_robot");
         assert_eq!(snake_case("6dof"), "robot_6dof");
         assert_eq!(snake_case(""), "imported_robot");
-        assert!(is_snake_case_identifier("paper_arm2"));
-        assert!(!is_snake_case_identifier("Paper"));
-        assert!(!is_snake_case_identifier("2arm"));
-        assert!(!is_snake_case_identifier(""));
+        assert_eq!(registry_name("Type"), "type_robot");
+        for name in ["KukaIiwa-14", "a__b", "x--", "Type", "UR5e_"] {
+            assert!(robot_name_problem(&registry_name(name)).is_none(), "{name}");
+        }
     }
 
     #[test]

@@ -13,6 +13,9 @@
 use generated::{JointInfo, JointKind, RobotInfo};
 use std::fmt;
 
+/// Nominal inverse dynamics `(q, qd, qdd) -> Qu` (`None`: not available).
+pub type NominalTorque<'a> = dyn Fn(&[f64], &[f64], &[f64]) -> Option<Vec<f64>> + 'a;
+
 /// Number of samples of the desired trajectory for the effort check.
 pub const EFFORT_SAMPLES: usize = 1000;
 
@@ -146,7 +149,7 @@ pub fn check_quintic_limits(
     start: &[f64],
     goal: &[f64],
     duration: f64,
-    torque: Option<&dyn Fn(&[f64], &[f64], &[f64]) -> Option<Vec<f64>>>,
+    torque: Option<&NominalTorque<'_>>,
 ) -> LimitReport {
     let mut violations = Vec::new();
     let n = joints.len().min(start.len()).min(goal.len());
@@ -307,7 +310,7 @@ mod tests {
             &["a", "b", "c", "d"],
             &joints,
             &[0.0, 0.0, 0.5, 0.0],
-            &[1.5708, 0.5, -0.25, 100.0],
+            &[1.6, 0.5, -0.25, 100.0],
             5.0,
             None,
         );
@@ -329,7 +332,7 @@ mod tests {
         assert!((v.value - 15.0 / 8.0 * 0.5 / 5.0).abs() < 1e-15);
         assert_eq!(
             report.violations[0].to_string(),
-            "joint 1 (`a`): the desired trajectory's position reaches 1.5708 rad at t = 5 s, above the upper position limit 1 rad; change the experiment's start or goal"
+            "joint 1 (`a`): the desired trajectory's position reaches 1.6 rad at t = 5 s, above the upper position limit 1 rad; change the experiment's start or goal"
         );
         assert_eq!(
             report.violations[2].to_string(),

@@ -69,6 +69,8 @@ pub struct ScannedDocument {
     pub links: Vec<ScannedLink>,
     pub joints: Vec<ScannedJoint>,
     pub transmissions: Vec<ScannedTransmission>,
+    /// `<rodilc:gravity xyz="..."/>`, rodilc's extension for the gravity vector.
+    pub gravity: Option<ScannedValue>,
     /// First `xacro:` element, if the file is an unexpanded xacro file.
     pub xacro: Option<(String, Option<Location>)>,
 }
@@ -108,10 +110,12 @@ pub fn scan(text: &str) -> Result<ScannedDocument, Problem> {
             )
         })?;
         // The element starts at the first '<' after the previous event.
-        let start = text[before.min(text.len())..]
-            .find('<')
+        let start = text
+            .get(before..)
+            .and_then(|rest| rest.find('<'))
             .map_or(before, |p| before + p);
-        let at = Some(Location::of_offset(text, start));
+        let location = Location::of_offset(text, start);
+        let at = Some(location);
         let (element, is_start) = match &event {
             Event::Start(e) => (e, true),
             Event::Empty(e) => (e, false),
@@ -163,10 +167,15 @@ pub fn scan(text: &str) -> Result<ScannedDocument, Problem> {
                 at,
                 ..ScannedTransmission::default()
             }),
+            (1, _, "rodilc:gravity") => {
+                doc.gravity = Some(ScannedValue {
+                    text: attribute(element, "xyz").unwrap_or_default(),
+                    at,
+                })
+            }
             (2, Some("link"), "inertial") => {
                 if let Some(link) = doc.links.last_mut() {
-                    link.inertial
-                        .get_or_insert(at.unwrap_or(Location { line: 0, column: 0 }));
+                    link.inertial.get_or_insert(location);
                 }
             }
             (2, Some("joint"), child) => {
