@@ -10,7 +10,7 @@
 //! The loader API ([`load`]) runs stages 1 and 2; [`write`] turns a robot back into YAML.
 
 pub mod derive;
-// pub mod driver; (enabled with the loader)
+pub mod driver;
 pub mod emit;
 pub mod error;
 pub mod expr;
