@@ -1,9 +1,9 @@
 //! Bad URDF input: a clear error naming the file, line:col and element, never a
 //! panic (issue 5). Every problem of a file is reported at once.
 
-mod common;
+mod urdf_reference;
 
-use common::fixture;
+use urdf_reference::fixture;
 use runtime::urdf::{import_urdf_file, import_urdf_str, ImportOptions, Location, UrdfError};
 use std::path::Path;
 

@@ -3,9 +3,9 @@
 //! matrix, velocity terms, gravity force and inverse dynamics of the imported
 //! robot agree with the URDF's to 1e-9.
 
-mod common;
+mod urdf_reference;
 
-use common::{assert_close, fixture, max_relative_difference, Tree};
+use urdf_reference::{assert_close, fixture, max_relative_difference, Tree};
 use model_gen::derive::{derive, DeriveOptions};
 use model_gen::model::{JointKind, Robot};
 use rand::{Rng, SeedableRng};
@@ -298,7 +298,7 @@ fn the_reference_obeys_energy_identities() {
 }
 
 fn rotation(xyz: [f64; 3], rpy: [f64; 3]) -> nalgebra::Matrix4<f64> {
-    common::urdf_origin(xyz, rpy)
+    urdf_reference::urdf_origin(xyz, rpy)
 }
 
 #[test]

@@ -1,9 +1,9 @@
 //! Export and round trips (issue 5): robot → URDF → robot preserves the model
 //! exactly, and URDF → robot → URDF preserves the URDF's dynamics.
 
-mod common;
+mod urdf_reference;
 
-use common::{assert_close, fixture, Tree};
+use urdf_reference::{assert_close, fixture, Tree};
 use model_gen::derive::{derive, DeriveOptions};
 use model_gen::model::{Robot, Shape};
 use rand::{Rng, SeedableRng};
@@ -215,7 +215,7 @@ fn exported_urdf_has_world_aligned_frames_exact_inertials_and_shapes() {
         };
         assert_eq!((link.visual.len(), link.collision.len()), (1, 1));
         let visual = &link.visual[0];
-        let r = common::urdf_origin([0.0; 3], visual.origin.rpy.0);
+        let r = urdf_reference::urdf_origin([0.0; 3], visual.origin.rpy.0);
         let z = r.fixed_view::<3, 1>(0, 2).into_owned();
         assert_close("cylinder axis", z.as_slice(), &direction, 1e-12);
         assert_close(
