@@ -12,6 +12,8 @@ use serde_json::json;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+mod urdf_cli;
+
 /// The experiment run when `rodilc` is called without arguments.
 const PAPER_EXPERIMENT: &str = "experiments/paper.yaml";
 
@@ -39,6 +41,10 @@ enum Command {
     Robots,
     /// Print a robot's nominal dynamics at one state as JSON
     Dynamics(DynamicsArgs),
+    /// Convert a URDF serial chain into a robot file (SPEC §1 reference configuration)
+    ImportUrdf(urdf_cli::ImportUrdfArgs),
+    /// Write a robot as URDF (world-aligned frames, exact inertials)
+    ExportUrdf(urdf_cli::ExportUrdfArgs),
 }
 
 /// Options of `rodilc run` (observers such as recorders add their flags here).
@@ -91,6 +97,8 @@ fn main() -> Result<()> {
         Some(Command::Run(args)) => run(args),
         Some(Command::Robots) => robots(),
         Some(Command::Dynamics(args)) => dynamics(&args),
+        Some(Command::ImportUrdf(args)) => urdf_cli::import_urdf(&args),
+        Some(Command::ExportUrdf(args)) => urdf_cli::export_urdf(&args),
     }
 }
 
@@ -128,6 +136,14 @@ fn run(args: RunArgs) -> Result<()> {
     let mut experiment = Experiment::load(&args.file, &args.overrides, &registered_robots())
         .map_err(|errors| anyhow::anyhow!("{errors}"))
         .with_context(|| format!("invalid experiment {}", args.file.display()))?;
+    // Joint limits: refuse a desired trajectory that leaves them, warn about effort.
+    let limits = runtime::urdf::limits::check_experiment_limits(&experiment);
+    for warning in limits.warnings() {
+        eprintln!("warning: {warning}");
+    }
+    if let Some(message) = limits.error_message(&experiment.robot) {
+        bail!("{}: {message}", args.file.display());
+    }
     if let Some(output) = &args.output {
         experiment.output.clone_from(output);
     }

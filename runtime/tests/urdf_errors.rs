@@ -3,9 +3,9 @@
 
 mod urdf_reference;
 
-use urdf_reference::fixture;
 use runtime::urdf::{import_urdf_file, import_urdf_str, ImportOptions, Location, UrdfError};
 use std::path::Path;
+use urdf_reference::fixture;
 
 fn error_of(file: &str, options: &ImportOptions) -> String {
     match import_urdf_file(&fixture(file), options) {

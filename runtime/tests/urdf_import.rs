@@ -5,12 +5,12 @@
 
 mod urdf_reference;
 
-use urdf_reference::{assert_close, fixture, max_relative_difference, Tree};
 use model_gen::derive::{derive, DeriveOptions};
 use model_gen::model::{JointKind, Robot};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use runtime::urdf::{import_urdf_file, ImportOptions, ImportedRobot};
+use urdf_reference::{assert_close, fixture, max_relative_difference, Tree};
 
 const TOLERANCE: f64 = 1e-9;
 const STATES: usize = 25;

@@ -3,7 +3,6 @@
 
 mod urdf_reference;
 
-use urdf_reference::{assert_close, fixture, Tree};
 use model_gen::derive::{derive, DeriveOptions};
 use model_gen::model::{Robot, Shape};
 use rand::{Rng, SeedableRng};
@@ -11,6 +10,7 @@ use rand_chacha::ChaCha8Rng;
 use runtime::urdf::export::{joint_name, robot_to_urdf};
 use runtime::urdf::{import_urdf_file, import_urdf_str, ImportOptions, ImportedRobot};
 use std::path::Path;
+use urdf_reference::{assert_close, fixture, Tree};
 
 /// A robot exercising every feature the export writes, loaded like any robot
 /// file: frustum shapes along oblique directions, armature, a prismatic joint,

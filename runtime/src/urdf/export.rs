@@ -21,10 +21,12 @@
 //!   direction (visual: the mean radius; collision: the larger radius, so it
 //!   encloses the frustum).
 
+use super::error::UrdfError;
 use super::geometry::{matrix_to_rpy, rotation_z_to, scale};
 use super::import::RODILC_NAMESPACE;
 use model_gen::model::{JointKind, Robot, Shape};
 use std::fmt::Write;
+use std::path::Path;
 
 /// Shortest round-trip decimal form of `x`.
 fn num(x: f64) -> String {
@@ -214,4 +216,27 @@ pub fn robot_to_urdf(robot: &Robot) -> String {
     }
     out.push_str("</robot>\n");
     out
+}
+
+/// The URDF of a registered robot (`generated::ROBOTS`), from the text of its
+/// robot file as it was built.
+pub fn registered_robot_urdf(name: &str) -> Result<String, UrdfError> {
+    let info = generated::ROBOTS
+        .iter()
+        .find(|r| r.name == name)
+        .ok_or_else(|| UrdfError::UnknownRobot {
+            name: name.to_string(),
+            known: generated::ROBOTS
+                .iter()
+                .map(|r| r.name.to_string())
+                .collect(),
+        })?;
+    let robot =
+        model_gen::load::load_robot_str(info.yaml, Path::new(info.source)).map_err(|e| {
+            UrdfError::RobotFile {
+                name: name.to_string(),
+                message: e.to_string(),
+            }
+        })?;
+    Ok(robot_to_urdf(&robot))
 }

@@ -1,15 +1,19 @@
 //! Joint limits versus an experiment's desired trajectory (issue 5; the
-//! trajectories are SPEC §4's quintics).
+//! trajectories are SPEC §4's quintics, one per joint, fixed by position,
+//! velocity and acceleration at both ends).
 //!
-//! A quintic from `q0` to `qf` over `T` with zero velocity and acceleration at
-//! both ends, `q(s) = q0 + (qf - q0)(10 s^3 - 15 s^4 + 6 s^5)`, `s = t / T`, is
-//! monotonic, so it stays between `q0` and `qf`; its speed peaks at `s = 1/2`
-//! with `15/8 |qf - q0| / T`. Position and velocity limits are checked on those
-//! closed forms and are errors: the experiment must be refused. The effort
-//! limit is checked on the nominal inverse dynamics along the desired
-//! trajectory (sampled) and is a warning, since the controller's torque
+//! Position and speed limits are checked on the exact extremes of each quintic:
+//! the ends of the motion and the interior roots of its derivative (velocity for
+//! the position, acceleration for the speed), found by sign changes on a grid
+//! and bisection to machine precision. Exceeding them is an error: the
+//! experiment is refused. For a rest-to-rest quintic the position stays between
+//! start and goal and the speed peaks at `t = T/2` with `15/8 |qf - q0| / T`.
+//! The effort limit is checked on the nominal inverse dynamics sampled along
+//! the desired trajectory and is a warning, since the controller's torque
 //! differs from the nominal one by the feedback and the learned feed-forward.
 
+use crate::experiment::Experiment;
+use crate::trajectory::{BoundaryState, QuinticPolynomial};
 use generated::{JointInfo, JointKind, RobotInfo};
 use std::fmt;
 
@@ -18,6 +22,18 @@ pub type NominalTorque<'a> = dyn Fn(&[f64], &[f64], &[f64]) -> Option<Vec<f64>> 
 
 /// Number of samples of the desired trajectory for the effort check.
 pub const EFFORT_SAMPLES: usize = 1000;
+
+/// A limit counts as exceeded when the trajectory passes it by more than this
+/// (relative to the limit, at least absolute): a goal set on the limit is
+/// allowed despite the rounding of the polynomial's evaluation.
+pub const LIMIT_TOLERANCE: f64 = 1e-9;
+
+fn exceeds(excess: f64, limit: f64) -> bool {
+    excess > LIMIT_TOLERANCE * limit.abs().max(1.0)
+}
+
+/// Grid on which the roots of a quintic's derivatives are bracketed.
+const ROOT_GRID: usize = 2000;
 
 /// Which limit is exceeded.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -128,37 +144,84 @@ impl LimitReport {
     }
 }
 
-/// The quintic of SPEC §4 at `s = t / T`: position, velocity, acceleration.
-pub fn quintic(q0: f64, qf: f64, duration: f64, t: f64) -> (f64, f64, f64) {
-    let s = (t / duration).clamp(0.0, 1.0);
-    let d = qf - q0;
-    let (s2, s3) = (s * s, s * s * s);
-    (
-        q0 + d * (10.0 * s3 - 15.0 * s3 * s + 6.0 * s3 * s2),
-        d / duration * (30.0 * s2 - 60.0 * s3 + 30.0 * s2 * s2),
-        d / (duration * duration) * (60.0 * s - 180.0 * s2 + 120.0 * s3),
+/// The rest-to-rest quintic of SPEC §4 from `q0` to `qf` over `duration`.
+pub fn rest_to_rest(q0: f64, qf: f64, duration: f64) -> QuinticPolynomial {
+    QuinticPolynomial::from_boundary(
+        BoundaryState::at_rest(q0),
+        BoundaryState::at_rest(qf),
+        duration,
     )
 }
 
-/// Checks quintic moves `start[i] → goal[i]` over `duration` seconds against the
-/// joints' position and velocity limits, and, given the nominal inverse
-/// dynamics `torque(q, qd, qdd)`, against their effort limits.
-pub fn check_quintic_limits(
+/// `(t, value)` of the smallest and the largest of `f` on `[0, T]`, where
+/// `derivative` is `f'`: candidates are the ends and the roots of `f'`.
+fn extremes(
+    duration: f64,
+    f: impl Fn(f64) -> f64,
+    derivative: impl Fn(f64) -> f64,
+) -> ((f64, f64), (f64, f64)) {
+    let mut candidates = vec![0.0, duration];
+    let step = duration / ROOT_GRID as f64;
+    let mut previous = derivative(0.0);
+    for k in 1..=ROOT_GRID {
+        let t = step * k as f64;
+        let current = derivative(t);
+        if previous != 0.0 && current != 0.0 && (previous < 0.0) != (current < 0.0) {
+            // Bisection of the bracket [t - step, t].
+            let (mut a, mut b, mut fa) = (t - step, t, previous);
+            for _ in 0..80 {
+                let m = 0.5 * (a + b);
+                let fm = derivative(m);
+                if fm == 0.0 {
+                    a = m;
+                    b = m;
+                    break;
+                }
+                if (fm < 0.0) == (fa < 0.0) {
+                    a = m;
+                    fa = fm;
+                } else {
+                    b = m;
+                }
+            }
+            candidates.push(0.5 * (a + b));
+        } else if current == 0.0 && k < ROOT_GRID {
+            candidates.push(t);
+        }
+        previous = current;
+    }
+    let mut low = (0.0, f(0.0));
+    let mut high = low;
+    for t in candidates {
+        let v = f(t);
+        if v < low.1 {
+            low = (t, v);
+        }
+        if v > high.1 {
+            high = (t, v);
+        }
+    }
+    (low, high)
+}
+
+/// Checks each joint's desired quintic against the joint's position and
+/// velocity limits, and, given the nominal inverse dynamics `torque(q, qd, qdd)`,
+/// against its effort limit.
+pub fn check_trajectory_limits(
     link_names: &[&str],
     joints: &[JointInfo],
-    start: &[f64],
-    goal: &[f64],
-    duration: f64,
+    trajectory: &[QuinticPolynomial],
     torque: Option<&NominalTorque<'_>>,
 ) -> LimitReport {
     let mut violations = Vec::new();
-    let n = joints.len().min(start.len()).min(goal.len());
+    let n = joints.len().min(trajectory.len());
+    let link = |i: usize| link_names.get(i).copied().unwrap_or("?").to_string();
     for i in 0..n {
         let joint = &joints[i];
-        let link = link_names.get(i).copied().unwrap_or("?").to_string();
-        let violation = |kind, value, limit, time, severity| LimitViolation {
+        let p = &trajectory[i];
+        let violation = |kind, (time, value), limit, severity| LimitViolation {
             joint: i,
-            link: link.clone(),
+            link: link(i),
             joint_kind: joint.kind,
             kind,
             value,
@@ -166,55 +229,43 @@ pub fn check_quintic_limits(
             time,
             severity,
         };
-        let (q0, qf) = (start[i], goal[i]);
-        let (low, low_time, high, high_time) = if q0 <= qf {
-            (q0, 0.0, qf, duration)
-        } else {
-            (qf, duration, q0, 0.0)
-        };
+        let (low, high) = extremes(p.duration, |t| p.evaluate(t).0, |t| p.evaluate(t).1);
         if let Some(lower) = joint.lower {
-            if low < lower {
-                violations.push(violation(
-                    LimitKind::Lower,
-                    low,
-                    lower,
-                    low_time,
-                    Severity::Error,
-                ));
+            if exceeds(lower - low.1, lower) {
+                violations.push(violation(LimitKind::Lower, low, lower, Severity::Error));
             }
         }
         if let Some(upper) = joint.upper {
-            if high > upper {
-                violations.push(violation(
-                    LimitKind::Upper,
-                    high,
-                    upper,
-                    high_time,
-                    Severity::Error,
-                ));
+            if exceeds(high.1 - upper, upper) {
+                violations.push(violation(LimitKind::Upper, high, upper, Severity::Error));
             }
         }
         if let Some(velocity) = joint.velocity {
-            let peak = 15.0 / 8.0 * (qf - q0).abs() / duration;
-            if peak > velocity {
+            let (slow, fast) = extremes(p.duration, |t| p.evaluate(t).1, |t| p.evaluate(t).2);
+            let peak = if -slow.1 > fast.1 {
+                (slow.0, -slow.1)
+            } else {
+                fast
+            };
+            if exceeds(peak.1 - velocity, velocity) {
                 violations.push(violation(
                     LimitKind::Velocity,
                     peak,
                     velocity,
-                    0.5 * duration,
                     Severity::Error,
                 ));
             }
         }
     }
     if let Some(torque) = torque {
-        // Peak |torque| per joint over the samples.
+        let duration = trajectory.first().map_or(0.0, |p| p.duration);
+        // Peak |torque| per joint over the samples: (|tau|, t).
         let mut peak = vec![(0.0f64, 0.0f64); n];
         for k in 0..=EFFORT_SAMPLES {
             let t = duration * k as f64 / EFFORT_SAMPLES as f64;
             let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
             for i in 0..n {
-                (q[i], qd[i], qdd[i]) = quintic(start[i], goal[i], duration, t);
+                (q[i], qd[i], qdd[i]) = trajectory[i].evaluate(t);
             }
             let Some(tau) = torque(&q, &qd, &qdd) else {
                 break;
@@ -227,10 +278,10 @@ pub fn check_quintic_limits(
         }
         for i in 0..n {
             if let Some(effort) = joints[i].effort {
-                if peak[i].0 > effort {
+                if exceeds(peak[i].0 - effort, effort) {
                     violations.push(LimitViolation {
                         joint: i,
-                        link: link_names.get(i).copied().unwrap_or("?").to_string(),
+                        link: link(i),
                         joint_kind: joints[i].kind,
                         kind: LimitKind::Effort,
                         value: peak[i].0,
@@ -245,23 +296,64 @@ pub fn check_quintic_limits(
     LimitReport { violations }
 }
 
-/// [`check_quintic_limits`] for a registered robot, with its nominal dynamics.
-pub fn check_robot_limits(
-    robot: &RobotInfo,
+/// [`check_trajectory_limits`] for rest-to-rest quintics `start[i] -> goal[i]`.
+pub fn check_quintic_limits(
+    link_names: &[&str],
+    joints: &[JointInfo],
     start: &[f64],
     goal: &[f64],
     duration: f64,
+    torque: Option<&NominalTorque<'_>>,
 ) -> LimitReport {
+    let trajectory: Vec<QuinticPolynomial> = start
+        .iter()
+        .zip(goal)
+        .map(|(&q0, &qf)| rest_to_rest(q0, qf, duration))
+        .collect();
+    check_trajectory_limits(link_names, joints, &trajectory, torque)
+}
+
+/// The desired quintics of an experiment (SPEC §4), one per joint.
+pub fn experiment_trajectory(experiment: &Experiment) -> Vec<QuinticPolynomial> {
+    let spec = &experiment.trajectory;
+    let at = |v: &[f64], i: usize| v.get(i).copied().unwrap_or(0.0);
+    (0..experiment.dof)
+        .map(|i| {
+            QuinticPolynomial::from_boundary(
+                BoundaryState {
+                    position: at(&spec.start, i),
+                    velocity: at(&spec.start_velocity, i),
+                    acceleration: at(&spec.start_acceleration, i),
+                },
+                BoundaryState {
+                    position: at(&spec.goal, i),
+                    velocity: at(&spec.goal_velocity, i),
+                    acceleration: at(&spec.goal_acceleration, i),
+                },
+                experiment.duration,
+            )
+        })
+        .collect()
+}
+
+/// Checks a loaded experiment's desired trajectory against its robot's joint
+/// limits, with the robot's nominal dynamics for the effort check. The runtime
+/// refuses an experiment with errors and prints the warnings.
+pub fn check_experiment_limits(experiment: &Experiment) -> LimitReport {
+    match generated::ROBOTS
+        .iter()
+        .find(|r| r.name == experiment.robot)
+    {
+        Some(robot) => check_robot_limits(robot, &experiment_trajectory(experiment)),
+        None => LimitReport::default(),
+    }
+}
+
+/// [`check_trajectory_limits`] for a registered robot, with its nominal dynamics.
+pub fn check_robot_limits(robot: &RobotInfo, trajectory: &[QuinticPolynomial]) -> LimitReport {
     let torque =
         |q: &[f64], qd: &[f64], qdd: &[f64]| robot.dynamics.inverse_dynamics(q, qd, qdd).ok();
-    check_quintic_limits(
-        robot.link_names,
-        robot.joints,
-        start,
-        goal,
-        duration,
-        Some(&torque),
-    )
+    check_trajectory_limits(robot.link_names, robot.joints, trajectory, Some(&torque))
 }
 
 #[cfg(test)]
@@ -290,12 +382,15 @@ mod tests {
         // Numerical check of the closed form used for the velocity limit.
         let (q0, qf, t) = (0.2, 1.7, 5.0);
         let peak = (0..=10_000)
-            .map(|k| quintic(q0, qf, t, t * k as f64 / 10_000.0).1)
+            .map(|k| rest_to_rest(q0, qf, t).evaluate(t * k as f64 / 10_000.0).1)
             .fold(0.0f64, f64::max);
         assert!((peak - 15.0 / 8.0 * 1.5 / 5.0).abs() < 1e-12, "{peak}");
-        assert_eq!(quintic(q0, qf, t, 0.0), (q0, 0.0, 0.0));
-        let (q, v, a) = quintic(q0, qf, t, t);
-        assert!((q - qf).abs() < 1e-15 && v.abs() < 1e-15 && a.abs() < 1e-15);
+        assert_eq!(rest_to_rest(q0, qf, t).evaluate(0.0), (q0, 0.0, 0.0));
+        let (q, v, a) = rest_to_rest(q0, qf, t).evaluate(t);
+        assert!(
+            (q - qf).abs() < 1e-14 && v.abs() < 1e-14 && a.abs() < 1e-14,
+            "{q} {v} {a}"
+        );
     }
 
     #[test]
@@ -380,5 +475,60 @@ mod tests {
         assert!((v.value - exact).abs() < 1e-5, "{} vs {exact}", v.value);
         assert!(!report.has_errors());
         assert_eq!(report.warnings().count(), 1);
+    }
+
+    /// A quintic that leaves with speed overshoots its goal: the interior
+    /// extreme is found and agrees with dense sampling.
+    #[test]
+    fn interior_extremes_of_a_general_quintic() {
+        let p = QuinticPolynomial::from_boundary(
+            BoundaryState {
+                position: 0.0,
+                velocity: 2.0,
+                acceleration: 0.0,
+            },
+            BoundaryState {
+                position: 1.0,
+                velocity: 0.0,
+                acceleration: -1.0,
+            },
+            2.0,
+        );
+        let samples = 200_000;
+        let (mut max_q, mut max_t, mut max_v) = (f64::MIN, 0.0, 0.0f64);
+        for k in 0..=samples {
+            let t = 2.0 * k as f64 / samples as f64;
+            let (q, v, _) = p.evaluate(t);
+            if q > max_q {
+                (max_q, max_t) = (q, t);
+            }
+            max_v = max_v.max(v.abs());
+        }
+        assert!(
+            max_q > 1.05,
+            "the test quintic should overshoot, max {max_q}"
+        );
+        let joints = [joint(Some(-0.5), Some(1.0), Some(1.0), None)];
+        let report = check_trajectory_limits(&["a"], &joints, &[p], None);
+        let kinds: Vec<LimitKind> = report.violations.iter().map(|v| v.kind).collect();
+        assert_eq!(kinds, [LimitKind::Upper, LimitKind::Velocity]);
+        let upper = &report.violations[0];
+        assert!(
+            (upper.value - max_q).abs() < 1e-9,
+            "{} vs sampled {max_q}",
+            upper.value
+        );
+        assert!(
+            (upper.time - max_t).abs() < 1e-4,
+            "{} vs sampled {max_t}",
+            upper.time
+        );
+        assert!(upper.time > 0.0 && upper.time < 2.0);
+        let velocity = &report.violations[1];
+        assert!(
+            (velocity.value - max_v).abs() < 1e-9,
+            "{} vs sampled {max_v}",
+            velocity.value
+        );
     }
 }
