@@ -21,7 +21,7 @@ name: export_test_arm
 gravity: [0.5, -0.2, -9.7]
 links:
   - name: link1
-    joint: { type: revolute, axis: [0, 0, 1], origin: [0, 0, 0] }
+    joint: { type: revolute, axis: [0, 0, 1], origin: [0, 0, 0], limits: { lower: -3.0 } }
     armature: 1.0
     frustum: { direction: [0, 0, 1], length: 0.5, base_radius: 0.05, tip_radius: 0.04, mass: 4.0 }
   - name: link2
@@ -164,7 +164,7 @@ fn exported_urdf_has_world_aligned_frames_exact_inertials_and_shapes() {
     assert_eq!(
         kinds,
         [
-            urdf_rs::JointType::Continuous,
+            urdf_rs::JointType::Revolute,
             urdf_rs::JointType::Revolute,
             urdf_rs::JointType::Prismatic,
             urdf_rs::JointType::Continuous

@@ -7,10 +7,13 @@
 //! components of `J_i` as they are. Numbers are written in Rust's shortest
 //! round-trip form, so reading them back gives the same `f64` bit for bit.
 //!
-//! - A revolute joint without both position limits is written as `continuous`
-//!   (URDF requires `lower`/`upper` on `revolute`); one with position limits but
-//!   no velocity or effort limit gets `velocity="0"` / `effort="0"`, the usual
-//!   "not given" placeholder, which the importer reads back as "no limit".
+//! - A revolute joint without position limits is written as `continuous`.
+//!   Limits that are not set are left out of `<limit>` (the importer reads back
+//!   exactly what is written), except `velocity` and `effort`, which URDF 1.0
+//!   requires: those get `0`, the usual "not given" placeholder, which the
+//!   importer reads as "no limit". Other tools read a missing `lower`/`upper`
+//!   as `0`, so a one-sided limit, or a prismatic joint without position limits,
+//!   looks locked to them; URDF cannot say "unlimited" there.
 //! - Armature is written with Drake's transmission extension
 //!   (`<drake:rotor_inertia>` with `<drake:gear_ratio value="1"/>`), which the
 //!   importer reads back; other tools ignore it.
@@ -141,7 +144,7 @@ pub fn robot_to_urdf(robot: &Robot) -> String {
 
         let joint = &link.joint;
         let limits = &joint.limits;
-        let has_position_limits = limits.lower.is_some() && limits.upper.is_some();
+        let has_position_limits = limits.lower.is_some() || limits.upper.is_some();
         let kind = match joint.kind {
             JointKind::Prismatic => "prismatic",
             JointKind::Revolute if has_position_limits => "revolute",
