@@ -95,8 +95,19 @@ struct DynamicsArgs {
     tau: Option<Vec<f64>>,
 }
 
-fn main() -> Result<()> {
-    let cli = Cli::parse();
+fn main() -> std::process::ExitCode {
+    // errors are printed as a message chain, never with a backtrace (even with
+    // RUST_BACKTRACE set): they are the user's input problems, not crashes
+    match dispatch(Cli::parse()) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn dispatch(cli: Cli) -> Result<()> {
     match cli.command {
         None => run(default_run_args()),
         Some(Command::Run(args)) => run(args),
