@@ -496,7 +496,7 @@ pub fn emit_robot(
         } else {
             d.structural_zeros
                 .iter()
-                .map(|v| format!("{v:?}"))
+                .map(ToString::to_string)
                 .collect::<Vec<_>>()
                 .join(", ")
         }

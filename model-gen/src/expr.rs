@@ -46,6 +46,28 @@ pub enum Var {
     Armature(u16),
 }
 
+/// The input as a user addresses it: a state entry (`q[1]`) or a field of the
+/// runtime `Params` (`links[0].com[2]`, `links[1].inertia[3] (xy)`); used in the
+/// generated docs and `model-gen stats`.
+impl std::fmt::Display for Var {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        const INERTIA: [&str; 6] = ["xx", "yy", "zz", "xy", "xz", "yz"];
+        match *self {
+            Var::Q(i) => write!(f, "q[{i}]"),
+            Var::Qd(i) => write!(f, "qd[{i}]"),
+            Var::Qdd(i) => write!(f, "qdd[{i}]"),
+            Var::Tau(i) => write!(f, "tau[{i}]"),
+            Var::Mass(i) => write!(f, "links[{i}].mass"),
+            Var::Com(i, k) => write!(f, "links[{i}].com[{k}]"),
+            Var::Inertia(i, k) => match INERTIA.get(usize::from(k)) {
+                Some(name) => write!(f, "links[{i}].inertia[{k}] ({name})"),
+                None => write!(f, "links[{i}].inertia[{k}]"),
+            },
+            Var::Armature(i) => write!(f, "links[{i}].armature"),
+        }
+    }
+}
+
 /// One node. Binary operations refer to earlier nodes only.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Node {
@@ -569,6 +591,16 @@ fn remove_twice(v: &mut Vec<Id>, x: Id) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn inputs_display_as_params_fields() {
+        assert_eq!(Var::Qd(2).to_string(), "qd[2]");
+        assert_eq!(Var::Mass(0).to_string(), "links[0].mass");
+        assert_eq!(Var::Com(1, 2).to_string(), "links[1].com[2]");
+        assert_eq!(Var::Inertia(1, 3).to_string(), "links[1].inertia[3] (xy)");
+        assert_eq!(Var::Inertia(0, 5).to_string(), "links[0].inertia[5] (yz)");
+        assert_eq!(Var::Armature(4).to_string(), "links[4].armature");
+    }
 
     #[test]
     fn hash_consing_shares_structure() {

@@ -41,9 +41,11 @@ enum Command {
 }
 
 fn load(file: &Path) -> anyhow::Result<(model_gen::model::Robot, String)> {
-    let text =
-        std::fs::read_to_string(file).with_context(|| format!("cannot read {}", file.display()))?;
-    let robot = model_gen::load::load_robot_str(&text, file).map_err(|e| anyhow::anyhow!("{e}"))?;
+    // the loader reads the file itself, so an unreadable or non-UTF-8 file gets the
+    // same `error: FILE[:LINE:COL]: ...` diagnostic as any other problem
+    let robot = model_gen::load::load_robot_file(file).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let text = std::fs::read_to_string(file)
+        .with_context(|| format!("error: cannot read {}", file.display()))?;
     Ok((robot, text))
 }
 
@@ -134,7 +136,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                         derivation
                             .structural_zeros
                             .iter()
-                            .map(|v| format!("{v:?}"))
+                            .map(ToString::to_string)
                             .collect::<Vec<_>>()
                             .join(", ")
                     );

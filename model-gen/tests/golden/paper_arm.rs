@@ -2,7 +2,7 @@
 
 /**The robot `paper_arm` (3 DOF) of `robots/paper_arm.yaml`.
 
-Structural zeros (parameters zero in the file, never read): Com(0, 0), Com(0, 1), Inertia(0, 3), Inertia(0, 4), Inertia(0, 5), Com(1, 1), Com(1, 2), Inertia(1, 3), Inertia(1, 4), Inertia(1, 5), Com(2, 1), Com(2, 2), Inertia(2, 3), Inertia(2, 4), Inertia(2, 5).*/
+Structural zeros (parameters zero in the file, never read): links[0].com[0], links[0].com[1], links[0].inertia[3] (xy), links[0].inertia[4] (xz), links[0].inertia[5] (yz), links[1].com[1], links[1].com[2], links[1].inertia[3] (xy), links[1].inertia[4] (xz), links[1].inertia[5] (yz), links[2].com[1], links[2].com[2], links[2].inertia[3] (xy), links[2].inertia[4] (xz), links[2].inertia[5] (yz).*/
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub struct PaperArm;
 impl RobotModel<3> for PaperArm {
