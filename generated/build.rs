@@ -3,9 +3,8 @@
 //! `model_gen::driver`; this script only drives it.
 
 use std::path::PathBuf;
-use std::process::ExitCode;
 
-fn main() -> ExitCode {
+fn main() {
     let manifest = PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").expect("set by cargo"));
     let root = manifest
         .parent()
@@ -19,26 +18,29 @@ fn main() -> ExitCode {
         println!("cargo:rerun-if-changed={}", file.display());
     }
     match model_gen::driver::generate_dir(&robots, &root) {
-        Ok(generated) => match model_gen::driver::write_if_changed(&out, &generated.code) {
-            Ok(_) => ExitCode::SUCCESS,
-            Err(e) => {
-                eprintln!("error: cannot write {}: {e}", out.display());
-                ExitCode::FAILURE
+        Ok(generated) => {
+            if let Err(e) = model_gen::driver::write_if_changed(&out, &generated.code) {
+                println!("cargo::error=cannot write {}: {e}", out.display());
             }
-        },
+        }
         Err(errors) => {
-            // one `cargo::error=` per problem (cargo prints them as errors), and the
-            // full text on stderr
-            for line in errors
-                .to_string()
-                .lines()
-                .filter(|l| l.starts_with("error: "))
-            {
-                println!("cargo::error={}", line.trim_start_matches("error: "));
+            // every line of every diagnostic (with its help) as a `cargo::error=`
+            for diagnostic in errors.diagnostics() {
+                for line in diagnostic.to_string().lines() {
+                    println!(
+                        "cargo::error={}",
+                        line.strip_prefix("error: ").unwrap_or(line)
+                    );
+                }
             }
-            eprintln!("{errors}");
-            eprintln!("note: fix the robot file(s) above; `cargo run -p model-gen -- check FILE` validates one file");
-            ExitCode::FAILURE
+            println!(
+                "cargo::error=fix the robot file(s) above; \
+                 `cargo run -p model-gen -- check FILE` validates one file"
+            );
         }
     }
+    // `cargo::error=` alone fails the build (and the script reruns next time), so
+    // the script exits normally: a failing exit code would add cargo's "failed to
+    // run custom build command" block with the raw script output and a note about
+    // backtraces, which reads like a crash
 }

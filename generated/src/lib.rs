@@ -1,11 +1,44 @@
 //! Dynamics of every robot described in `robots/*.yaml`, derived symbolically by
 //! `model-gen` (Rodrigues approach, SPEC §1) when this crate is built.
 //!
-//! Each robot becomes a unit struct implementing [`RobotModel<N>`]; its kernels are
-//! straight-line, allocation-free and generic over [`Scalar`]. Inertial parameters
-//! are runtime inputs ([`Params`]), so the nominal model and a perturbed plant run
-//! the same code. [`ROBOTS`] lists every robot; [`visit_robot`] dispatches a
+//! Each robot becomes a unit struct named after its `name:` in CamelCase
+//! (`paper_arm` → [`PaperArm`], `planar_2link` → `Planar2link`, `puma560` →
+//! `Puma560`) implementing [`RobotModel<N>`]; its kernels are straight-line,
+//! allocation-free and generic over [`Scalar`]. Inertial parameters are runtime
+//! inputs ([`Params`]), so the nominal model and a perturbed plant run the same
+//! code. [`ROBOTS`] lists every robot (sorted by name); [`visit_robot`] dispatches a
 //! generic computation to a robot chosen by name.
+//!
+//! To add a robot, put its YAML file in `robots/` (format: `robots/README.md`) and
+//! run `cargo build`: a bad file fails the build with every problem listed (file,
+//! line:column, field). The code is generated into `$OUT_DIR/robots.rs`, not into
+//! git; `cargo run -p model-gen -- check FILE` validates a file and `-- emit FILE`
+//! prints its code, both without building.
+//!
+//! ```
+//! use generated::{PaperArm, RobotModel, RobotVisitor};
+//!
+//! let nominal = PaperArm::nominal_params();
+//! let plant = nominal.with_mass_scale(&[1.15; 3]); // links 15 % heavier
+//! let q = [0.1, -0.4, 0.7];
+//! let a = PaperArm::mass_matrix(&plant, &q);
+//! assert!((a[0][2] - a[2][0]).abs() < 1e-12);
+//! // at rest the motors carry the weight: Qu = -Qg
+//! let hold = PaperArm::inverse_dynamics(&plant, &q, &[0.0; 3], &[0.0; 3]);
+//! let qg = PaperArm::gravity(&plant, &q);
+//! assert!(hold.iter().zip(&qg).all(|(u, g)| (u + g).abs() < 1e-12));
+//!
+//! // the same computation for a robot chosen by name
+//! struct Dof;
+//! impl RobotVisitor for Dof {
+//!     type Output = usize;
+//!     fn visit<R: RobotModel<N>, const N: usize>(self) -> usize {
+//!         R::DOF
+//!     }
+//! }
+//! assert_eq!(generated::visit_robot("paper_arm", Dof), Some(3));
+//! assert_eq!(generated::visit_robot("no_such_robot", Dof), None);
+//! ```
 
 mod registry;
 mod scalar;
@@ -29,9 +62,11 @@ impl JointKind {
     }
 }
 
-/// Inertial parameters of one link: mass, centre of mass relative to the joint
-/// point `O_i`, central inertia `[xx, yy, zz, xy, xz, yz]` in reference axes, and
-/// armature (reflected rotor inertia added to `a_ii`).
+/// Inertial parameters of one link, SI units: mass, centre of mass `rho_i` relative
+/// to the joint point `O_i`, central inertia `[xx, yy, zz, xy, xz, yz]` (tensor
+/// entries, `xy = J_xy = -∫ x y dm`, as in the robot file), both in the link's
+/// axes, which are the inertial axes at the reference configuration `q = 0` (the
+/// axes of the robot file), and armature (reflected rotor inertia added to `a_ii`).
 ///
 /// Parameters that are exactly zero in the robot file are structural zeros of the
 /// generated code: the kernels never read them, so setting them here has no effect.
@@ -125,9 +160,13 @@ pub trait RobotModel<const N: usize>: Copy + Default + Send + Sync + 'static {
     const SOURCE: &'static str;
     /// Text of the robot file.
     const YAML: &'static str;
+    /// Gravitational acceleration in inertial axes, m/s².
     const GRAVITY: [f64; 3];
+    /// Link names of the robot file, base first.
     const LINK_NAMES: [&'static str; N];
+    /// Joint `i` moves link `i`.
     const JOINTS: [JointInfo; N];
+    /// Shape of each link, for visualisation.
     const SHAPES: [LinkShape; N];
 
     /// The parameters written in the robot file.

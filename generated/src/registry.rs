@@ -122,7 +122,9 @@ impl<R: RobotModel<N>, const N: usize> DynRobot for Dyn<R, N> {
     }
 }
 
-/// Builds the registry entry of a robot type (used by the generated `ROBOTS`).
+/// Builds the registry entry of a robot type (used by the generated `ROBOTS`; not
+/// meant to be called by hand).
+#[doc(hidden)]
 pub const fn info<R: RobotModel<N>, const N: usize>(
     link_names: &'static [&'static str],
     joints: &'static [JointInfo],

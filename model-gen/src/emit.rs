@@ -496,7 +496,7 @@ pub fn emit_robot(
         } else {
             d.structural_zeros
                 .iter()
-                .map(ToString::to_string)
+                .map(|v| format!("`{v}`"))
                 .collect::<Vec<_>>()
                 .join(", ")
         }
