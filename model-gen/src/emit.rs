@@ -501,7 +501,7 @@ pub fn emit_robot(
         } else {
             d.structural_zeros
                 .iter()
-                .map(|v| format!("{v:?}"))
+                .map(|v| format!("`{v}`"))
                 .collect::<Vec<_>>()
                 .join(", ")
         }
