@@ -205,6 +205,15 @@ fn sign_d_learning_reduces_the_error_of_the_uncertain_plant() {
     let mut inputs = two_link_inputs(2.0, 2000);
     let mut series = empty_series(2, 2001);
     let mut max_errors = Vec::new();
+    // every trial starts on the desired state: ed = 0 at sample 0, and sgn(0) = 0
+    sim.simulate(&inputs, &[[0.0, 0.0]], &mut series);
+    inputs.learn_from(&LearningLaw::SignD, &series);
+    assert_eq!(series.ed[..2], [0.0, 0.0]);
+    assert_eq!(inputs.samples[0].direction, [0.0, 0.0]);
+    assert!(inputs.samples[1..]
+        .iter()
+        .all(|s| s.direction.iter().all(|d| d.abs() == 1.0)));
+    let mut inputs = two_link_inputs(2.0, 2000);
     for k in 0..=30 {
         let gains = if k == 0 { [0.0, 0.0] } else { [0.5, 0.5] };
         let outcome = sim.simulate(&inputs, &[gains], &mut series)[0];
