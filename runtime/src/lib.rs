@@ -7,7 +7,7 @@
 //! trial for a SIMD batch of candidate gains), [`pso`] (the particle swarm),
 //! [`experiment`] (experiment files), [`run`] (the trial loop of each case),
 //! [`output`] (result files and tables) and [`observer`] (hooks for progress
-//! bars and recorders).
+//! bars and recorders). [`urdf`] converts URDF files to and from robot files.
 
 pub mod control;
 pub mod experiment;
@@ -21,3 +21,4 @@ pub mod pso;
 pub mod run;
 pub mod trajectory;
 pub mod trial;
+pub mod urdf;
