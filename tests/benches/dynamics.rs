@@ -3,7 +3,8 @@
 //! `coriolis_centrifugal`, `gravity`, `inverse_dynamics` and `forward_dynamics` in
 //! scalar `f64` and as a `wide::f64x4` batch (reported per state: a batch call's time
 //! divided by 4), side by side with the nalgebra CRBA / RNEA of `rodilc_tests::reference`
-//! on the same states and parameters.
+//! on the same states and parameters; and, as the floor under all of them, one
+//! `sin_cos` per joint.
 //!
 //! Run: `cargo bench -p rodilc-tests --bench dynamics` (about a minute). Each call
 //! takes the next of 64 seeded random states, so no result is constant-folded or
@@ -173,6 +174,14 @@ impl RobotVisitor for Bench<'_> {
                 }))
             },
         );
+        // The floor under every kernel: one sin_cos per joint (libm for f64, wide's
+        // polynomial kernel for f64x4).
+        g.bench_function(id("sin_cos_all_joints", "f64"), |b| {
+            b.iter(cycle(&scalar, |s| s.q.map(f64::sin_cos)))
+        });
+        g.bench_function(id("sin_cos_all_joints", "f64x4_per_state"), |b| {
+            per_state(b, &batches, |s| s.q.map(f64x4::sin_cos))
+        });
         g.finish();
     }
 }
