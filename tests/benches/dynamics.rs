@@ -8,9 +8,10 @@
 //!
 //! Run: `cargo bench -p rodilc-tests --bench dynamics` (about a minute). Each call
 //! takes the next of 64 seeded random states, so no result is constant-folded or
-//! cached. Medians are in `target/criterion/<robot>/<function>/<variant>/new/estimates.json`.
+//! cached. Medians are in `target/criterion/<robot>/<function>/<variant>/new/estimates.json`,
+//! raw samples (for the minimum per-call time) in `.../new/sample.json`.
 
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, SamplingMode};
 use generated::{Params, RobotModel, RobotVisitor};
 use rodilc_tests::random::{joint_kinds, random_state, rng, State};
 use rodilc_tests::ReferenceModel;
@@ -105,6 +106,9 @@ impl RobotVisitor for Bench<'_> {
             .collect();
 
         let mut g = self.c.benchmark_group(R::NAME);
+        // Short samples of equal length: on a shared machine some samples run without
+        // being preempted, and the minimum over samples shows the uncontended cost.
+        g.sampling_mode(SamplingMode::Flat);
         let id = |f: &str, v: &str| BenchmarkId::new(f, v);
 
         g.bench_function(id("mass_matrix", "generated_f64"), |b| {
@@ -196,9 +200,9 @@ fn dynamics(c: &mut Criterion) {
 criterion_group! {
     name = benches;
     config = Criterion::default()
-        .warm_up_time(Duration::from_millis(300))
-        .measurement_time(Duration::from_millis(800))
-        .sample_size(20);
+        .warm_up_time(Duration::from_millis(200))
+        .measurement_time(Duration::from_millis(500))
+        .sample_size(100);
     targets = dynamics
 }
 criterion_main!(benches);
