@@ -3,13 +3,15 @@
 //! `coriolis_centrifugal`, `gravity`, `inverse_dynamics` and `forward_dynamics` in
 //! scalar `f64` and as a `wide::f64x4` batch (reported per state: a batch call's time
 //! divided by 4), side by side with the nalgebra CRBA / RNEA of `rodilc_tests::reference`
-//! on the same states and parameters.
+//! on the same states and parameters; and, as the floor under all of them, one
+//! `sin_cos` per joint.
 //!
 //! Run: `cargo bench -p rodilc-tests --bench dynamics` (about a minute). Each call
 //! takes the next of 64 seeded random states, so no result is constant-folded or
-//! cached. Medians are in `target/criterion/<robot>/<function>/<variant>/new/estimates.json`.
+//! cached. Medians are in `target/criterion/<robot>/<function>/<variant>/new/estimates.json`,
+//! raw samples (for the minimum per-call time) in `.../new/sample.json`.
 
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, SamplingMode};
 use generated::{Params, RobotModel, RobotVisitor};
 use rodilc_tests::random::{joint_kinds, random_state, rng, State};
 use rodilc_tests::ReferenceModel;
@@ -104,6 +106,9 @@ impl RobotVisitor for Bench<'_> {
             .collect();
 
         let mut g = self.c.benchmark_group(R::NAME);
+        // Short samples of equal length: on a shared machine some samples run without
+        // being preempted, and the minimum over samples shows the uncontended cost.
+        g.sampling_mode(SamplingMode::Flat);
         let id = |f: &str, v: &str| BenchmarkId::new(f, v);
 
         g.bench_function(id("mass_matrix", "generated_f64"), |b| {
@@ -173,6 +178,14 @@ impl RobotVisitor for Bench<'_> {
                 }))
             },
         );
+        // The floor under every kernel: one sin_cos per joint (libm for f64, wide's
+        // polynomial kernel for f64x4).
+        g.bench_function(id("sin_cos_all_joints", "f64"), |b| {
+            b.iter(cycle(&scalar, |s| s.q.map(f64::sin_cos)))
+        });
+        g.bench_function(id("sin_cos_all_joints", "f64x4_per_state"), |b| {
+            per_state(b, &batches, |s| s.q.map(f64x4::sin_cos))
+        });
         g.finish();
     }
 }
@@ -187,9 +200,9 @@ fn dynamics(c: &mut Criterion) {
 criterion_group! {
     name = benches;
     config = Criterion::default()
-        .warm_up_time(Duration::from_millis(300))
-        .measurement_time(Duration::from_millis(800))
-        .sample_size(20);
+        .warm_up_time(Duration::from_millis(200))
+        .measurement_time(Duration::from_millis(500))
+        .sample_size(100);
     targets = dynamics
 }
 criterion_main!(benches);
