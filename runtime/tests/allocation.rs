@@ -14,6 +14,7 @@ use runtime::trajectory::JointTrajectory;
 use runtime::trial::{empty_series, BatchSimulator, NoRecording, TrialInputs};
 
 #[test]
+#[allow(clippy::approx_constant)] // the paper's rounded targets (SPEC §4)
 fn a_trial_makes_no_allocation() {
     let nominal = PaperArm::nominal_params();
     let uncertainty = Uncertainty {
