@@ -76,7 +76,10 @@ impl<R: RobotModel<N>, const N: usize> DynRobot for Dyn<R, N> {
     }
     fn mass_matrix(&self, q: &[f64]) -> Result<Vec<Vec<f64>>, String> {
         let q = array::<N>("q", q)?;
-        Ok(R::mass_matrix(&nominal::<R, N>(), &q).iter().map(|r| r.to_vec()).collect())
+        Ok(R::mass_matrix(&nominal::<R, N>(), &q)
+            .iter()
+            .map(|r| r.to_vec())
+            .collect())
     }
     fn christoffel(&self, q: &[f64]) -> Result<Vec<Vec<Vec<f64>>>, String> {
         let q = array::<N>("q", q)?;
@@ -94,11 +97,19 @@ impl<R: RobotModel<N>, const N: usize> DynRobot for Dyn<R, N> {
         Ok(R::gravity(&nominal::<R, N>(), &q).to_vec())
     }
     fn inverse_dynamics(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> Result<Vec<f64>, String> {
-        let (q, qd, qdd) = (array::<N>("q", q)?, array::<N>("qd", qd)?, array::<N>("qdd", qdd)?);
+        let (q, qd, qdd) = (
+            array::<N>("q", q)?,
+            array::<N>("qd", qd)?,
+            array::<N>("qdd", qdd)?,
+        );
         Ok(R::inverse_dynamics(&nominal::<R, N>(), &q, &qd, &qdd).to_vec())
     }
     fn forward_dynamics(&self, q: &[f64], qd: &[f64], tau: &[f64]) -> Result<Vec<f64>, String> {
-        let (q, qd, tau) = (array::<N>("q", q)?, array::<N>("qd", qd)?, array::<N>("tau", tau)?);
+        let (q, qd, tau) = (
+            array::<N>("q", q)?,
+            array::<N>("qd", qd)?,
+            array::<N>("tau", tau)?,
+        );
         Ok(R::forward_dynamics(&nominal::<R, N>(), &q, &qd, &tau).to_vec())
     }
     fn kinetic_energy(&self, q: &[f64], qd: &[f64]) -> Result<f64, String> {

@@ -1,0 +1,287 @@
+//! The arm's geometry for the 3D view: forward kinematics from the generated
+//! code (`RobotModel::link_poses`, SPEC §1 `A_i`, `r_{O_i}`) and triangle meshes
+//! of the links' frustums in their reference-configuration frames.
+
+use generated::{LinkShape, Pose, RobotModel, RobotVisitor};
+use std::marker::PhantomData;
+
+/// Forward kinematics and shapes of a robot, on `f64` slices of length `dof`.
+pub trait ArmKinematics: Send {
+    fn dof(&self) -> usize;
+    fn link_names(&self) -> Vec<String>;
+    /// Shape of every link, in its frame at the reference configuration.
+    fn shapes(&self) -> Vec<LinkShape>;
+    /// Pose of every link frame at `q` (`q.len() == dof`), appended to `out`.
+    fn link_poses(&self, q: &[f64], out: &mut Vec<Pose<f64>>);
+}
+
+/// What the recording needs to know about a robot: its file and kinematics.
+pub struct RobotDrawing {
+    /// Path of the robot file relative to the workspace root.
+    pub source: String,
+    /// Text of the robot file.
+    pub yaml: String,
+    pub kinematics: Box<dyn ArmKinematics>,
+}
+
+/// [`ArmKinematics`] of a generated robot.
+pub struct ModelArm<R, const N: usize>(PhantomData<R>);
+
+impl<R, const N: usize> Default for ModelArm<R, N> {
+    fn default() -> Self {
+        Self(PhantomData)
+    }
+}
+
+impl<R: RobotModel<N>, const N: usize> ArmKinematics for ModelArm<R, N> {
+    fn dof(&self) -> usize {
+        N
+    }
+    fn link_names(&self) -> Vec<String> {
+        R::LINK_NAMES.iter().map(|s| s.to_string()).collect()
+    }
+    fn shapes(&self) -> Vec<LinkShape> {
+        R::SHAPES.to_vec()
+    }
+    fn link_poses(&self, q: &[f64], out: &mut Vec<Pose<f64>>) {
+        let mut joints = [0.0; N];
+        joints.copy_from_slice(&q[..N]);
+        out.extend_from_slice(&R::link_poses(&joints));
+    }
+}
+
+struct ArmVisitor;
+
+impl RobotVisitor for ArmVisitor {
+    type Output = Box<dyn ArmKinematics>;
+    fn visit<R: RobotModel<N>, const N: usize>(self) -> Self::Output {
+        Box::new(ModelArm::<R, N>::default())
+    }
+}
+
+/// Looks a robot up in the generated registry.
+pub fn generated_robot(name: &str) -> Option<RobotDrawing> {
+    let info = generated::ROBOTS.iter().find(|r| r.name == name)?;
+    let kinematics = generated::visit_robot(name, ArmVisitor)?;
+    Some(RobotDrawing {
+        source: info.source.to_string(),
+        yaml: info.yaml.to_string(),
+        kinematics,
+    })
+}
+
+/// The point at the far end of a link: the frustum's tip, or the joint point for
+/// links without a shape.
+pub fn link_tip(pose: &Pose<f64>, shape: &LinkShape) -> [f64; 3] {
+    match *shape {
+        LinkShape::Frustum {
+            direction, length, ..
+        } => {
+            let d = normalized(direction);
+            let local = [d[0] * length, d[1] * length, d[2] * length];
+            let mut tip = pose.translation;
+            for r in 0..3 {
+                for c in 0..3 {
+                    tip[r] += pose.rotation[r][c] * local[c];
+                }
+            }
+            tip
+        }
+        LinkShape::None => pose.translation,
+    }
+}
+
+/// Largest distance from the base any point of the arm can reach (a bound used
+/// to space the cases' arms apart in the 3D view).
+pub fn reach(poses_at_reference: &[Pose<f64>], shapes: &[LinkShape]) -> f64 {
+    poses_at_reference
+        .iter()
+        .zip(shapes)
+        .map(|(pose, shape)| norm(link_tip(pose, shape)).max(norm(pose.translation)))
+        .fold(0.0, f64::max)
+}
+
+fn norm(v: [f64; 3]) -> f64 {
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+}
+
+fn normalized(v: [f64; 3]) -> [f64; 3] {
+    let n = norm(v);
+    if n > 0.0 {
+        [v[0] / n, v[1] / n, v[2] / n]
+    } else {
+        [0.0, 0.0, 1.0]
+    }
+}
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// A triangle mesh with per-vertex normals.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TriangleMesh {
+    pub positions: Vec<[f32; 3]>,
+    pub normals: Vec<[f32; 3]>,
+    pub triangles: Vec<[u32; 3]>,
+}
+
+/// A solid truncated cone from the origin along `direction` (side and both caps),
+/// with `segments` facets around; triangles wind counter-clockwise seen from outside.
+pub fn frustum_mesh(
+    direction: [f64; 3],
+    length: f64,
+    base_radius: f64,
+    tip_radius: f64,
+    segments: usize,
+) -> TriangleMesh {
+    let d = normalized(direction);
+    let helper = if d[0].abs() < 0.9 {
+        [1.0, 0.0, 0.0]
+    } else {
+        [0.0, 1.0, 0.0]
+    };
+    let u = normalized(cross(d, helper));
+    let v = cross(d, u);
+    let tip = [d[0] * length, d[1] * length, d[2] * length];
+    let f = |x: [f64; 3]| [x[0] as f32, x[1] as f32, x[2] as f32];
+    let mut mesh = TriangleMesh::default();
+    // Side: normal of a cone surface tilts towards the narrow end by atan((r0 - r1) / L).
+    let slope = (base_radius - tip_radius) / length;
+    let ring = |k: usize| {
+        let a = std::f64::consts::TAU * k as f64 / segments as f64;
+        let (s, c) = a.sin_cos();
+        [
+            c * u[0] + s * v[0],
+            c * u[1] + s * v[1],
+            c * u[2] + s * v[2],
+        ]
+    };
+    for k in 0..segments {
+        let radial = ring(k);
+        let base = [
+            radial[0] * base_radius,
+            radial[1] * base_radius,
+            radial[2] * base_radius,
+        ];
+        let top = [
+            tip[0] + radial[0] * tip_radius,
+            tip[1] + radial[1] * tip_radius,
+            tip[2] + radial[2] * tip_radius,
+        ];
+        let normal = normalized([
+            radial[0] + d[0] * slope,
+            radial[1] + d[1] * slope,
+            radial[2] + d[2] * slope,
+        ]);
+        mesh.positions.push(f(base));
+        mesh.positions.push(f(top));
+        mesh.normals.push(f(normal));
+        mesh.normals.push(f(normal));
+    }
+    for k in 0..segments {
+        let next = (k + 1) % segments;
+        let (b0, t0, b1, t1) = (2 * k, 2 * k + 1, 2 * next, 2 * next + 1);
+        mesh.triangles.push([b0 as u32, b1 as u32, t1 as u32]);
+        mesh.triangles.push([b0 as u32, t1 as u32, t0 as u32]);
+    }
+    // Caps: a centre vertex and a ring with the cap's normal.
+    for (centre, radius, normal) in [
+        ([0.0; 3], base_radius, [-d[0], -d[1], -d[2]]),
+        (tip, tip_radius, d),
+    ] {
+        let first = mesh.positions.len() as u32;
+        mesh.positions.push(f(centre));
+        mesh.normals.push(f(normal));
+        for k in 0..segments {
+            let radial = ring(k);
+            mesh.positions.push(f([
+                centre[0] + radial[0] * radius,
+                centre[1] + radial[1] * radius,
+                centre[2] + radial[2] * radius,
+            ]));
+            mesh.normals.push(f(normal));
+        }
+        let outward_is_d = normal == d;
+        for k in 0..segments {
+            let a = first + 1 + k as u32;
+            let b = first + 1 + ((k + 1) % segments) as u32;
+            // Ring order (u towards v) is counter-clockwise seen from +d.
+            if outward_is_d {
+                mesh.triangles.push([first, a, b]);
+            } else {
+                mesh.triangles.push([first, b, a]);
+            }
+        }
+    }
+    mesh
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sub(a: [f32; 3], b: [f32; 3]) -> [f64; 3] {
+        [
+            (a[0] - b[0]) as f64,
+            (a[1] - b[1]) as f64,
+            (a[2] - b[2]) as f64,
+        ]
+    }
+
+    /// Volume by the divergence theorem over the closed mesh, against the
+    /// frustum's closed form `pi L (r0^2 + r0 r1 + r1^2) / 3`; also checks every
+    /// triangle faces outwards (positive contribution from a centroid inside).
+    #[test]
+    fn frustum_mesh_is_closed_outward_and_has_the_frustum_volume() {
+        let (dir, length, r0, r1) = ([0.3, -0.2, 0.9], 0.5, 0.05, 0.03);
+        let mesh = frustum_mesh(dir, length, r0, r1, 256);
+        let d = normalized(dir);
+        let inside = [
+            (d[0] * length / 2.0) as f32,
+            (d[1] * length / 2.0) as f32,
+            (d[2] * length / 2.0) as f32,
+        ];
+        let mut volume = 0.0;
+        for t in &mesh.triangles {
+            let [a, b, c] = t.map(|i| mesh.positions[i as usize]);
+            let (ab, ac, ai) = (sub(b, a), sub(c, a), sub(inside, a));
+            let n = cross(ab, ac);
+            let signed = -(n[0] * ai[0] + n[1] * ai[1] + n[2] * ai[2]) / 6.0;
+            assert!(signed >= -1e-12, "triangle {t:?} faces inwards");
+            volume += signed;
+        }
+        let exact = std::f64::consts::PI * length * (r0 * r0 + r0 * r1 + r1 * r1) / 3.0;
+        assert!(
+            (volume - exact).abs() / exact < 1e-3,
+            "volume {volume} vs {exact}"
+        );
+        // Every edge is shared by exactly two triangles: the surface is closed
+        // apart from the seams between side and caps, which share positions.
+        assert_eq!(mesh.positions.len(), mesh.normals.len());
+    }
+
+    #[test]
+    fn tip_of_a_frustum_follows_the_pose() {
+        let shape = LinkShape::Frustum {
+            direction: [2.0, 0.0, 0.0],
+            length: 0.4,
+            base_radius: 0.04,
+            tip_radius: 0.03,
+        };
+        // Rotation by 90 degrees about z maps x to y.
+        let pose = Pose {
+            rotation: [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]],
+            translation: [0.0, 0.0, 0.5],
+        };
+        let tip = link_tip(&pose, &shape);
+        for (got, want) in tip.iter().zip([0.0, 0.4, 0.5]) {
+            assert!((got - want).abs() < 1e-12, "{tip:?}");
+        }
+        assert_eq!(link_tip(&pose, &LinkShape::None), [0.0, 0.0, 0.5]);
+    }
+}

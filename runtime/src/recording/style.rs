@@ -1,0 +1,128 @@
+//! Colours of the recording: one hue per joint (strong for the first case, pale
+//! for the others) and a viridis-like colour map for PSO costs.
+
+/// Strong and pale variants of ten hues (the "tab20" palette).
+const JOINT_COLORS: [([u8; 3], [u8; 3]); 10] = [
+    ([31, 119, 180], [174, 199, 232]),
+    ([255, 127, 14], [255, 187, 120]),
+    ([44, 160, 44], [152, 223, 138]),
+    ([214, 39, 40], [255, 152, 150]),
+    ([148, 103, 189], [197, 176, 213]),
+    ([140, 86, 75], [196, 156, 148]),
+    ([227, 119, 194], [247, 182, 210]),
+    ([127, 127, 127], [199, 199, 199]),
+    ([188, 189, 34], [219, 219, 141]),
+    ([23, 190, 207], [158, 218, 229]),
+];
+
+/// Colour of joint `joint`'s series in case number `case` (0 = strong).
+pub fn joint_color(case: usize, joint: usize) -> [u8; 3] {
+    let (strong, pale) = JOINT_COLORS[joint % JOINT_COLORS.len()];
+    if case == 0 {
+        strong
+    } else {
+        pale
+    }
+}
+
+/// Red of the error-bound line.
+pub const BOUND_COLOR: [u8; 3] = [230, 30, 30];
+/// Desired end-effector path.
+pub const DESIRED_PATH_COLOR: [u8; 3] = [240, 240, 240];
+/// Actual end-effector path.
+pub const ACTUAL_PATH_COLOR: [u8; 3] = [255, 140, 0];
+/// Particles whose simulation diverged (infinite cost).
+pub const DIVERGED_COLOR: [u8; 3] = [110, 110, 110];
+/// The global best's path through the iterations.
+pub const GBEST_COLOR: [u8; 3] = [255, 60, 60];
+
+/// Link colours of the arms (cycled).
+pub const LINK_COLORS: [[u8; 3]; 4] = [
+    [90, 140, 200],
+    [220, 160, 60],
+    [120, 190, 120],
+    [200, 110, 170],
+];
+
+/// Viridis anchors, from low (purple) to high (yellow).
+const VIRIDIS: [[f64; 3]; 5] = [
+    [68.0, 1.0, 84.0],
+    [59.0, 82.0, 139.0],
+    [33.0, 145.0, 140.0],
+    [94.0, 201.0, 98.0],
+    [253.0, 231.0, 37.0],
+];
+
+/// Colour for `x` in `[0, 1]` (clamped): 0 is purple, 1 is yellow.
+pub fn viridis(x: f64) -> [u8; 3] {
+    let x = if x.is_finite() {
+        x.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let scaled = x * (VIRIDIS.len() - 1) as f64;
+    let i = (scaled.floor() as usize).min(VIRIDIS.len() - 2);
+    let w = scaled - i as f64;
+    let mut out = [0u8; 3];
+    for c in 0..3 {
+        out[c] = (VIRIDIS[i][c] * (1.0 - w) + VIRIDIS[i + 1][c] * w).round() as u8;
+    }
+    out
+}
+
+/// Colours for PSO costs: on a log scale between the lowest and highest finite
+/// cost, lowest cost yellow, highest purple; non-finite costs grey.
+pub fn cost_colors(costs: &[f64]) -> Vec<[u8; 3]> {
+    let logs: Vec<f64> = costs
+        .iter()
+        .map(|&c| {
+            if c.is_finite() && c > 0.0 {
+                c.ln()
+            } else {
+                f64::NAN
+            }
+        })
+        .collect();
+    let (lo, hi) = logs
+        .iter()
+        .filter(|l| l.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &l| {
+            (lo.min(l), hi.max(l))
+        });
+    costs
+        .iter()
+        .zip(&logs)
+        .map(|(&c, &l)| {
+            if !c.is_finite() {
+                DIVERGED_COLOR
+            } else if c <= 0.0 || hi <= lo {
+                viridis(1.0)
+            } else {
+                viridis(1.0 - (l - lo) / (hi - lo))
+            }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn viridis_ends_and_clamps() {
+        assert_eq!(viridis(0.0), [68, 1, 84]);
+        assert_eq!(viridis(1.0), [253, 231, 37]);
+        assert_eq!(viridis(-3.0), viridis(0.0));
+        assert_eq!(viridis(0.5), [33, 145, 140]);
+    }
+
+    #[test]
+    fn cheapest_particle_is_yellow_and_diverged_is_grey() {
+        let colors = cost_colors(&[10.0, 0.1, f64::INFINITY, 1.0]);
+        assert_eq!(colors[1], viridis(1.0));
+        assert_eq!(colors[0], viridis(0.0));
+        assert_eq!(colors[2], DIVERGED_COLOR);
+        // 1.0 is halfway between 0.1 and 10 on a log scale.
+        assert_eq!(colors[3], viridis(0.5));
+    }
+}
