@@ -236,6 +236,10 @@ fn record_run(
     let cases = run(&mut observer, fake);
     let summary = observer.finish().unwrap();
     let recording = Recording::read(&path).unwrap();
+    // To look at a synthetic recording in the viewer: RODILC_KEEP_RRD=DIR.
+    if let Some(dir) = std::env::var_os("RODILC_KEEP_RRD") {
+        std::fs::copy(&path, std::path::Path::new(&dir).join(name)).unwrap();
+    }
     std::fs::remove_file(&path).unwrap();
     (recording, cases, summary)
 }
@@ -251,6 +255,10 @@ fn metrics_signals_and_documents_read_back_equal_to_what_was_run() {
         particles: 6,
         iterations: 3,
     };
+    assert_eq!(
+        fake.trials, 4,
+        "the summary below expects convergence at trial 3"
+    );
     let (rec, cases, summary) = record_run("full.rrd", &fake);
     assert!(!summary.interrupted);
     assert_eq!(

@@ -11,8 +11,8 @@
 use super::paths;
 use rerun::blueprint::components::{PanelState, PlayState};
 use rerun::blueprint::{
-    Blueprint, BlueprintPanel, ContainerLike, Horizontal, SelectionPanel, Spatial3DView, Tabs,
-    TextDocumentView, TimePanel, TimeSeriesView, Vertical,
+    Blueprint, BlueprintPanel, ContainerLike, Horizontal, SelectionPanel, Spatial2DView,
+    Spatial3DView, Tabs, TextDocumentView, TimePanel, TimeSeriesView, Vertical,
 };
 
 /// One case as the layout needs it.
@@ -92,7 +92,18 @@ pub fn layout(cases: &[CaseLayout]) -> Blueprint {
                 .collect()
         })
     };
+    let chart_contents: Vec<String> = cases
+        .iter()
+        .map(|c| format!("{}/**", paths::error_chart(&c.name)))
+        .collect();
+    let error_chart: ContainerLike = Spatial2DView::new(
+        "position errors of the trial at the cursor, both cases (scrub the trial timeline)",
+    )
+    .with_origin("/")
+    .with_contents(chart_contents)
+    .into();
     let trial_views = Tabs::new([
+        error_chart,
         last("position errors e, last trial (timeline time)", &["e"]),
         last(
             "joint positions desired vs actual, last trial (timeline time)",

@@ -17,6 +17,7 @@
 //! | `/C/arm/desired_path`, `/C/arm/actual_path` | end-effector paths | static / `trial` |
 //! | `/C/swarm/{particles,global_best_path,global_best}` | every particle of every PSO iteration of trial `k`, coloured by cost | `trial` |
 //! | `/experiment`, `/robots/<name>` | the experiment and robot files | static |
+//! | `/C/error_plot/…` | 2D chart of trial `k`'s errors, follows the `trial` cursor | `trial` |
 //! | `/C/summary` | case settings and outcome (markdown) | static |
 //! | `/events` | divergence, convergence, interruption | `trial` |
 //!
@@ -32,6 +33,8 @@ pub mod arm;
 pub mod blueprint;
 #[cfg(feature = "recording")]
 mod observer;
+#[cfg(feature = "recording")]
+pub mod plot2d;
 #[cfg(feature = "recording")]
 pub mod readback;
 #[cfg(feature = "recording")]
@@ -88,6 +91,9 @@ pub mod paths {
     }
     pub fn robot(name: &str) -> String {
         format!("/robots/{name}")
+    }
+    pub fn error_chart(case: &str) -> String {
+        format!("/{case}/error_plot")
     }
     pub fn summary(case: &str) -> String {
         format!("/{case}/summary")

@@ -2,7 +2,7 @@
 
 use super::arm::{self, ArmKinematics, RobotDrawing};
 use super::blueprint::{self, CaseLayout};
-use super::{paths, style, SIGNALS, TIME_TIMELINE, TRIAL_TIMELINE};
+use super::{paths, plot2d, style, SIGNALS, TIME_TIMELINE, TRIAL_TIMELINE};
 use crate::observer::{CaseInfo, Observer, SwarmSnapshot, TrialRecord, TrialSeries};
 use generated::{LinkShape, Pose};
 use rerun::external::re_uri;
@@ -446,22 +446,22 @@ impl RerunObserver {
 
         // Series styles (static: they hold on every timeline).
         let dof = case.dof;
-        let joint_series = |prefix: &str| -> rerun::SeriesLines {
+        let joint_series = |prefix: &str, suffix: &str| -> rerun::SeriesLines {
             rerun::SeriesLines::new()
-                .with_names((0..dof).map(|i| format!("{}: {prefix}{}", case.name, i + 1)))
+                .with_names((0..dof).map(|i| format!("{}: {prefix}{}{suffix}", case.name, i + 1)))
                 .with_colors((0..dof).map(|i| color(style::joint_color(index, i))))
                 .with_widths([2.0f32])
         };
         self.rec.log_static(
             paths::metric(&case.name, "max_abs_error"),
-            &joint_series("max |e"),
+            &joint_series("max |e", "|"),
         )?;
         self.rec.log_static(
             paths::metric(&case.name, "rms_error"),
-            &joint_series("rms e"),
+            &joint_series("rms e", ""),
         )?;
         self.rec
-            .log_static(paths::metric(&case.name, "gains"), &joint_series("M"))?;
+            .log_static(paths::metric(&case.name, "gains"), &joint_series("M", ""))?;
         self.rec.log_static(
             paths::metric(&case.name, "cost"),
             &rerun::SeriesLines::new()
@@ -632,6 +632,67 @@ impl RerunObserver {
         Ok(())
     }
 
+    /// The 2D chart of this trial's position errors (follows the `trial` cursor).
+    fn log_error_chart(
+        &self,
+        case: &CaseInfo,
+        index: usize,
+        trial: usize,
+        series: &TrialSeries,
+        stride: usize,
+    ) -> Result<(), RecordingError> {
+        let dof = series.dof;
+        let samples = series.t.len();
+        if dof == 0 || series.e.len() < samples * dof || samples == 0 {
+            return Ok(());
+        }
+        let idx = super::decimated_indices(samples, stride);
+        let chart = plot2d::error_chart(
+            index,
+            &format!("{}: position errors e_i(t), trial {trial}", case.name),
+            &series.t,
+            &series.e,
+            dof,
+            &idx,
+            case.error_bound,
+        );
+        let base = paths::error_chart(&case.name);
+        let point = self.trial_start_point(trial);
+        self.send_row(
+            &format!("{base}/frame"),
+            point.clone(),
+            &rerun::LineStrips2D::new([chart.frame, chart.zero_line])
+                .with_colors([color([120, 120, 120])])
+                .with_radii([0.003f32]),
+        )?;
+        self.send_row(
+            &format!("{base}/bound"),
+            point.clone(),
+            &rerun::LineStrips2D::new(chart.bound_lines)
+                .with_colors([color(style::BOUND_COLOR)])
+                .with_radii([0.003f32]),
+        )?;
+        self.send_row(
+            &format!("{base}/curves"),
+            point.clone(),
+            &rerun::LineStrips2D::new(chart.curves)
+                .with_colors((0..dof).map(|i| color(style::joint_color(0, i))))
+                .with_radii([0.004f32])
+                .with_labels((0..dof).map(|i| format!("e{}", i + 1))),
+        )?;
+        let (positions, texts): (Vec<[f32; 2]>, Vec<String>) = chart.labels.into_iter().unzip();
+        self.send_row(
+            &format!("{base}/labels"),
+            point,
+            &rerun::Points2D::new(positions)
+                .with_labels(texts)
+                .with_radii([0.001f32])
+                .with_show_labels(true)
+                .with_colors([color([220, 220, 220])]),
+        )?;
+        Ok(())
+    }
+
     fn log_arm(
         &self,
         case: &CaseInfo,
@@ -798,6 +859,7 @@ impl RerunObserver {
             |s| paths::trial_signal(&case.name, record.trial, s),
             stride,
         )?;
+        self.log_error_chart(case, index, record.trial, series, stride)?;
         let state = &self.cases[ci];
         if let Some(arm) = &state.arm {
             self.log_arm(case, arm, record.trial, series, !state.desired_path_logged)?;
