@@ -533,3 +533,32 @@ fn missing_destinations_and_bad_urls_are_clear_errors() {
         "{err}"
     );
 }
+
+/// The generated paper arm (SPEC §2): the end effector drawn from
+/// `link_poses` + `SHAPES` is where the closed-form kinematics of the arm put it
+/// (joint 1 about z at the base, joints 2 and 3 about y at heights 0.5 m, links
+/// 0.4 m and 0.3 m along x).
+#[test]
+fn paper_arm_tip_from_the_generated_kinematics_matches_closed_form() {
+    let drawing = runtime::recording::arm::generated_robot("paper_arm").expect("paper_arm is generated");
+    assert!(drawing.yaml.contains("name: paper_arm"));
+    assert_eq!(drawing.source, "robots/paper_arm.yaml");
+    let kin = drawing.kinematics;
+    let shapes = kin.shapes();
+    assert_eq!(kin.link_names(), vec!["link1", "link2", "link3"]);
+    for q in [[0.0, 0.0, 0.0], [1.5708, 0.7854, 0.5236], [-0.3, 1.2, -2.0]] {
+        let mut poses = Vec::new();
+        kin.link_poses(&q, &mut poses);
+        let tip = runtime::recording::arm::link_tip(&poses[2], &shapes[2]);
+        let reach = 0.4 * q[1].cos() + 0.3 * (q[1] + q[2]).cos();
+        let expected = [
+            reach * q[0].cos(),
+            reach * q[0].sin(),
+            0.5 - 0.4 * q[1].sin() - 0.3 * (q[1] + q[2]).sin(),
+        ];
+        for (got, want) in tip.iter().zip(expected) {
+            assert!((got - want).abs() < 1e-12, "q {q:?}: tip {tip:?}, expected {expected:?}");
+        }
+    }
+    assert!(runtime::recording::arm::generated_robot("no_such_robot").is_none());
+}
