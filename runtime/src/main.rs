@@ -64,6 +64,8 @@ struct RunArgs {
     /// Do not print the per-trial tables
     #[arg(long)]
     no_table: bool,
+    #[command(flatten)]
+    recording: runtime::recording::RecordingArgs,
 }
 
 #[derive(Args, Debug)]
@@ -71,7 +73,12 @@ struct DynamicsArgs {
     /// Robot name (see `rodilc robots`)
     robot: String,
     /// Joint positions, comma separated (e.g. `--q 0.1,-0.2,0.3`)
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, required = true)]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        required = true
+    )]
     q: Vec<f64>,
     /// Joint velocities (default zero)
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
@@ -112,16 +119,58 @@ fn default_run_args() -> RunArgs {
         threads: None,
         quiet: false,
         no_table: false,
+        recording: Default::default(),
     }
 }
 
 /// The observers of a run, from the command-line options.
-fn build_observers(args: &RunArgs, experiment: &Experiment) -> Vec<Box<dyn Observer>> {
+fn build_observers(args: &RunArgs, experiment: &Experiment) -> Result<Vec<Box<dyn Observer>>> {
     let mut observers: Vec<Box<dyn Observer>> = Vec::new();
     if !args.quiet {
         observers.push(Box::new(ProgressObserver::new(experiment)));
     }
-    observers
+    if let Some(recorder) = rerun_recorder(args, experiment)? {
+        observers.push(recorder);
+    }
+    Ok(observers)
+}
+
+/// The Rerun recording the options ask for (issue 4): by default a `.rrd` file
+/// in the output folder.
+#[cfg(feature = "recording")]
+fn rerun_recorder(args: &RunArgs, experiment: &Experiment) -> Result<Option<Box<dyn Observer>>> {
+    use runtime::recording::{ExperimentDocument, RecordingConfig, RerunObserver};
+    let plan = args.recording.plan(&experiment.output);
+    if !plan.is_active() {
+        return Ok(None);
+    }
+    let text = std::fs::read_to_string(&args.file)
+        .with_context(|| format!("cannot read {}", args.file.display()))?;
+    let document = ExperimentDocument {
+        path: args.file.display().to_string(),
+        text,
+        overrides: args.overrides.clone(),
+    };
+    let recorder = RerunObserver::new(
+        RecordingConfig::from_plan(&experiment.name, &plan),
+        document,
+    )
+    .context("cannot start the rerun recording")?;
+    for warning in recorder.warnings() {
+        eprintln!("warning: {warning}");
+    }
+    Ok(Some(Box::new(recorder)))
+}
+
+#[cfg(not(feature = "recording"))]
+fn rerun_recorder(args: &RunArgs, _experiment: &Experiment) -> Result<Option<Box<dyn Observer>>> {
+    if args.recording.explicitly_requested() {
+        bail!(
+            "this rodilc was built without the `recording` feature; rebuild with default features \
+             (`cargo build --release`) to record to rerun"
+        );
+    }
+    Ok(None)
 }
 
 fn run(args: RunArgs) -> Result<()> {
@@ -140,10 +189,13 @@ fn run(args: RunArgs) -> Result<()> {
             .build_global()
             .context("cannot start the worker threads")?;
     }
-    let mut observers = build_observers(&args, &experiment);
+    let mut observers = build_observers(&args, &experiment)?;
+    // Ctrl-C: finish the current trial, keep what was done, exit with status 130.
+    runtime::interrupt::install_handler().map_err(anyhow::Error::msg)?;
     let started = Instant::now();
     let result = run_experiment(&experiment, &mut observers)?;
     let elapsed = started.elapsed();
+    // Dropping the observers closes the recording file.
     drop(observers);
     if !args.no_table {
         for case in &result.cases {
@@ -175,6 +227,12 @@ fn run(args: RunArgs) -> Result<()> {
     );
     for f in files {
         println!("  {}", f.display());
+    }
+    if result.interrupted {
+        eprintln!(
+            "interrupted: the results and the recording hold the trials finished before Ctrl-C"
+        );
+        std::process::exit(runtime::interrupt::EXIT_CODE);
     }
     Ok(())
 }

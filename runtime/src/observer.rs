@@ -75,6 +75,10 @@ pub trait Observer {
     /// Called once per trial, after it was simulated (with the chosen gains).
     fn trial_finished(&mut self, _case: &CaseInfo, _record: &TrialRecord, _series: &TrialSeries) {}
     fn case_finished(&mut self, _case: &CaseInfo, _first_converged_trial: Option<usize>) {}
+    /// Called once when the run ends, also when it stopped early because the user
+    /// interrupted it (`interrupted`; the current case then gets no
+    /// `case_finished`). Recorders flush here.
+    fn run_finished(&mut self, _interrupted: bool) {}
 }
 
 /// Several observers, each hook called on every one in order (what the CLI
@@ -93,6 +97,9 @@ impl Observer for Vec<Box<dyn Observer>> {
     fn case_finished(&mut self, case: &CaseInfo, first_converged_trial: Option<usize>) {
         self.iter_mut()
             .for_each(|o| o.case_finished(case, first_converged_trial));
+    }
+    fn run_finished(&mut self, interrupted: bool) {
+        self.iter_mut().for_each(|o| o.run_finished(interrupted));
     }
 }
 

@@ -48,6 +48,9 @@ pub struct CaseResult {
 pub struct ExperimentResult {
     pub experiment: Experiment,
     pub cases: Vec<CaseResult>,
+    /// The user stopped the run (Ctrl-C, [`crate::interrupt`]): the last case
+    /// holds the trials finished so far and later cases are missing.
+    pub interrupted: bool,
 }
 
 #[derive(Debug, Error)]
@@ -185,10 +188,16 @@ pub fn run_experiment_on<R: RobotModel<N>, const N: usize>(
             records: Vec::with_capacity(experiment.trials + 1),
         };
         cases.push(runner.run(&case.schedule, observer)?);
+        if crate::interrupt::requested() {
+            break;
+        }
     }
+    let interrupted = crate::interrupt::requested();
+    observer.run_finished(interrupted);
     Ok(ExperimentResult {
         experiment: experiment.clone(),
         cases,
+        interrupted,
     })
 }
 
@@ -211,6 +220,10 @@ impl<R: RobotModel<N>, const N: usize> CaseRunner<'_, R, N> {
         let mut rng = ChaCha8Rng::seed_from_u64(self.experiment.seed);
         self.record_trial(0, [0.0; N], observer);
         for trial in 1..=self.experiment.trials {
+            // Ctrl-C stops the run between trials (the finished ones are kept).
+            if crate::interrupt::requested() {
+                break;
+            }
             let gains = match schedule {
                 GainSchedule::Constant { gains } => array(gains),
                 GainSchedule::Pso => self.tune_gains(trial, &mut rng, observer)?,
@@ -218,7 +231,9 @@ impl<R: RobotModel<N>, const N: usize> CaseRunner<'_, R, N> {
             self.record_trial(trial, gains, observer);
         }
         let first = first_converged_trial(&self.records, self.experiment.error_bound);
-        observer.case_finished(&self.info, first);
+        if !crate::interrupt::requested() {
+            observer.case_finished(&self.info, first);
+        }
         Ok(CaseResult {
             info: self.info.clone(),
             trials: std::mem::take(&mut self.records),

@@ -123,16 +123,33 @@ fn run_writes_the_result_files_and_prints_the_tables() {
     ]);
     let stdout = text(&out.stdout);
     assert!(out.status.success(), "{}\n{}", stdout, text(&out.stderr));
-    assert!(stdout.contains("case `pso` (pso gains), robot paper_arm, error bound 0.008"), "{stdout}");
-    assert!(stdout.contains("case `constant` (constant gains)"), "{stdout}");
+    assert!(
+        stdout.contains("case `pso` (pso gains), robot paper_arm, error bound 0.008"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("case `constant` (constant gains)"),
+        "{stdout}"
+    );
     assert!(stdout.contains("    2    "), "{stdout}");
-    assert!(stdout.contains("pso: never stays below 0.008 rad"), "{stdout}");
-    for file in ["summary.json", "metrics.csv", "pso_final_trial.csv", "constant_final_trial.csv"] {
+    assert!(
+        stdout.contains("pso: never stays below 0.008 rad"),
+        "{stdout}"
+    );
+    for file in [
+        "summary.json",
+        "metrics.csv",
+        "pso_final_trial.csv",
+        "constant_final_trial.csv",
+    ] {
         assert!(dir.join(file).exists(), "{file} missing");
     }
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
-    assert_eq!(summary["cases"][1]["trials"][2]["gains"], serde_json::json!([0.05, 0.095, 0.06]));
+    assert_eq!(
+        summary["cases"][1]["trials"][2]["gains"],
+        serde_json::json!([0.05, 0.095, 0.06])
+    );
     assert_eq!(summary["cases"][0]["trials"].as_array().unwrap().len(), 3);
     let series = std::fs::read_to_string(dir.join("constant_final_trial.csv")).unwrap();
     assert_eq!(series.lines().count(), 1 + 5001);
@@ -155,7 +172,10 @@ fn dynamics_prints_the_registry_values_as_json() {
     ]);
     assert!(out.status.success(), "{}", text(&out.stderr));
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    let robot = generated::ROBOTS.iter().find(|r| r.name == "paper_arm").unwrap();
+    let robot = generated::ROBOTS
+        .iter()
+        .find(|r| r.name == "paper_arm")
+        .unwrap();
     let (q, qd) = ([-0.1, 0.2, 0.3], [0.5, -0.4, 0.3]);
     let d = robot.dynamics;
     // serde_json prints exact shortest representations but parses to within an ulp
@@ -171,16 +191,34 @@ fn dynamics_prints_the_registry_values_as_json() {
         let printed = numbers(printed);
         assert_eq!(printed.len(), direct.len());
         for (a, b) in printed.iter().zip(&direct) {
-            assert!((a - b).abs() <= 1e-15 * b.abs().max(1.0), "{printed:?} vs {direct:?}");
+            assert!(
+                (a - b).abs() <= 1e-15 * b.abs().max(1.0),
+                "{printed:?} vs {direct:?}"
+            );
         }
     };
     same(&json["mass_matrix"], d.mass_matrix(&q).unwrap().concat());
-    same(&json["christoffel"], d.christoffel(&q).unwrap().concat().concat());
+    same(
+        &json["christoffel"],
+        d.christoffel(&q).unwrap().concat().concat(),
+    );
     same(&json["gravity"], d.gravity(&q).unwrap());
-    same(&json["coriolis_centrifugal"], d.coriolis_centrifugal(&q, &qd).unwrap());
-    same(&json["kinetic_energy"], vec![d.kinetic_energy(&q, &qd).unwrap()]);
-    same(&json["inverse_dynamics"], d.inverse_dynamics(&q, &qd, &[1.0, 2.0, 3.0]).unwrap());
-    same(&json["forward_dynamics"], d.forward_dynamics(&q, &qd, &[1.0, -2.0, 0.5]).unwrap());
+    same(
+        &json["coriolis_centrifugal"],
+        d.coriolis_centrifugal(&q, &qd).unwrap(),
+    );
+    same(
+        &json["kinetic_energy"],
+        vec![d.kinetic_energy(&q, &qd).unwrap()],
+    );
+    same(
+        &json["inverse_dynamics"],
+        d.inverse_dynamics(&q, &qd, &[1.0, 2.0, 3.0]).unwrap(),
+    );
+    same(
+        &json["forward_dynamics"],
+        d.forward_dynamics(&q, &qd, &[1.0, -2.0, 0.5]).unwrap(),
+    );
     // the inverse of the printed forward dynamics gives back the torque
     let qdd: Vec<f64> = serde_json::from_value(json["forward_dynamics"].clone()).unwrap();
     let tau = d.inverse_dynamics(&q, &qd, &qdd).unwrap();

@@ -540,7 +540,8 @@ fn missing_destinations_and_bad_urls_are_clear_errors() {
 /// 0.4 m and 0.3 m along x).
 #[test]
 fn paper_arm_tip_from_the_generated_kinematics_matches_closed_form() {
-    let drawing = runtime::recording::arm::generated_robot("paper_arm").expect("paper_arm is generated");
+    let drawing =
+        runtime::recording::arm::generated_robot("paper_arm").expect("paper_arm is generated");
     assert!(drawing.yaml.contains("name: paper_arm"));
     assert_eq!(drawing.source, "robots/paper_arm.yaml");
     let kin = drawing.kinematics;
@@ -557,7 +558,10 @@ fn paper_arm_tip_from_the_generated_kinematics_matches_closed_form() {
             0.5 - 0.4 * q[1].sin() - 0.3 * (q[1] + q[2]).sin(),
         ];
         for (got, want) in tip.iter().zip(expected) {
-            assert!((got - want).abs() < 1e-12, "q {q:?}: tip {tip:?}, expected {expected:?}");
+            assert!(
+                (got - want).abs() < 1e-12,
+                "q {q:?}: tip {tip:?}, expected {expected:?}"
+            );
         }
     }
     assert!(runtime::recording::arm::generated_robot("no_such_robot").is_none());

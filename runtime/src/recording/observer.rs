@@ -164,6 +164,7 @@ pub struct RerunObserver {
     errors: Vec<String>,
     trial_timeline: Timeline,
     time_timeline: Timeline,
+    finalized: Option<RecordingSummary>,
 }
 
 fn viewer_uri(url: &str) -> Result<re_uri::ProxyUri, RecordingError> {
@@ -284,6 +285,7 @@ impl RerunObserver {
             errors: Vec::new(),
             trial_timeline: Timeline::new_sequence(TRIAL_TIMELINE),
             time_timeline: Timeline::new_duration(TIME_TIMELINE),
+            finalized: None,
         };
         observer.log_preamble()?;
         Ok(observer)
@@ -921,8 +923,19 @@ impl RerunObserver {
     /// Finishes the recording: logs each unfinished case's last trial in full,
     /// flushes every destination and closes the file. Call it also after an
     /// interrupted run; the file is readable with all trials logged so far.
+    /// (As an [`Observer`], the recording finishes in `run_finished`, or when
+    /// dropped.)
     pub fn finish(mut self) -> Result<RecordingSummary, RecordingError> {
-        let mut interrupted = false;
+        let summary = self.finalize(false);
+        self.rec.disconnect();
+        summary
+    }
+
+    fn finalize(&mut self, interrupted: bool) -> Result<RecordingSummary, RecordingError> {
+        if let Some(summary) = &self.finalized {
+            return Ok(summary.clone());
+        }
+        let mut interrupted = interrupted;
         for ci in 0..self.cases.len() {
             if !self.cases[ci].finished {
                 interrupted = true;
@@ -959,7 +972,7 @@ impl RerunObserver {
                 .collect(),
             interrupted,
         };
-        self.rec.disconnect();
+        self.finalized = Some(summary.clone());
         if let Some(first) = self.errors.first() {
             return Err(RecordingError::Logging {
                 count: self.errors.len(),
@@ -967,6 +980,16 @@ impl RerunObserver {
             });
         }
         Ok(summary)
+    }
+}
+
+impl Drop for RerunObserver {
+    fn drop(&mut self) {
+        if self.finalized.is_none() {
+            if let Err(err) = self.finalize(false) {
+                eprintln!("warning: recording: {err}");
+            }
+        }
     }
 }
 
@@ -1045,5 +1068,22 @@ impl Observer for RerunObserver {
             &rerun::TextLog::new(msg),
         );
         self.record_error(result);
+    }
+
+    fn run_finished(&mut self, interrupted: bool) {
+        match self.finalize(interrupted) {
+            Ok(summary) => {
+                if let Some(path) = &summary.rrd {
+                    let size = std::fs::metadata(path).map(|m| m.len()).unwrap_or(0);
+                    eprintln!(
+                        "recording: {} ({:.1} MB); open it with `rerun {}`",
+                        path.display(),
+                        size as f64 / 1e6,
+                        path.display()
+                    );
+                }
+            }
+            Err(err) => eprintln!("warning: recording: {err}"),
+        }
     }
 }
