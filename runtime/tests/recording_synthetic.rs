@@ -9,6 +9,7 @@ use runtime::recording::arm::{ArmKinematics, RobotDrawing};
 use runtime::recording::readback::Recording;
 use runtime::recording::{
     decimated_indices, paths, ExperimentDocument, RecordingConfig, RerunObserver, SIGNALS,
+    TRIAL_SIGNALS,
 };
 
 const L1: f64 = 0.5;
@@ -298,7 +299,7 @@ fn metrics_signals_and_documents_read_back_equal_to_what_was_run() {
         for r in records {
             let s = series(r.trial, fake.samples);
             let idx = decimated_indices(fake.samples, 7);
-            for (name, _) in SIGNALS {
+            for (name, _) in TRIAL_SIGNALS {
                 let rows = rec.scalars(&paths::trial_signal(&info.name, r.trial, name), "time");
                 let values = runtime::recording::signal(&s, name).unwrap();
                 assert_eq!(
@@ -313,6 +314,12 @@ fn metrics_signals_and_documents_read_back_equal_to_what_was_run() {
                     assert_eq!(row.values, values[j * 2..j * 2 + 2].to_vec());
                 }
             }
+        }
+        // Velocities are recorded for the last trial only.
+        for r in records {
+            assert!(rec
+                .scalars(&paths::trial_signal(&info.name, r.trial, "qd"), "time")
+                .is_empty());
         }
         // The last trial in full.
         let last = series(fake.trials - 1, fake.samples);

@@ -105,10 +105,18 @@ pub fn layout(cases: &[CaseLayout]) -> Blueprint {
     let trial_views = Tabs::new([
         error_chart,
         last("position errors e, last trial (timeline time)", &["e"]),
-        last(
-            "joint positions desired vs actual, last trial (timeline time)",
-            &["q_desired", "q"],
-        ),
+        {
+            // The desired motion is the same in every case: drawn once.
+            let mut contents: Vec<String> = cases
+                .iter()
+                .take(1)
+                .map(|c| paths::last_trial_signal(&c.name, "q_desired"))
+                .collect();
+            contents.extend(cases.iter().map(|c| paths::last_trial_signal(&c.name, "q")));
+            TimeSeriesView::new("joint positions desired vs actual, last trial (timeline time)")
+                .with_contents(contents)
+                .into()
+        },
         last("velocity errors ed, last trial (timeline time)", &["ed"]),
         last(
             "command u and learning feed-forward u_ff, last trial (timeline time)",

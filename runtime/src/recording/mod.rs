@@ -11,8 +11,8 @@
 //! | --- | --- | --- |
 //! | `/C/metrics/{max_abs_error,rms_error,gains,cost}` | per-trial metrics (one series per joint) | `trial` |
 //! | `/error_bound` | the error bound, drawn over the trial range | `trial` |
-//! | `/C/trials/kkk/{q,q_desired,qd,qd_desired,e,ed,u,u_ff,torque}` | trial `k`'s signals, every `stride`-th sample | `time` |
-//! | `/C/last_trial/…` | the same signals of the case's last trial, every sample | `time` |
+//! | `/C/trials/kkk/{q,q_desired,e,ed,u,u_ff,torque}` | trial `k`'s signals, every `stride`-th sample | `time` |
+//! | `/C/last_trial/…` | the same and `qd`, `qd_desired`, of the case's last trial, every sample | `time` |
 //! | `/C/arm/<link>` | frustum mesh (static) and pose per frame | `trial`, `time` |
 //! | `/C/arm/desired_path`, `/C/arm/actual_path` | end-effector paths | static / `trial` |
 //! | `/C/swarm/{particles,global_best_path,global_best}` | every particle of every PSO iteration of trial `k`, coloured by cost | `trial` |
@@ -57,6 +57,18 @@ pub const SIGNALS: [(&str, &str); 9] = [
     ("q_desired", "q_d"),
     ("qd", "qd"),
     ("qd_desired", "qd_d"),
+    ("e", "e"),
+    ("ed", "ed"),
+    ("u", "u"),
+    ("u_ff", "u_ff"),
+    ("torque", "Qu"),
+];
+
+/// The signals recorded for every trial (the velocities `qd`, `qd_desired` only
+/// for the last trial of each case).
+pub const TRIAL_SIGNALS: [(&str, &str); 7] = [
+    ("q", "q"),
+    ("q_desired", "q_d"),
     ("e", "e"),
     ("ed", "ed"),
     ("u", "u"),

@@ -2,7 +2,7 @@
 
 use super::arm::{self, ArmKinematics, RobotDrawing};
 use super::blueprint::{self, CaseLayout};
-use super::{paths, plot2d, style, SIGNALS, TIME_TIMELINE, TRIAL_TIMELINE};
+use super::{paths, plot2d, style, SIGNALS, TIME_TIMELINE, TRIAL_SIGNALS, TRIAL_TIMELINE};
 use crate::observer::{CaseInfo, Observer, SwarmSnapshot, TrialRecord, TrialSeries};
 use generated::{LinkShape, Pose};
 use rerun::external::re_uri;
@@ -596,11 +596,12 @@ impl RerunObserver {
         series: &TrialSeries,
         entity: impl Fn(&str) -> String,
         stride: usize,
+        signals: &[(&str, &str)],
     ) -> Result<(), RecordingError> {
         let dof = series.dof;
         let samples = series.t.len();
         let idx = super::decimated_indices(samples, stride);
-        for (name, label) in SIGNALS {
+        for &(name, label) in signals {
             let Some(values) = super::signal(series, name) else {
                 continue;
             };
@@ -744,7 +745,7 @@ impl RerunObserver {
             )?;
         }
 
-        let path_idx = super::decimated_indices(samples, super::stride_for(samples, 1000));
+        let path_idx = super::decimated_indices(samples, super::stride_for(samples, 500));
         let end_effector = |q: &[f64]| -> Vec<[f32; 3]> {
             let mut poses = Vec::with_capacity(links);
             path_idx
@@ -860,6 +861,7 @@ impl RerunObserver {
             series,
             |s| paths::trial_signal(&case.name, record.trial, s),
             stride,
+            &TRIAL_SIGNALS,
         )?;
         self.log_error_chart(case, index, record.trial, series, stride)?;
         let state = &self.cases[ci];
@@ -896,6 +898,7 @@ impl RerunObserver {
             &series,
             |s| paths::last_trial_signal(&case.name, s),
             1,
+            &SIGNALS,
         )?;
         let state = &self.cases[ci];
         let mut summary = format!(
