@@ -12,12 +12,14 @@
 pub mod control;
 pub mod experiment;
 pub mod integrator;
+pub mod interrupt;
 pub mod lanes;
 pub mod observer;
 pub mod output;
 pub mod plant;
 pub mod progress;
 pub mod pso;
+pub mod recording;
 pub mod run;
 pub mod trajectory;
 pub mod trial;
