@@ -546,6 +546,7 @@ fn missing_destinations_and_bad_urls_are_clear_errors() {
 /// (joint 1 about z at the base, joints 2 and 3 about y at heights 0.5 m, links
 /// 0.4 m and 0.3 m along x).
 #[test]
+#[allow(clippy::approx_constant)] // the paper's rounded targets (SPEC §4)
 fn paper_arm_tip_from_the_generated_kinematics_matches_closed_form() {
     let drawing =
         runtime::recording::arm::generated_robot("paper_arm").expect("paper_arm is generated");
