@@ -250,7 +250,7 @@ fn the_recording_holds_the_values_of_summary_json_and_the_final_trial_csv() {
     let robot_file =
         std::fs::read_to_string(Path::new(ROOT).join("robots/paper_arm.yaml")).unwrap();
     assert!(robot.contains(robot_file.trim_end()));
-    assert!(rec.blueprint_chunks > 0 && rec.blueprint_activations > 0);
+    assert!(!rec.blueprint.is_empty() && rec.blueprint_activations > 0);
     assert_eq!(rec.recording_name.as_deref(), Some("paper"));
     // The arm: one mesh per link, animated on both timelines.
     for link in ["link1", "link2", "link3"] {

@@ -268,8 +268,13 @@ fn metrics_signals_and_documents_read_back_equal_to_what_was_run() {
     );
     assert_eq!(rec.application_id.as_deref(), Some("rodilc"));
     assert!(rec.timelines().contains("trial") && rec.timelines().contains("time"));
-    assert!(rec.blueprint_chunks > 0, "no blueprint in the recording");
+    assert!(!rec.blueprint.is_empty(), "no blueprint in the recording");
     assert!(rec.blueprint_activations >= 1);
+    // The convergence plot's axis range, added to the blueprint by hand.
+    assert_eq!(
+        rec.blueprint_axis_ranges().last(),
+        Some(&[0.0, 4.0 * 0.008])
+    );
 
     for (info, records) in &cases {
         // Per-trial metrics: one row per trial, values bit-identical.

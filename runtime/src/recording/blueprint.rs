@@ -7,6 +7,12 @@
 //! and swarm views read; the within-trial views (errors, trajectories, torques
 //! of the last trial) and the arm's animation read on the `time` timeline, one
 //! click away in the time panel.
+//!
+//! The Rust API cannot set a time-series view's properties (axis range, legend
+//! corner) in 0.36: [`send`] therefore renders the blueprint through an in-memory
+//! stream, adds those property rows to the same blueprint store — at
+//! `view/<id>/ScalarAxis` and `view/<id>/PlotLegend`, where the other SDKs put
+//! them — and sends the whole to the recording.
 
 use super::paths;
 use rerun::blueprint::components::{PanelState, PlayState};
@@ -14,6 +20,94 @@ use rerun::blueprint::{
     Blueprint, BlueprintPanel, ContainerLike, Horizontal, SelectionPanel, Spatial2DView,
     Spatial3DView, Tabs, TextDocumentView, TimePanel, TimeSeriesView, Vertical,
 };
+use rerun::external::re_log_types::{LogMsg, StoreKind};
+use rerun::external::re_sdk_types::blueprint::archetypes::{EyeControls3D, PlotLegend, ScalarAxis};
+use rerun::external::re_sdk_types::blueprint::components::Corner2D;
+use rerun::log::{Chunk, RowId};
+use rerun::{AsComponents, RecordingStream, RecordingStreamBuilder, TimePoint, Timeline};
+
+/// A blueprint with view properties the Rust API cannot set.
+pub struct Layout {
+    pub blueprint: Blueprint,
+    /// Blueprint entity path and the property archetype's components.
+    pub properties: Vec<(String, Vec<rerun::SerializedComponentBatch>)>,
+}
+
+fn view_path(view: &ContainerLike) -> Option<String> {
+    match view {
+        ContainerLike::View(v) => Some(v.blueprint_path().to_string()),
+        _ => None,
+    }
+}
+
+/// Sends `layout` to `rec` as its active and default blueprint.
+pub fn send(rec: &RecordingStream, layout: Layout) -> Result<(), super::RecordingError> {
+    let application_id = rec
+        .store_info()
+        .map(|info| info.application_id().clone())
+        .unwrap_or_else(|| "rodilc".into());
+    let (memory, storage) = RecordingStreamBuilder::new(application_id).memory()?;
+    layout.blueprint.send(
+        &memory,
+        rerun::blueprint::BlueprintActivation {
+            make_active: true,
+            make_default: true,
+        },
+    )?;
+    memory
+        .flush_blocking()
+        .map_err(|e| super::RecordingError::Flush(e.to_string()))?;
+    let mut messages = Vec::new();
+    let mut activation = None;
+    for msg in storage.take() {
+        match msg {
+            LogMsg::BlueprintActivationCommand(cmd) => activation = Some(cmd),
+            msg if msg.store_id().kind() == StoreKind::Blueprint => messages.push(msg),
+            _ => {} // the memory stream's own recording
+        }
+    }
+    let Some(activation) = activation else {
+        return Err(super::RecordingError::Flush(
+            "the blueprint was not rendered".into(),
+        ));
+    };
+    let point = TimePoint::from([(Timeline::new_sequence("blueprint"), 0)]);
+    for (path, batches) in layout.properties {
+        let chunk = Chunk::builder(path)
+            .with_serialized_batches(RowId::new(), point.clone(), batches)
+            .build()?;
+        messages.push(LogMsg::ArrowMsg(
+            activation.blueprint_id.clone(),
+            chunk.to_arrow_msg()?,
+        ));
+    }
+    rec.send_blueprint(messages, activation);
+    Ok(())
+}
+
+/// Where the 3D arm view's camera starts.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ArmEye {
+    pub position: [f32; 3],
+    pub look_target: [f32; 3],
+}
+
+/// A camera seeing arms of reach `reach` standing at `x = 0, spacing, 2 spacing, …`
+/// (`cases` of them) from the front (-y), a little from above.
+pub fn arm_eye(cases: usize, spacing: f64, reach: f64) -> ArmEye {
+    let span = spacing * cases.saturating_sub(1) as f64;
+    let centre = [span / 2.0, 0.3 * reach, 0.45 * reach];
+    let distance = 0.8 * (span + 2.0 * reach);
+    let f = |v: f64| v as f32;
+    ArmEye {
+        position: [
+            f(centre[0] + 0.25 * distance),
+            f(centre[1] - distance),
+            f(centre[2] + 0.55 * distance),
+        ],
+        look_target: centre.map(f),
+    }
+}
 
 /// One case as the layout needs it.
 #[derive(Clone, Debug)]
@@ -22,17 +116,35 @@ pub struct CaseLayout {
     pub has_swarm: bool,
 }
 
+/// Blueprint paths of the time-series views made so far (their legends go to the
+/// top right, where the decaying curves leave room).
+type LegendPaths = std::cell::RefCell<Vec<String>>;
+
+fn with_legend(view: ContainerLike, legends: &LegendPaths) -> ContainerLike {
+    if let Some(path) = view_path(&view) {
+        legends.borrow_mut().push(path);
+    }
+    view
+}
+
 fn series_view(
     title: &str,
     cases: &[CaseLayout],
     leaf: impl Fn(&str) -> Vec<String>,
+    legends: &LegendPaths,
 ) -> ContainerLike {
     let contents: Vec<String> = cases.iter().flat_map(|c| leaf(&c.name)).collect();
-    TimeSeriesView::new(title).with_contents(contents).into()
+    with_legend(
+        TimeSeriesView::new(title).with_contents(contents).into(),
+        legends,
+    )
 }
 
-/// The layout for the given cases.
-pub fn layout(cases: &[CaseLayout]) -> Blueprint {
+/// The layout for the given cases; the convergence plot's vertical axis shows
+/// `0 ..= 4 error_bound` (zoom out for the first trials).
+pub fn layout(cases: &[CaseLayout], error_bound: f64, arm_eye: Option<ArmEye>) -> Layout {
+    let mut properties = Vec::new();
+    let legends = LegendPaths::default();
     let arm_contents: Vec<String> = cases
         .iter()
         .map(|c| format!("{}/**", paths::arm(&c.name)))
@@ -43,6 +155,16 @@ pub fn layout(cases: &[CaseLayout]) -> Blueprint {
     .with_origin("/")
     .with_contents(arm_contents)
     .into();
+    if let (Some(path), Some(eye)) = (view_path(&arm), arm_eye) {
+        properties.push((
+            format!("{path}/EyeControls3D"),
+            EyeControls3D::new()
+                .with_position(eye.position)
+                .with_look_target(eye.look_target)
+                .with_eye_up([0.0f32, 0.0, 1.0])
+                .as_serialized_batches(),
+        ));
+    }
 
     let swarms: Vec<ContainerLike> = cases
         .iter()
@@ -73,24 +195,52 @@ pub fn layout(cases: &[CaseLayout]) -> Blueprint {
     )
     .with_contents(convergence)
     .into();
+    if let Some(path) = view_path(&convergence) {
+        if error_bound.is_finite() && error_bound > 0.0 {
+            properties.push((
+                format!("{path}/ScalarAxis"),
+                ScalarAxis::new()
+                    .with_range(rerun::components::Range1D::new(0.0, 4.0 * error_bound))
+                    .as_serialized_batches(),
+            ));
+        }
+        legends.borrow_mut().push(path);
+    }
 
     let metrics = Horizontal::new([
-        series_view("learning gains M_i", cases, |c| {
-            vec![paths::metric(c, "gains")]
-        }),
-        series_view("cost J", cases, |c| vec![paths::metric(c, "cost")]),
-        series_view("RMS error per joint", cases, |c| {
-            vec![paths::metric(c, "rms_error")]
-        }),
+        series_view(
+            "learning gains M_i",
+            cases,
+            |c| vec![paths::metric(c, "gains")],
+            &legends,
+        ),
+        series_view(
+            "cost J",
+            cases,
+            |c| vec![paths::metric(c, "cost")],
+            &legends,
+        ),
+        series_view(
+            "RMS error per joint",
+            cases,
+            |c| vec![paths::metric(c, "rms_error")],
+            &legends,
+        ),
     ]);
 
+    let default_legends = LegendPaths::default();
     let last = |title: &str, signals: &[&str]| {
-        series_view(title, cases, |c| {
-            signals
-                .iter()
-                .map(|s| paths::last_trial_signal(c, s))
-                .collect()
-        })
+        series_view(
+            title,
+            cases,
+            |c| {
+                signals
+                    .iter()
+                    .map(|s| paths::last_trial_signal(c, s))
+                    .collect()
+            },
+            &default_legends,
+        )
     };
     let chart_contents: Vec<String> = cases
         .iter()
@@ -134,13 +284,26 @@ pub fn layout(cases: &[CaseLayout]) -> Blueprint {
     let right = Vertical::new([convergence, metrics.into(), trial_views.into()])
         .with_row_shares([0.42, 0.24, 0.34]);
 
-    Blueprint::new(Horizontal::new([left.into(), right.into()]).with_column_shares([0.4, 0.6]))
-        .with_blueprint_panel(BlueprintPanel::new().with_state(PanelState::Collapsed))
-        .with_selection_panel(SelectionPanel::new().with_state(PanelState::Collapsed))
-        .with_time_panel(
-            TimePanel::new()
-                .with_state(PanelState::Collapsed)
-                .with_timeline(super::TRIAL_TIMELINE)
-                .with_play_state(PlayState::Following),
-        )
+    let blueprint =
+        Blueprint::new(Horizontal::new([left.into(), right.into()]).with_column_shares([0.4, 0.6]))
+            .with_blueprint_panel(BlueprintPanel::new().with_state(PanelState::Collapsed))
+            .with_selection_panel(SelectionPanel::new().with_state(PanelState::Collapsed))
+            .with_time_panel(
+                TimePanel::new()
+                    .with_state(PanelState::Collapsed)
+                    .with_timeline(super::TRIAL_TIMELINE)
+                    .with_play_state(PlayState::Following),
+            );
+    for path in legends.into_inner() {
+        properties.push((
+            format!("{path}/PlotLegend"),
+            PlotLegend::new()
+                .with_corner(Corner2D::RightTop)
+                .as_serialized_batches(),
+        ));
+    }
+    Layout {
+        blueprint,
+        properties,
+    }
 }

@@ -134,6 +134,9 @@ struct SwarmBuffer {
 }
 
 struct Arm {
+    /// Distance between the cases' arm bases, and the arm's reach (m).
+    spacing: f64,
+    reach: f64,
     kinematics: Box<dyn ArmKinematics>,
     shapes: Vec<LinkShape>,
     link_names: Vec<String>,
@@ -360,14 +363,18 @@ impl RerunObserver {
                 has_swarm: c.info.schedule == "pso",
             })
             .collect();
-        self.rec
-            .send_blueprint_opts(&rerun::blueprint::BlueprintOpts {
-                blueprint: blueprint::layout(&layout),
-                activation: rerun::blueprint::BlueprintActivation {
-                    make_active: true,
-                    make_default: true,
-                },
-            })?;
+        let bound = self
+            .cases
+            .first()
+            .map(|c| c.info.error_bound)
+            .unwrap_or(0.0);
+        let eye = self
+            .cases
+            .iter()
+            .filter_map(|c| c.arm.as_ref().map(|a| (a.spacing, a.reach)))
+            .next()
+            .map(|(spacing, reach)| blueprint::arm_eye(self.cases.len(), spacing, reach));
+        blueprint::send(&self.rec, blueprint::layout(&layout, bound, eye))?;
         Ok(())
     }
 
@@ -440,6 +447,8 @@ impl RerunObserver {
                 }
             }
             arm_state = Some(Arm {
+                spacing: 1.6 * reach,
+                reach,
                 kinematics,
                 shapes,
                 link_names,
@@ -680,8 +689,17 @@ impl RerunObserver {
             point.clone(),
             &rerun::LineStrips2D::new(chart.curves)
                 .with_colors((0..dof).map(|i| color(style::joint_color(0, i))))
-                .with_radii([0.004f32])
-                .with_labels((0..dof).map(|i| format!("e{}", i + 1))),
+                .with_radii([0.004f32]),
+        )?;
+        let (positions, texts): (Vec<[f32; 2]>, Vec<String>) = chart.legend.into_iter().unzip();
+        self.send_row(
+            &format!("{base}/legend"),
+            point.clone(),
+            &rerun::Points2D::new(positions)
+                .with_labels(texts)
+                .with_radii([0.02f32])
+                .with_show_labels(true)
+                .with_colors((0..dof).map(|i| color(style::joint_color(0, i)))),
         )?;
         let (positions, texts): (Vec<[f32; 2]>, Vec<String>) = chart.labels.into_iter().unzip();
         self.send_row(

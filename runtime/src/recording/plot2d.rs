@@ -25,6 +25,8 @@ pub struct ErrorChart {
     pub bound_lines: Vec<Vec<[f32; 2]>>,
     /// Label anchors and texts.
     pub labels: Vec<([f32; 2], String)>,
+    /// Legend entries, one per joint (`e1`, `e2`, …), right of the chart.
+    pub legend: Vec<([f32; 2], String)>,
 }
 
 /// Rounds `x > 0` up to 1, 2 or 5 times a power of ten.
@@ -99,7 +101,16 @@ pub fn error_chart(
     if !bound_lines.is_empty() {
         labels.push(([x0 + WIDTH + 0.02, y(bound)], format!("bound {bound}")));
     }
+    let legend = (0..dof)
+        .map(|i| {
+            (
+                [x0 + WIDTH + 0.08, 0.1 + 0.14 * i as f32],
+                format!("e{}", i + 1),
+            )
+        })
+        .collect();
     ErrorChart {
+        legend,
         x0,
         y_max,
         frame,
@@ -142,5 +153,7 @@ mod tests {
         assert!((chart.bound_lines[0][0][1] + 0.4 * HALF_HEIGHT).abs() < 1e-6);
         assert!(chart.labels.iter().any(|(_, s)| s == "+0.02 rad"));
         assert!(chart.labels.iter().any(|(_, s)| s == "2 s"));
+        let legend: Vec<&str> = chart.legend.iter().map(|(_, s)| s.as_str()).collect();
+        assert_eq!(legend, ["e1", "e2"]);
     }
 }

@@ -34,7 +34,8 @@ pub struct Recording {
     pub application_id: Option<String>,
     pub recording_name: Option<String>,
     pub chunks: Vec<Chunk>,
-    pub blueprint_chunks: usize,
+    /// The chunks of the blueprint store(s) sent with the recording.
+    pub blueprint: Vec<Chunk>,
     pub blueprint_activations: usize,
 }
 
@@ -88,7 +89,7 @@ impl Recording {
             application_id: None,
             recording_name: None,
             chunks: Vec::new(),
-            blueprint_chunks: 0,
+            blueprint: Vec::new(),
             blueprint_activations: 0,
         };
         for msg in decoder {
@@ -102,7 +103,7 @@ impl Recording {
                     let chunk = Chunk::from_arrow_msg(&msg).map_err(|e| decode(e.to_string()))?;
                     match store.kind() {
                         StoreKind::Recording => out.chunks.push(chunk),
-                        StoreKind::Blueprint => out.blueprint_chunks += 1,
+                        StoreKind::Blueprint => out.blueprint.push(chunk),
                     }
                 }
                 LogMsg::BlueprintActivationCommand(_) => out.blueprint_activations += 1,
@@ -113,6 +114,23 @@ impl Recording {
             .into_iter()
             .next();
         Ok(out)
+    }
+
+    /// The ranges `[min, max]` of every `ScalarAxis` view property in the
+    /// blueprint(s), in logging order.
+    pub fn blueprint_axis_ranges(&self) -> Vec<[f64; 2]> {
+        let Some(ident) = component("ScalarAxis:range") else {
+            return Vec::new();
+        };
+        self.blueprint
+            .iter()
+            .filter(|c| c.entity_path().to_string().ends_with("/ScalarAxis"))
+            .flat_map(|c| {
+                c.iter_slices::<[f64; 2]>(ident)
+                    .flat_map(|s| s.to_vec())
+                    .collect::<Vec<_>>()
+            })
+            .collect()
     }
 
     /// Every entity path with data.
