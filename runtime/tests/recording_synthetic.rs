@@ -559,7 +559,7 @@ fn paper_arm_tip_from_the_generated_kinematics_matches_closed_form() {
     let kin = drawing.kinematics;
     let shapes = kin.shapes();
     assert_eq!(kin.link_names(), vec!["link1", "link2", "link3"]);
-    for q in [[0.0, 0.0, 0.0], [1.5708, 0.7854, 0.5236], [-0.3, 1.2, -2.0]] {
+    for q in [[0.0, 0.0, 0.0], [1.1, 0.4, -0.7], [-0.3, 1.2, -2.0]] {
         let mut poses = Vec::new();
         kin.link_poses(&q, &mut poses);
         let tip = runtime::recording::arm::link_tip(&poses[2], &shapes[2]);
