@@ -182,7 +182,7 @@ fn dynamics_prints_the_registry_values_as_json() {
     let numbers = |v: &serde_json::Value| -> Vec<f64> {
         serde_json::to_string(v)
             .unwrap()
-            .split(|c: char| c == '[' || c == ']' || c == ',')
+            .split(['[', ']', ','])
             .filter(|s| !s.is_empty())
             .map(|s| s.parse().unwrap())
             .collect()

@@ -9,7 +9,7 @@ use runtime::control::LearningLaw;
 use runtime::integrator::{
     rk4_step, DormandPrinceSettings, IntegrationMethod, ZeroOrderHoldIntegrator,
 };
-use runtime::lanes::MAX_LANES;
+use runtime::lanes::{F64x8, MAX_LANES};
 use runtime::plant::{true_params, Uncertainty};
 use runtime::trial::{empty_series, BatchSimulator, NoRecording};
 use wide::f64x4;
@@ -130,6 +130,13 @@ fn simd_lanes_equal_the_same_candidate_simulated_alone() {
         let alone = sim.simulate(&inputs, &[*g], &mut NoRecording);
         assert_eq!(batch[lane], alone[0], "lane {lane}");
     }
+    // eight lanes compute exactly what four do
+    let wide8 =
+        BatchSimulator::<TwoLinkArm, F64x8, 2>::new(&nominal(), &heavier(), sim.settings().clone());
+    let eight: Vec<[f64; 2]> = gains.iter().chain(gains.iter().rev()).copied().collect();
+    let batch8 = wide8.simulate(&inputs, &eight, &mut NoRecording);
+    assert_eq!(batch8[..4], batch[..4]);
+    assert_eq!(batch8[4], batch[3]);
     // the scalar f64 path differs only by rounding (std vs SIMD sin/cos)
     let scalar =
         BatchSimulator::<TwoLinkArm, f64, 2>::new(&nominal(), &heavier(), sim.settings().clone());
@@ -198,6 +205,15 @@ fn sign_d_learning_reduces_the_error_of_the_uncertain_plant() {
     let mut inputs = two_link_inputs(2.0, 2000);
     let mut series = empty_series(2, 2001);
     let mut max_errors = Vec::new();
+    // every trial starts on the desired state: ed = 0 at sample 0, and sgn(0) = 0
+    sim.simulate(&inputs, &[[0.0, 0.0]], &mut series);
+    inputs.learn_from(&LearningLaw::SignD, &series);
+    assert_eq!(series.ed[..2], [0.0, 0.0]);
+    assert_eq!(inputs.samples[0].direction, [0.0, 0.0]);
+    assert!(inputs.samples[1..]
+        .iter()
+        .all(|s| s.direction.iter().all(|d| d.abs() == 1.0)));
+    let mut inputs = two_link_inputs(2.0, 2000);
     for k in 0..=30 {
         let gains = if k == 0 { [0.0, 0.0] } else { [0.5, 0.5] };
         let outcome = sim.simulate(&inputs, &[gains], &mut series)[0];
