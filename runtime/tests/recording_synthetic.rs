@@ -268,8 +268,13 @@ fn metrics_signals_and_documents_read_back_equal_to_what_was_run() {
     );
     assert_eq!(rec.application_id.as_deref(), Some("rodilc"));
     assert!(rec.timelines().contains("trial") && rec.timelines().contains("time"));
-    assert!(rec.blueprint_chunks > 0, "no blueprint in the recording");
+    assert!(!rec.blueprint.is_empty(), "no blueprint in the recording");
     assert!(rec.blueprint_activations >= 1);
+    // The convergence plot's axis range, added to the blueprint by hand.
+    assert_eq!(
+        rec.blueprint_axis_ranges().last(),
+        Some(&[0.0, 4.0 * 0.008])
+    );
 
     for (info, records) in &cases {
         // Per-trial metrics: one row per trial, values bit-identical.
@@ -555,7 +560,7 @@ fn paper_arm_tip_from_the_generated_kinematics_matches_closed_form() {
     let kin = drawing.kinematics;
     let shapes = kin.shapes();
     assert_eq!(kin.link_names(), vec!["link1", "link2", "link3"]);
-    for q in [[0.0, 0.0, 0.0], [1.5708, 0.7854, 0.5236], [-0.3, 1.2, -2.0]] {
+    for q in [[0.0, 0.0, 0.0], [1.1, 0.4, -0.7], [-0.3, 1.2, -2.0]] {
         let mut poses = Vec::new();
         kin.link_poses(&q, &mut poses);
         let tip = runtime::recording::arm::link_tip(&poses[2], &shapes[2]);
