@@ -14,6 +14,27 @@ use clap::{Parser, Subcommand};
 use model_gen::derive::{derive, DeriveOptions};
 use model_gen::emit::{emit_robot, format_file};
 
+/// `println!` that ends the program quietly when stdout is closed (e.g. piped
+/// into `head`) instead of panicking.
+macro_rules! outln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        if writeln!(std::io::stdout(), $($arg)*).is_err() {
+            std::process::exit(0);
+        }
+    }};
+}
+
+/// `print!` with the same handling of a closed stdout as [`outln!`].
+macro_rules! out {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        if write!(std::io::stdout(), $($arg)*).is_err() {
+            std::process::exit(0);
+        }
+    }};
+}
+
 #[derive(Parser)]
 #[command(
     name = "model-gen",
@@ -54,7 +75,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Check { file } => {
             let (robot, _) = load(&file)?;
             let kinds: Vec<&str> = robot.links.iter().map(|l| l.joint.kind.as_str()).collect();
-            println!(
+            outln!(
                 "ok: {}: robot `{}`, {} DOF ({})",
                 file.display(),
                 robot.name,
@@ -65,7 +86,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Emit { file } => {
             let (robot, text) = load(&file)?;
             let source = file.to_string_lossy().replace('\\', "/");
-            print!(
+            out!(
                 "{}",
                 model_gen::emit::generate_single(&robot, &source, &text)
             );
@@ -92,7 +113,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                         )
                     })
                     .collect();
-                println!(
+                outln!(
                     "{{\"robot\":\"{}\",\"dof\":{},\"graph_nodes\":{},\"derive_ms\":{:.3},\"format_ms\":{:.3},\"lines\":{},\"functions\":[{}]}}",
                     robot.name,
                     robot.dof(),
@@ -103,7 +124,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                     functions.join(",")
                 );
             } else {
-                println!(
+                outln!(
                     "robot `{}`: {} DOF, {} graph nodes, derivation {:.1} ms, formatting {:.1} ms, {} lines",
                     robot.name,
                     robot.dof(),
@@ -112,12 +133,20 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                     format_time.as_secs_f64() * 1e3,
                     code.lines().count()
                 );
-                println!(
+                outln!(
                     "{:<22} {:>7} {:>7} {:>6} {:>5} {:>6} {:>5} {:>6} {:>9}",
-                    "function", "adds", "muls", "fused", "divs", "negs", "trig", "temps", "emit ms"
+                    "function",
+                    "adds",
+                    "muls",
+                    "fused",
+                    "divs",
+                    "negs",
+                    "trig",
+                    "temps",
+                    "emit ms"
                 );
                 for f in &generated.functions {
-                    println!(
+                    outln!(
                         "{:<22} {:>7} {:>7} {:>6} {:>5} {:>6} {:>5} {:>6} {:>9.2}",
                         f.name,
                         f.ops.adds,
@@ -131,7 +160,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                     );
                 }
                 if !derivation.structural_zeros.is_empty() {
-                    println!(
+                    outln!(
                         "structural zeros (zero in the file, not read): {}",
                         derivation
                             .structural_zeros

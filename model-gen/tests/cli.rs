@@ -362,3 +362,29 @@ fn a_file_that_is_not_utf8_is_located() {
     assert!(err.starts_with(&format!("error: {shown}:2:")), "{err}");
     assert!(err.contains("utf-8"), "{err}");
 }
+
+/// `model-gen emit FILE | head -1`: the reader closes the pipe early; the tool
+/// stops quietly (exit 0) instead of panicking on the failed write.
+#[test]
+fn emit_into_a_closed_pipe_stops_quietly() {
+    use std::io::{BufRead, BufReader};
+    use std::process::Stdio;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_model-gen"))
+        .args(["emit", "robots/puma560.yaml"])
+        .current_dir(workspace_root())
+        .env("RUST_BACKTRACE", "1")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("model-gen runs");
+    let mut first = String::new();
+    BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut first)
+        .unwrap();
+    // the reader is dropped here: the rest of the ~3000 lines hit a closed pipe
+    let out = child.wait_with_output().unwrap();
+    assert!(first.starts_with("// @generated"), "{first}");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(out.status.success(), "{:?}: {stderr}", out.status);
+}

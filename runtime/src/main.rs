@@ -12,6 +12,27 @@ use serde_json::json;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+/// `println!` that ends the program quietly when stdout is closed (e.g. piped
+/// into `head`) instead of panicking.
+macro_rules! outln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        if writeln!(std::io::stdout(), $($arg)*).is_err() {
+            std::process::exit(0);
+        }
+    }};
+}
+
+/// `print!` with the same handling of a closed stdout as [`outln!`].
+macro_rules! out {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        if write!(std::io::stdout(), $($arg)*).is_err() {
+            std::process::exit(0);
+        }
+    }};
+}
+
 mod urdf_cli;
 
 /// The experiment run when `rodilc` is called without arguments.
@@ -226,18 +247,20 @@ fn run(args: RunArgs) -> Result<()> {
     drop(observers);
     if !args.no_table {
         for case in &result.cases {
-            println!("{}", case_table(case));
+            outln!("{}", case_table(case));
         }
     }
     for case in &result.cases {
         match case.first_converged_trial {
-            Some(k) => println!(
+            Some(k) => outln!(
                 "{}: every joint below {} rad from trial {k} on",
-                case.info.name, experiment.error_bound
+                case.info.name,
+                experiment.error_bound
             ),
-            None => println!(
+            None => outln!(
                 "{}: never stays below {} rad",
-                case.info.name, experiment.error_bound
+                case.info.name,
+                experiment.error_bound
             ),
         }
     }
@@ -247,13 +270,13 @@ fn run(args: RunArgs) -> Result<()> {
             experiment.output.display()
         )
     })?;
-    println!(
+    outln!(
         "ran in {:.2} s; results in {}",
         elapsed.as_secs_f64(),
         experiment.output.display()
     );
     for f in files {
-        println!("  {}", f.display());
+        outln!("  {}", f.display());
     }
     if result.interrupted {
         eprintln!(
@@ -266,11 +289,11 @@ fn run(args: RunArgs) -> Result<()> {
 
 fn robots() -> Result<()> {
     if generated::ROBOTS.is_empty() {
-        println!("no robots generated (add robot files to robots/)");
+        outln!("no robots generated (add robot files to robots/)");
     }
     for r in generated::ROBOTS {
         let joints: Vec<&str> = r.joints.iter().map(|j| j.kind.as_str()).collect();
-        println!(
+        outln!(
             "{:<24} {} joints ({})  {}",
             r.name,
             r.dof,
@@ -320,6 +343,6 @@ fn dynamics(args: &DynamicsArgs) -> Result<()> {
         out["tau"] = json!(tau);
         out["forward_dynamics"] = json!(d.forward_dynamics(&args.q, &qd, tau).map_err(err)?);
     }
-    println!("{}", serde_json::to_string_pretty(&out)?);
+    outln!("{}", serde_json::to_string_pretty(&out)?);
     Ok(())
 }

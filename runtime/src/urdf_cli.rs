@@ -58,7 +58,7 @@ pub fn import_urdf(args: &ImportUrdfArgs) -> Result<()> {
     }
     let yaml = imported.to_yaml();
     match &args.output {
-        None => print!("{yaml}"),
+        None => out!("{yaml}"),
         Some(path) => {
             write_file(path, &yaml)?;
             eprintln!(
@@ -84,7 +84,7 @@ pub fn export_urdf(args: &ExportUrdfArgs) -> Result<()> {
         registered_robot_urdf(&args.robot)?
     };
     match &args.output {
-        None => print!("{urdf}"),
+        None => out!("{urdf}"),
         Some(out) => {
             write_file(out, &urdf)?;
             eprintln!("wrote {} to {}", args.robot, out.display());
