@@ -493,7 +493,6 @@ pub fn derive(robot: &Robot, options: &DeriveOptions) -> Derivation {
         })
         .collect();
 
-    let _ = b.robot;
     Derivation {
         dof: n,
         structural_zeros: b.structural_zeros,
@@ -695,10 +694,6 @@ impl Builder<'_> {
         }
         out
     }
-
-    fn sym_mat_vec(&mut self, m: &M3, v: V3) -> V3 {
-        self.mat_vec(m, v)
-    }
 }
 
 /// Link-frame Newton–Euler recursion (the projected form of SPEC §1 in link
@@ -767,8 +762,8 @@ fn link_frame_dynamics(
         let f0 = b.add3(m_a, wd_x_h);
         let force = b.add3(f0, w_w_h);
         // N_O = J_O wd + w x J_O w + h x a_O
-        let j_wd = b.sym_mat_vec(&j_o, omega_dot);
-        let j_w = b.sym_mat_vec(&j_o, omega);
+        let j_wd = b.mat_vec(&j_o, omega_dot);
+        let j_w = b.mat_vec(&j_o, omega);
         let gyro = b.cross(omega, j_w);
         let h_x_a = b.cross(h, acc);
         let n0 = b.add3(j_wd, gyro);
@@ -887,7 +882,7 @@ fn composite_metric(
             (f, nm)
         } else {
             let f = b.cross(e, moment[col]);
-            let nm = b.sym_mat_vec(&inertia[col], e);
+            let nm = b.mat_vec(&inertia[col], e);
             (f, nm)
         };
         for row in (0..=col).rev() {
@@ -1097,77 +1092,6 @@ pub(crate) mod tests {
                 ),
             ],
         }
-    }
-
-    /// A PUMA-560-like chain (for op-count probes).
-    pub(crate) fn puma_like() -> Robot {
-        let mut r = test_robot();
-        let axes = [
-            [0., 0., 1.],
-            [0., 1., 0.],
-            [0., 1., 0.],
-            [0., 0., 1.],
-            [0., 1., 0.],
-            [0., 0., 1.],
-        ];
-        let origins = [
-            [0., 0., 0.67],
-            [0., 0.15, 0.],
-            [0.43, 0., 0.],
-            [0.02, 0., -0.43],
-            [0., 0., 0.],
-            [0., 0., 0.],
-        ];
-        let masses = [13.0, 17.4, 4.8, 0.82, 0.34, 0.09];
-        let coms = [
-            [0., 0., 0.],
-            [0.068, 0.006, -0.016],
-            [0., -0.07, 0.014],
-            [0., 0., -0.019],
-            [0., 0., 0.],
-            [0., 0., 0.032],
-        ];
-        let inertias = [
-            [0.35, 0.35, 0.35],
-            [0.13, 0.524, 0.539],
-            [0.066, 0.086, 0.0125],
-            [0.0018, 0.0013, 0.0018],
-            [0.0003, 0.0004, 0.0003],
-            [0.00015, 0.00015, 0.00004],
-        ];
-        let template = r.links[0].clone();
-        r.links = (0..6)
-            .map(|i| {
-                let mut l = template.clone();
-                l.name = format!("l{i}");
-                l.joint.kind = JointKind::Revolute;
-                l.joint.axis = axes[i];
-                l.joint.origin = origins[i];
-                l.body.mass = masses[i];
-                l.body.com = coms[i];
-                let j = inertias[i];
-                l.body.inertia = [[j[0], 0., 0.], [0., j[1], 0.], [0., 0., j[2]]];
-                l
-            })
-            .collect();
-        r.gravity = [0., 0., -9.81];
-        r
-    }
-
-    /// The paper arm's structure (for op-count probes).
-    pub(crate) fn paper_like() -> Robot {
-        let mut r = puma_like();
-        r.links.truncate(3);
-        let axes = [[0., 0., 1.], [0., 1., 0.], [0., 1., 0.]];
-        let origins = [[0., 0., 0.], [0., 0., 0.5], [0.4, 0., 0.]];
-        let coms = [[0., 0., 0.23], [0.18, 0., 0.], [0.13, 0., 0.]];
-        for i in 0..3 {
-            r.links[i].joint.axis = axes[i];
-            r.links[i].joint.origin = origins[i];
-            r.links[i].body.com = coms[i];
-            r.links[i].armature = 1.0;
-        }
-        r
     }
 
     fn close(a: f64, b: f64, tol: f64) -> bool {

@@ -1,26 +1,8 @@
 //! The `rodilc` command line, run as a user would.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
+mod common;
 
-fn rodilc(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rodilc"))
-        .args(args)
-        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
-        .env("RUST_BACKTRACE", "0")
-        .output()
-        .unwrap()
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("rodilc-cli-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+use common::cli::{rodilc, text};
 
 #[test]
 fn help_explains_the_commands_and_options() {
@@ -57,7 +39,7 @@ fn a_missing_file_is_a_clear_error() {
 
 #[test]
 fn an_invalid_file_reports_every_problem_with_its_line() {
-    let dir = scratch("invalid");
+    let dir = common::cli::scratch("rodilc-cli", "invalid");
     let file = dir.join("bad.yaml");
     std::fs::write(
         &file,
@@ -109,7 +91,7 @@ fn dynamics_of_an_unknown_robot_lists_the_known_ones() {
 
 #[test]
 fn run_writes_the_result_files_and_prints_the_tables() {
-    let dir = scratch("run");
+    let dir = common::cli::scratch("rodilc-cli", "run");
     let out = rodilc(&[
         "run",
         "experiments/paper.yaml",

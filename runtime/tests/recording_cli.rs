@@ -1,16 +1,19 @@
 //! `rodilc run` writes a Rerun recording (issue 4): read back with Rerun's own
 //! decoder, its values equal the run's `summary.json` and final-trial CSV; the
 //! recording flags work; Ctrl-C leaves a readable recording of the trials done.
+
 #![cfg(feature = "recording")]
+
+mod common;
+
+use common::cli::{rodilc_command, text, ROOT};
 
 use runtime::recording::paths;
 use runtime::recording::readback::Recording;
 use serde_json::Value;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
-
-const ROOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
 
 /// A short version of the paper's experiment (same robot, both cases).
 const SHORT: [&str; 8] = [
@@ -24,25 +27,8 @@ const SHORT: [&str; 8] = [
     "duration=1.0",
 ];
 
-fn rodilc(args: &[&str]) -> Command {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_rodilc"));
-    cmd.args(args).current_dir(ROOT).env("RUST_BACKTRACE", "0");
-    cmd
-}
-
 fn run(args: &[&str]) -> Output {
-    rodilc(args).output().unwrap()
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("rodilc-rec-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    rodilc_command(args).output().unwrap()
 }
 
 fn short_run(out: &Path, extra: &[&str]) -> Output {
@@ -148,7 +134,7 @@ fn check_metrics_against_summary(rec: &Recording, summary: &Value) -> Vec<(Strin
 
 #[test]
 fn the_recording_holds_the_values_of_summary_json_and_the_final_trial_csv() {
-    let dir = scratch("values");
+    let dir = common::cli::scratch("rodilc-rec", "values");
     let out = short_run(&dir, &[]);
     let stderr = text(&out.stderr);
     let rrd = dir.join("recording.rrd");
@@ -267,7 +253,7 @@ fn the_recording_holds_the_values_of_summary_json_and_the_final_trial_csv() {
 
 #[test]
 fn recording_flags_choose_the_file_or_none() {
-    let dir = scratch("flags");
+    let dir = common::cli::scratch("rodilc-rec", "flags");
     short_run(&dir, &["--no-rrd", "--set", "trials=1"]);
     assert!(dir.join("summary.json").exists());
     assert!(
@@ -290,7 +276,7 @@ fn recording_flags_choose_the_file_or_none() {
 
 #[test]
 fn spawn_without_a_viewer_says_how_to_install_it_and_still_writes_the_file() {
-    let dir = scratch("spawn");
+    let dir = common::cli::scratch("rodilc-rec", "spawn");
     let out_arg = dir.display().to_string();
     let mut args = vec![
         "run",
@@ -303,7 +289,10 @@ fn spawn_without_a_viewer_says_how_to_install_it_and_still_writes_the_file() {
     ];
     args.extend(SHORT);
     args.extend(["--set", "trials=1"]);
-    let out = rodilc(&args).env("PATH", "/nonexistent").output().unwrap();
+    let out = rodilc_command(&args)
+        .env("PATH", "/nonexistent")
+        .output()
+        .unwrap();
     assert!(out.status.success(), "{}", text(&out.stderr));
     let err = text(&out.stderr);
     assert!(
@@ -318,7 +307,7 @@ fn spawn_without_a_viewer_says_how_to_install_it_and_still_writes_the_file() {
     assert!(Recording::read(&dir.join("recording.rrd")).is_ok());
 
     // Without a file to fall back on, it is an error.
-    let out = rodilc(&args)
+    let out = rodilc_command(&args)
         .arg("--no-rrd")
         .env("PATH", "/nonexistent")
         .output()
@@ -334,10 +323,10 @@ fn spawn_without_a_viewer_says_how_to_install_it_and_still_writes_the_file() {
 
 #[test]
 fn ctrl_c_stops_after_the_current_trial_and_leaves_a_readable_recording() {
-    let dir = scratch("ctrl-c");
+    let dir = common::cli::scratch("rodilc-rec", "ctrl-c");
     let out_arg = dir.display().to_string();
     // Long enough that it is still running when interrupted.
-    let mut child = rodilc(&[
+    let mut child = rodilc_command(&[
         "run",
         "experiments/paper.yaml",
         "--quiet",

@@ -1,26 +1,10 @@
 //! `rodilc import-urdf` and `rodilc export-urdf`, run as a user would.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn rodilc(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rodilc"))
-        .args(args)
-        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
-        .env("RUST_BACKTRACE", "0")
-        .output()
-        .unwrap()
-}
+use common::cli::{rodilc, text};
 
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("rodilc-urdf-cli-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+use std::path::Path;
 
 fn numbers(robot: &model_gen::model::Robot) -> Vec<f64> {
     let mut out = robot.gravity.to_vec();
@@ -56,7 +40,7 @@ fn import_writes_a_robot_file_to_stdout_or_a_file() {
         assert!((x - y).abs() <= 1e-15 * y.abs().max(1.0), "{x} vs {y}");
     }
 
-    let dir = scratch("import");
+    let dir = common::cli::scratch("rodilc-urdf-cli", "import");
     let file = dir.join("robots/arm.yaml");
     let out = rodilc(&[
         "import-urdf",
@@ -133,7 +117,7 @@ fn export_writes_any_registered_robot() {
         "{err}"
     );
 
-    let dir = scratch("export");
+    let dir = common::cli::scratch("rodilc-urdf-cli", "export");
     let file = dir.join("paper_arm.urdf");
     let out = rodilc(&["export-urdf", "paper_arm", "-o", file.to_str().unwrap()]);
     assert!(out.status.success(), "{}", text(&out.stderr));
