@@ -27,6 +27,21 @@ const SHORT: [&str; 8] = [
     "duration=1.0",
 ];
 
+/// `--spawn` uses Rerun's default port, 9876: the tests that spawn take turns,
+/// and need it free (a viewer already there would receive the run instead).
+static DEFAULT_VIEWER_PORT: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn lock_default_viewer_port() -> std::sync::MutexGuard<'static, ()> {
+    let guard = DEFAULT_VIEWER_PORT
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner());
+    assert!(
+        std::net::TcpListener::bind(("127.0.0.1", 9876)).is_ok(),
+        "port 9876 is taken (a Rerun viewer running?): the --spawn tests need it free"
+    );
+    guard
+}
+
 fn run(args: &[&str]) -> Output {
     rodilc_command(args).output().unwrap()
 }
@@ -143,10 +158,17 @@ fn the_recording_holds_the_values_of_summary_json_and_the_final_trial_csv() {
         "{stderr}"
     );
     let rec = Recording::read(&rrd).unwrap();
+    check_recording_against_outputs(&rec, &dir);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Checks a recording of [`short_run`] against the run's `summary.json` and
+/// final-trial CSVs in `dir`: metrics, signals, swarm, documents, arm.
+fn check_recording_against_outputs(rec: &Recording, dir: &Path) {
     let summary: Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
 
-    let counts = check_metrics_against_summary(&rec, &summary);
+    let counts = check_metrics_against_summary(rec, &summary);
     assert_eq!(
         counts,
         vec![("pso".to_string(), 4), ("constant".to_string(), 4)]
@@ -248,7 +270,6 @@ fn the_recording_holds_the_values_of_summary_json_and_the_final_trial_csv() {
             .vec3_rows(&paths::link("pso", link), "Transform3D:translation", "time")
             .is_empty());
     }
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -276,6 +297,7 @@ fn recording_flags_choose_the_file_or_none() {
 
 #[test]
 fn spawn_without_a_viewer_says_how_to_install_it_and_still_writes_the_file() {
+    let _port = lock_default_viewer_port();
     let dir = common::cli::scratch("rodilc-rec", "spawn");
     let out_arg = dir.display().to_string();
     let mut args = vec![
@@ -391,5 +413,192 @@ fn ctrl_c_stops_after_the_current_trial_and_leaves_a_readable_recording() {
         events.iter().any(|e| e.contains("run stopped after")),
         "{events:?}"
     );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The real Rerun viewer binary (`pip install rerun-sdk==0.36.3`), when on PATH.
+///
+/// CI installs it (`.ci/run`), so there a missing viewer fails the test; on a
+/// developer's machine without it the live-streaming tests say so and pass.
+fn real_viewer() -> Option<std::path::PathBuf> {
+    let path = std::env::var_os("PATH").unwrap_or_default();
+    let found = std::env::split_paths(&path)
+        .map(|dir| dir.join("rerun"))
+        .find(|candidate| {
+            Command::new(candidate)
+                .arg("--version")
+                .output()
+                .is_ok_and(|out| out.status.success() && text(&out.stdout).contains("0.36"))
+        });
+    if found.is_none() {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI needs the rerun 0.36 viewer on PATH: pip install rerun-sdk==0.36.3"
+        );
+        eprintln!("skipped: no rerun 0.36 viewer on PATH (pip install rerun-sdk==0.36.3)");
+    }
+    found
+}
+
+/// Waits until a TCP port accepts connections.
+fn wait_for_port(port: u16, viewer: &mut std::process::Child) {
+    let started = Instant::now();
+    while std::net::TcpStream::connect(("127.0.0.1", port)).is_err() {
+        assert!(
+            viewer.try_wait().unwrap().is_none(),
+            "the viewer exited before listening on port {port}"
+        );
+        assert!(
+            started.elapsed() < Duration::from_secs(60),
+            "the viewer never listened on port {port}"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+/// Waits until `file` has stopped growing: the viewer has saved what it received.
+fn wait_until_saved(file: &Path) {
+    let started = Instant::now();
+    let mut last = (0, Instant::now());
+    while started.elapsed() < Duration::from_secs(60) {
+        let len = std::fs::metadata(file).map(|m| m.len()).unwrap_or(0);
+        if len != last.0 {
+            last = (len, Instant::now());
+        } else if len > 0 && last.1.elapsed() > Duration::from_secs(2) {
+            return;
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
+/// Whether process `pid` is running (neither gone nor a zombie).
+fn running(pid: &str) -> bool {
+    std::fs::read_to_string(format!("/proc/{pid}/stat")).is_ok_and(|stat| {
+        !stat
+            .rsplit(')')
+            .next()
+            .unwrap_or("")
+            .trim_start()
+            .starts_with('Z')
+    })
+}
+
+/// Stops a viewer, the leader of its own process group (pip's `rerun` is a
+/// Python launcher running the real binary), with Ctrl-C, then makes sure no
+/// process of the group is left.
+fn interrupt(pid: &str) {
+    let group = format!("-{pid}");
+    let _ = Command::new("kill").args(["-INT", "--", &group]).status();
+    let deadline = Instant::now() + Duration::from_secs(20);
+    while running(pid) && Instant::now() < deadline {
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let _ = Command::new("kill")
+        .args(["-KILL", "--", &group])
+        .stderr(Stdio::null())
+        .status();
+}
+
+fn free_port() -> u16 {
+    std::net::TcpListener::bind(("127.0.0.1", 0))
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port()
+}
+
+#[test]
+fn connect_streams_the_whole_run_to_a_running_viewer() {
+    let Some(rerun) = real_viewer() else { return };
+    let dir = common::cli::scratch("rodilc-rec", "connect");
+    let received = dir.join("received.rrd");
+    let port = free_port();
+    // A headless viewer process: its gRPC server saves what it receives.
+    let mut viewer = Command::new(&rerun);
+    std::os::unix::process::CommandExt::process_group(&mut viewer, 0);
+    let mut viewer = viewer
+        .args(["--port", &port.to_string(), "--save"])
+        .arg(&received)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    wait_for_port(port, &mut viewer);
+    let url = format!("rerun+http://127.0.0.1:{port}/proxy");
+    short_run(&dir, &["--no-rrd", "--connect", &url]);
+    wait_until_saved(&received);
+    interrupt(&viewer.id().to_string());
+    viewer.wait().unwrap();
+    assert!(!dir.join("recording.rrd").exists(), "--no-rrd wrote a file");
+    let rec = Recording::read(&received).unwrap();
+    check_recording_against_outputs(&rec, &dir);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn spawn_starts_the_viewer_on_path_and_streams_the_run_to_it() {
+    let Some(rerun) = real_viewer() else { return };
+    let _port = lock_default_viewer_port();
+    let dir = common::cli::scratch("rodilc-rec", "spawn-live");
+    let bin = dir.join("bin");
+    std::fs::create_dir_all(&bin).unwrap();
+    let received = dir.join("received.rrd");
+    let pid_file = dir.join("viewer.pid");
+    // `rerun` on PATH is the real viewer, made to save what it receives (there is
+    // no display here) and to leave its pid for the test to stop it.
+    let wrapper = bin.join("rerun");
+    std::fs::write(
+        &wrapper,
+        format!(
+            "#!/bin/sh\n[ \"$1\" = --version ] && exec '{real}' \"$@\"\n\
+             echo $$ > '{pid}'\nexec '{real}' \"$@\" --save '{save}'\n",
+            real = rerun.display(),
+            pid = pid_file.display(),
+            save = received.display()
+        ),
+    )
+    .unwrap();
+    std::fs::set_permissions(
+        &wrapper,
+        std::os::unix::fs::PermissionsExt::from_mode(0o755),
+    )
+    .unwrap();
+    let path = std::env::join_paths(
+        std::iter::once(bin.clone())
+            .chain(std::env::split_paths(&std::env::var_os("PATH").unwrap())),
+    )
+    .unwrap();
+
+    let out_arg = dir.display().to_string();
+    let mut args = vec![
+        "run",
+        "experiments/paper.yaml",
+        "--quiet",
+        "--no-table",
+        "--output",
+        &out_arg,
+        "--no-rrd",
+        "--spawn",
+    ];
+    args.extend(SHORT);
+    // The viewer inherits rodilc's stdout and stderr and outlives it: files, not
+    // pipes, or reading them would wait for the viewer to end.
+    let log = dir.join("rodilc.log");
+    let status = rodilc_command(&args)
+        .env("PATH", path)
+        .stdout(std::fs::File::create(dir.join("rodilc.out")).unwrap())
+        .stderr(std::fs::File::create(&log).unwrap())
+        .status()
+        .unwrap();
+    let stderr = || std::fs::read_to_string(&log).unwrap_or_default();
+    let pid = std::fs::read_to_string(&pid_file)
+        .unwrap_or_else(|_| panic!("--spawn did not start `rerun`: {}", stderr()));
+    let pid = pid.trim().to_string();
+    // The viewer is not our child: wait for the file to settle, then Ctrl-C it.
+    wait_until_saved(&received);
+    interrupt(&pid);
+    assert!(status.success(), "{}", stderr());
+    let rec = Recording::read(&received).unwrap();
+    check_recording_against_outputs(&rec, &dir);
     std::fs::remove_dir_all(&dir).unwrap();
 }
