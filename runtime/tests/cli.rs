@@ -160,24 +160,23 @@ fn dynamics_prints_the_registry_values_as_json() {
         .unwrap();
     let (q, qd) = ([-0.1, 0.2, 0.3], [0.5, -0.4, 0.3]);
     let d = robot.dynamics;
-    // serde_json prints exact shortest representations but parses to within an ulp
+    // serde_json prints exact shortest representations and, with
+    // `float_roundtrip`, parses them back bit for bit
     let numbers = |v: &serde_json::Value| -> Vec<f64> {
-        serde_json::to_string(v)
-            .unwrap()
-            .split(['[', ']', ','])
-            .filter(|s| !s.is_empty())
-            .map(|s| s.parse().unwrap())
-            .collect()
+        fn flatten(v: &serde_json::Value, out: &mut Vec<f64>) {
+            match v {
+                serde_json::Value::Array(items) => items.iter().for_each(|x| flatten(x, out)),
+                x => out.push(x.as_f64().unwrap()),
+            }
+        }
+        let mut out = Vec::new();
+        flatten(v, &mut out);
+        out
     };
     let same = |printed: &serde_json::Value, direct: Vec<f64>| {
         let printed = numbers(printed);
         assert_eq!(printed.len(), direct.len());
-        for (a, b) in printed.iter().zip(&direct) {
-            assert!(
-                (a - b).abs() <= 1e-15 * b.abs().max(1.0),
-                "{printed:?} vs {direct:?}"
-            );
-        }
+        assert_eq!(printed, direct, "JSON round trip is exact");
     };
     same(&json["mass_matrix"], d.mass_matrix(&q).unwrap().concat());
     same(

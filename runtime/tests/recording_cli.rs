@@ -76,12 +76,16 @@ fn json_vec(v: &Value) -> Vec<f64> {
     v.as_array().unwrap().iter().map(json_f64).collect()
 }
 
-/// Equal up to JSON's decimal round trip.
-fn assert_close(got: &[f64], want: &[f64], what: &str) {
+/// Bit-equal: summary.json holds the shortest exact decimal of every value, and
+/// serde_json's `float_roundtrip` reads it back exactly.
+fn assert_same(got: &[f64], want: &[f64], what: &str) {
     assert_eq!(got.len(), want.len(), "{what}");
     for (g, w) in got.iter().zip(want) {
-        let ok = g == w || (g - w).abs() <= 1e-15 * w.abs().max(1e-300);
-        assert!(ok, "{what}: recorded {g}, summary.json {w}");
+        assert_eq!(
+            g.to_bits(),
+            w.to_bits(),
+            "{what}: recorded {g}, summary.json {w}"
+        );
     }
 }
 
@@ -126,7 +130,7 @@ fn check_metrics_against_summary(rec: &Recording, summary: &Value) -> Vec<(Strin
             );
             for (row, t) in rows.iter().zip(trials) {
                 assert_eq!(row.time, t["trial"].as_i64());
-                assert_close(
+                assert_same(
                     &row.values,
                     &json_vec(&t[key]),
                     &format!("{name} {metric} trial {}", t["trial"]),
@@ -136,7 +140,7 @@ fn check_metrics_against_summary(rec: &Recording, summary: &Value) -> Vec<(Strin
         let rows = rec.scalars(&paths::metric(name, "cost"), "trial");
         assert_eq!(rows.len(), trials.len());
         for (row, t) in rows.iter().zip(trials) {
-            assert_close(
+            assert_same(
                 &row.values,
                 &[json_f64(&t["cost"])],
                 &format!("{name} cost"),

@@ -218,22 +218,17 @@ fn result_files_hold_the_records() {
     assert_eq!(cases[0]["schedule"], "pso");
     assert_eq!(cases[1]["schedule"], "constant");
     let trials: Vec<TrialRecord> = serde_json::from_value(cases[0]["trials"].clone()).unwrap();
-    // serde_json writes the shortest exact representation but parses to within an ulp
+    // serde_json writes the shortest exact representation and, with
+    // `float_roundtrip`, reads it back bit for bit
     for (read, written) in trials.iter().zip(&result.cases[0].trials) {
         assert_eq!(
             (read.trial, read.diverged),
             (written.trial, written.diverged)
         );
-        let close = |a: &[f64], b: &[f64]| {
-            a.iter()
-                .zip(b)
-                .all(|(x, y)| (x - y).abs() <= 1e-15 * y.abs())
-        };
-        assert!(
-            close(&read.max_abs_error, &written.max_abs_error)
-                && close(&read.gains, &written.gains)
-        );
-        assert!(close(&read.rms_error, &written.rms_error) && close(&[read.cost], &[written.cost]));
+        assert_eq!(read.max_abs_error, written.max_abs_error);
+        assert_eq!(read.gains, written.gains);
+        assert_eq!(read.rms_error, written.rms_error);
+        assert_eq!(read.cost.to_bits(), written.cost.to_bits());
     }
     assert_eq!(
         cases[1]["first_converged_trial"],
