@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use crate::emit::{generate_file, RobotSource};
 use crate::error::LoadError;
-use crate::load::{load_robot_dir, robot_files};
+use crate::load::load_robot_sources;
 
 /// The generated source of a robot directory, with the inputs it was made from.
 #[derive(Clone, Debug)]
@@ -21,30 +21,34 @@ pub struct GeneratedSource {
 /// relative to `workspace_root`, so the code does not depend on where the
 /// checkout lives.
 pub fn generate_dir(dir: &Path, workspace_root: &Path) -> Result<GeneratedSource, LoadError> {
-    let robots = load_robot_dir(dir)?;
-    let mut texts = Vec::with_capacity(robots.len());
-    for robot in &robots {
-        let text = std::fs::read_to_string(&robot.source).unwrap_or_default();
-        let relative = robot
-            .source
-            .strip_prefix(workspace_root)
-            .unwrap_or(&robot.source)
-            .to_string_lossy()
-            .replace('\\', "/");
-        texts.push((relative, text));
-    }
-    let sources: Vec<RobotSource<'_>> = robots
+    let loaded = load_robot_sources(dir)?;
+    let relative: Vec<String> = loaded
+        .robots
         .iter()
-        .zip(&texts)
-        .map(|(robot, (source, yaml))| RobotSource {
-            robot,
+        .map(|r| {
+            r.robot
+                .source
+                .strip_prefix(workspace_root)
+                .unwrap_or(&r.robot.source)
+                .to_string_lossy()
+                .replace('\\', "/")
+        })
+        .collect();
+    let sources: Vec<RobotSource<'_>> = loaded
+        .robots
+        .iter()
+        .zip(&relative)
+        .map(|(r, source)| RobotSource {
+            robot: &r.robot,
             source,
-            yaml,
+            yaml: &r.text,
         })
         .collect();
     let code = generate_file(&sources);
-    let inputs = robot_files(dir)?;
-    Ok(GeneratedSource { code, inputs })
+    Ok(GeneratedSource {
+        code,
+        inputs: loaded.files,
+    })
 }
 
 /// Writes `contents` to `path` unless it already holds exactly that; the write

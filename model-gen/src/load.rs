@@ -31,18 +31,45 @@ pub fn load_robot_file(path: &Path) -> Result<Robot, LoadError> {
 
 /// Loads every `*.yaml` / `*.yml` file of `dir` (not recursing), sorted by file name.
 pub fn load_robot_dir(dir: &Path) -> Result<Vec<Robot>, LoadError> {
+    load_robot_sources(dir).map(|loaded| loaded.robots.into_iter().map(|r| r.robot).collect())
+}
+
+/// A robot with the text of the file it was loaded from.
+#[derive(Clone, Debug)]
+pub struct RobotWithText {
+    pub robot: Robot,
+    pub text: String,
+}
+
+/// What [`load_robot_sources`] read from a directory.
+#[derive(Clone, Debug)]
+pub struct LoadedDir {
+    /// Every robot, in file-name order.
+    pub robots: Vec<RobotWithText>,
+    /// Every robot file found (each read exactly once).
+    pub files: Vec<PathBuf>,
+}
+
+/// As [`load_robot_dir`], keeping each file's text and the list of files read:
+/// one pass over the directory, so what is generated and what is declared as
+/// input are the same files.
+pub fn load_robot_sources(dir: &Path) -> Result<LoadedDir, LoadError> {
     let files = robot_files(dir)?;
-    let mut robots: Vec<(Robot, SourcePos)> = Vec::new();
+    let mut robots: Vec<(RobotWithText, SourcePos)> = Vec::new();
     let mut diagnostics = Vec::new();
     for file in &files {
         let loaded = read_text(file)
-            .and_then(|text| load_with_name_pos(&text, file))
+            .and_then(|text| load_with_name_pos(&text, file).map(|(robot, pos)| (robot, pos, text)))
             .map_err(LoadError::into_diagnostics);
         match loaded {
-            Ok((robot, name_pos)) => {
-                let clash = robots.iter().find(|(other, _)| {
-                    other.name == robot.name || camel_case(&other.name) == camel_case(&robot.name)
-                });
+            Ok((robot, name_pos, text)) => {
+                let clash = robots
+                    .iter()
+                    .map(|(o, pos)| (&o.robot, pos))
+                    .find(|(other, _)| {
+                        other.name == robot.name
+                            || camel_case(&other.name) == camel_case(&robot.name)
+                    });
                 if let Some((other, other_pos)) = clash {
                     let message = if other.name == robot.name {
                         format!(
@@ -65,14 +92,17 @@ pub fn load_robot_dir(dir: &Path) -> Result<Vec<Robot>, LoadError> {
                         "robot names must be unique across the directory; rename one of them",
                     ));
                 } else {
-                    robots.push((robot, name_pos));
+                    robots.push((RobotWithText { robot, text }, name_pos));
                 }
             }
             Err(mut ds) => diagnostics.append(&mut ds),
         }
     }
     if diagnostics.is_empty() {
-        Ok(robots.into_iter().map(|(r, _)| r).collect())
+        Ok(LoadedDir {
+            robots: robots.into_iter().map(|(r, _)| r).collect(),
+            files,
+        })
     } else {
         Err(LoadError::new(diagnostics))
     }

@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use model_gen::error::LoadError;
-use model_gen::load::{load_robot_dir, load_robot_file, load_robot_str};
+use model_gen::load::{load_robot_dir, load_robot_file, load_robot_sources, load_robot_str};
 use model_gen::model::{JointKind, Robot, Shape};
 
 const VALID: &str = "\
@@ -227,6 +227,36 @@ fn directory_loads_yaml_and_yml_sorted_by_file_name_and_ignores_other_files() {
         .map(|r| r.name)
         .collect();
     assert_eq!(names, ["alpha", "bravo", "charlie"]);
+}
+
+#[test]
+fn directory_sources_keep_each_file_text_and_list_exactly_the_files_read() {
+    let dir = ScratchDir::new("sources");
+    let bravo = VALID.replace("test_arm", "bravo");
+    let alpha = format!("# first robot\n{}", VALID.replace("test_arm", "alpha"));
+    let b = dir.write("b.yml", bravo.as_bytes());
+    let a = dir.write("a.yaml", alpha.as_bytes());
+    dir.write("notes.txt", b"not a robot: [");
+    let loaded = load_robot_sources(&dir.0).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(loaded.files, [a.clone(), b.clone()]);
+    let got: Vec<(&str, &str, &Path)> = loaded
+        .robots
+        .iter()
+        .map(|r| {
+            (
+                r.robot.name.as_str(),
+                r.text.as_str(),
+                r.robot.source.as_path(),
+            )
+        })
+        .collect();
+    assert_eq!(
+        got,
+        [
+            ("alpha", alpha.as_str(), a.as_path()),
+            ("bravo", bravo.as_str(), b.as_path())
+        ]
+    );
 }
 
 #[test]
