@@ -119,6 +119,17 @@ pub struct Pose<S> {
     pub translation: [S; 3],
 }
 
+/// Sine and cosine of the joint angles, computed once by
+/// [`RobotModel::joint_trig`] and shared by the kernels evaluated at the same
+/// configuration: the controller's inverse dynamics and the plant's first RK4
+/// stage both run at the sampled `q_j` (SPEC §3). Entries of prismatic joints, and
+/// of angles those kernels do not use, are zero.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointTrig<S, const N: usize> {
+    pub sin: [S; N],
+    pub cos: [S; N],
+}
+
 /// Geometric shape of a link, in the link frame at the reference configuration.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum LinkShape {
@@ -194,6 +205,41 @@ pub trait RobotModel<const N: usize>: Copy + Default + Send + Sync + 'static {
         qd: &[S; N],
         tau: &[S; N],
     ) -> [S; N];
+    /// The sin/cos of `q` that [`Self::inverse_dynamics_with_trig`] and
+    /// [`Self::forward_dynamics_with_trig`] read. (Generated robots compute only
+    /// the revolute angles those kernels use; this default, for hand-written
+    /// models, computes every entry.)
+    #[inline]
+    fn joint_trig<S: Scalar>(q: &[S; N]) -> JointTrig<S, N> {
+        let (sin, cos) = S::sin_cos_array(*q);
+        JointTrig { sin, cos }
+    }
+    /// [`Self::inverse_dynamics`] with `t = Self::joint_trig(q)` given: the same
+    /// result, bit for bit. (The default ignores `t`.)
+    #[inline]
+    fn inverse_dynamics_with_trig<S: Scalar>(
+        p: &Params<S, N>,
+        t: &JointTrig<S, N>,
+        q: &[S; N],
+        qd: &[S; N],
+        qdd: &[S; N],
+    ) -> [S; N] {
+        let _ = t;
+        Self::inverse_dynamics(p, q, qd, qdd)
+    }
+    /// [`Self::forward_dynamics`] with `t = Self::joint_trig(q)` given: the same
+    /// result, bit for bit. (The default ignores `t`.)
+    #[inline]
+    fn forward_dynamics_with_trig<S: Scalar>(
+        p: &Params<S, N>,
+        t: &JointTrig<S, N>,
+        q: &[S; N],
+        qd: &[S; N],
+        tau: &[S; N],
+    ) -> [S; N] {
+        let _ = t;
+        Self::forward_dynamics(p, q, qd, tau)
+    }
     /// `0.5 qd^T a(q) qd`.
     fn kinetic_energy<S: Scalar>(p: &Params<S, N>, q: &[S; N], qd: &[S; N]) -> S;
     /// `V = -sum_i m_i g . r_Ci`.
@@ -214,7 +260,7 @@ pub trait RobotModel<const N: usize>: Copy + Default + Send + Sync + 'static {
 #[rustfmt::skip]
 mod robots {
     #[allow(unused_imports)]
-    use crate::{JointInfo, JointKind, LinkParams, LinkShape, Params, Pose, RobotModel, Scalar};
+    use crate::{JointInfo, JointKind, JointTrig, LinkParams, LinkShape, Params, Pose, RobotModel, Scalar};
     include!(concat!(env!("OUT_DIR"), "/robots.rs"));
 }
 pub use robots::*;

@@ -65,15 +65,13 @@ pub trait Scalar:
 impl Scalar for f64 {
     const LANES: usize = 1;
     /// All angles in one `wide::f64x4` / `f64x8` evaluation (within 1 ulp of
-    /// `f64::sin_cos`) instead of one libm call each.
+    /// `f64::sin_cos`) instead of one libm call each. A single angle takes the
+    /// same path, so an angle's sin/cos does not depend on which others are
+    /// computed with it (`RobotModel::joint_trig` relies on that).
     #[inline(always)]
     fn sin_cos_array<const K: usize>(x: [Self; K]) -> ([Self; K], [Self; K]) {
         let mut sin = [0.0; K];
         let mut cos = [0.0; K];
-        if K == 1 {
-            (sin[0], cos[0]) = x[0].sin_cos();
-            return (sin, cos);
-        }
         if K > 4 {
             // one 8-lane evaluation (AVX-512 where the target has it)
             let mut start = 0;

@@ -6,7 +6,7 @@
 //! `S::from_f64(..)`, each joint's `sin`/`cos` is computed once with `sin_cos`.
 //! Output is deterministic: the same robot gives byte-identical code.
 
-use std::collections::BTreeMap;
+use std::collections::BTreeSet;
 use std::time::{Duration, Instant};
 
 use proc_macro2::{Ident, Literal, TokenStream};
@@ -158,32 +158,62 @@ fn operand(g: &Graph, id: Id) -> TokenStream {
     }
 }
 
-fn body(g: &Graph, roots: &[Id]) -> Body {
+/// The joints whose angle's sine or cosine `roots` use, in joint order.
+fn angles_used(g: &Graph, roots: &[Id]) -> BTreeSet<u16> {
     let reach = g.reachable(roots.iter().copied());
-    let mut statements = Vec::new();
-    let mut ops = OpCounts::default();
-    // sin/cos of joint angles, once per joint
-    let mut angles: BTreeMap<u16, ()> = BTreeMap::new();
+    let mut angles = BTreeSet::new();
     for (i, node) in g.nodes().iter().enumerate() {
         if !reach[i] {
             continue;
         }
         if let Node::Sin(a) | Node::Cos(a) = node {
             if let Node::Var(Var::Q(j)) = g.node(*a) {
-                angles.insert(j, ());
+                angles.insert(j);
             }
         }
     }
-    if !angles.is_empty() {
-        let sines = angles.keys().map(|j| format_ident!("s{}", j));
-        let cosines = angles.keys().map(|j| format_ident!("c{}", j));
-        let qs = angles.keys().map(|&j| {
-            let j = index(j as usize);
-            quote!(q[#j])
-        });
-        statements
-            .push(quote!(let ([#(#sines),*], [#(#cosines),*]) = S::sin_cos_array([#(#qs),*]);));
-        ops.trig += angles.len();
+    angles
+}
+
+/// Where a kernel gets the sine and cosine of its joint angles.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Trig {
+    /// One `S::sin_cos_array` call over the angles it uses.
+    Compute,
+    /// From a `JointTrig` argument `t` (computed once by `joint_trig`).
+    Given,
+}
+
+/// The statement that binds `s{j}`, `c{j}` for `angles`.
+fn trig_statement(angles: &BTreeSet<u16>, trig: Trig) -> Option<TokenStream> {
+    if angles.is_empty() {
+        return None;
+    }
+    let sines: Vec<_> = angles.iter().map(|j| format_ident!("s{}", j)).collect();
+    let cosines: Vec<_> = angles.iter().map(|j| format_ident!("c{}", j)).collect();
+    let idx: Vec<_> = angles.iter().map(|&j| index(j as usize)).collect();
+    Some(match trig {
+        Trig::Compute => {
+            quote!(let ([#(#sines),*], [#(#cosines),*]) = S::sin_cos_array([#(q[#idx]),*]);)
+        }
+        Trig::Given => quote! {
+            let [#(#sines),*] = [#(t.sin[#idx]),*];
+            let [#(#cosines),*] = [#(t.cos[#idx]),*];
+        },
+    })
+}
+
+fn body(g: &Graph, roots: &[Id], trig: Trig) -> Body {
+    let reach = g.reachable(roots.iter().copied());
+    let mut statements = Vec::new();
+    let mut ops = OpCounts::default();
+    // sin/cos of joint angles, once per joint
+    let angles = angles_used(g, roots);
+    if let Some(statement) = trig_statement(&angles, trig) {
+        statements.push(statement);
+        if trig == Trig::Compute {
+            ops.trig += angles.len();
+        }
     }
     // a product used once, by a sum, is fused into it
     let mut uses = vec![0u32; g.len()];
@@ -339,13 +369,14 @@ pub fn emit_robot(
     let mut functions = Vec::new();
     let mut items = Vec::new();
 
-    let mut function = |name: &'static str,
-                        roots: Vec<Id>,
-                        signature: TokenStream,
-                        result: TokenStream,
-                        doc: &str| {
+    let mut kernel = |name: &'static str,
+                      roots: Vec<Id>,
+                      trig: Trig,
+                      signature: TokenStream,
+                      result: TokenStream,
+                      doc: &str| {
         let start = Instant::now();
-        let b = body(g, &roots);
+        let b = body(g, &roots, trig);
         let statements = b.statements;
         items.push(quote! {
             #[doc = #doc]
@@ -366,9 +397,10 @@ pub fn emit_robot(
     let arr = quote!([S; #nl]);
 
     let roots: Vec<Id> = o.mass_matrix.iter().flatten().copied().collect();
-    function(
+    kernel(
         "mass_matrix",
         roots,
+        Trig::Compute,
         quote!(fn mass_matrix<S: Scalar>(#params, q: &#arr) -> [[S; #nl]; #nl]),
         matrix(g, &o.mass_matrix),
         "Metric tensor `a(q)` (SPEC §1).",
@@ -378,53 +410,78 @@ pub fn emit_robot(
         let planes = o.christoffel.iter().map(|m| matrix(g, m));
         quote!([#(#planes),*])
     };
-    function(
+    kernel(
         "christoffel",
         roots,
+        Trig::Compute,
         quote!(fn christoffel<S: Scalar>(#params, q: &#arr) -> [[[S; #nl]; #nl]; #nl]),
         gamma,
         "Christoffel symbols of the first kind, `[a][b][c] = Gamma_ab,c` (SPEC §1).",
     );
-    function(
+    kernel(
         "coriolis_centrifugal",
         o.coriolis_centrifugal.clone(),
+        Trig::Compute,
         quote!(fn coriolis_centrifugal<S: Scalar>(#params, q: &#arr, qd: &#arr) -> #arr),
         vector(g, &o.coriolis_centrifugal),
         "`K_c = sum_ab Gamma_ab,c qd_a qd_b` (SPEC §1).",
     );
-    function(
+    kernel(
         "gravity",
         o.gravity.clone(),
+        Trig::Compute,
         quote!(fn gravity<S: Scalar>(#params, q: &#arr) -> #arr),
         vector(g, &o.gravity),
         "Generalised gravity force `Qg_c = sum_i m_i g.T_c(i)` (SPEC §1).",
     );
-    function(
+    kernel(
         "inverse_dynamics",
         o.inverse_dynamics.clone(),
+        Trig::Compute,
         quote!(fn inverse_dynamics<S: Scalar>(#params, q: &#arr, qd: &#arr, qdd: &#arr) -> #arr),
         vector(g, &o.inverse_dynamics),
         "`Qu = a(q) qdd + K(q, qd) - Qg(q)` (SPEC §1).",
     );
-    function(
+    kernel(
         "forward_dynamics",
         o.forward_dynamics.clone(),
+        Trig::Compute,
         quote!(fn forward_dynamics<S: Scalar>(#params, q: &#arr, qd: &#arr, tau: &#arr) -> #arr),
         vector(g, &o.forward_dynamics),
         "`qdd = a(q)^-1 (Qu - K + Qg)` by `LDL^T` (SPEC §1).",
     );
+    // The controller's inverse dynamics and the plant's first RK4 stage run at
+    // the same q: these variants take the angles' sin/cos from `joint_trig`.
+    kernel(
+        "inverse_dynamics_with_trig",
+        o.inverse_dynamics.clone(),
+        Trig::Given,
+        quote!(fn inverse_dynamics_with_trig<S: Scalar>(#params, t: &JointTrig<S, #nl>, q: &#arr, qd: &#arr, qdd: &#arr) -> #arr),
+        vector(g, &o.inverse_dynamics),
+        "[`Self::inverse_dynamics`] with the sin/cos of `q` from [`Self::joint_trig`].",
+    );
+    kernel(
+        "forward_dynamics_with_trig",
+        o.forward_dynamics.clone(),
+        Trig::Given,
+        quote!(fn forward_dynamics_with_trig<S: Scalar>(#params, t: &JointTrig<S, #nl>, q: &#arr, qd: &#arr, tau: &#arr) -> #arr),
+        vector(g, &o.forward_dynamics),
+        "[`Self::forward_dynamics`] with the sin/cos of `q` from [`Self::joint_trig`].",
+    );
     let ke = operand(g, o.kinetic_energy);
-    function(
+    kernel(
         "kinetic_energy",
         vec![o.kinetic_energy],
+        Trig::Compute,
         quote!(fn kinetic_energy<S: Scalar>(#params, q: &#arr, qd: &#arr) -> S),
         ke,
         "Kinetic energy `0.5 qd^T a(q) qd`.",
     );
     let pe = operand(g, o.potential_energy);
-    function(
+    kernel(
         "potential_energy",
         vec![o.potential_energy],
+        Trig::Compute,
         quote!(fn potential_energy<S: Scalar>(#params, q: &#arr) -> S),
         pe,
         "Potential energy `V = -sum_i m_i g.r_Ci`.",
@@ -446,13 +503,49 @@ pub fn emit_robot(
         let t = vector(g, &p.translation);
         quote!(Pose { rotation: #r, translation: #t })
     });
-    function(
+    kernel(
         "link_poses",
         roots,
+        Trig::Compute,
         quote!(fn link_poses<S: Scalar>(q: &#arr) -> [Pose<S>; #nl]),
         quote!([#(#poses),*]),
         "Pose of every link frame: `A_i` and `r_Oi` (SPEC §1).",
     );
+
+    {
+        let start = Instant::now();
+        let mut shared = angles_used(g, &o.inverse_dynamics);
+        shared.extend(angles_used(g, &o.forward_dynamics));
+        let statement = trig_statement(&shared, Trig::Compute);
+        let entry = |prefix: &str| {
+            let items = (0..n).map(|j| {
+                if shared.contains(&(j as u16)) {
+                    let x = format_ident!("{}{}", prefix, j);
+                    quote!(#x)
+                } else {
+                    quote!(S::zero())
+                }
+            });
+            quote!([#(#items),*])
+        };
+        let (sin, cos) = (entry("s"), entry("c"));
+        items.push(quote! {
+            #[doc = "Sine and cosine of the angles [`Self::inverse_dynamics_with_trig`] and [`Self::forward_dynamics_with_trig`] use (zero for the others)."]
+            #[inline]
+            fn joint_trig<S: Scalar>(q: &#arr) -> JointTrig<S, #nl> {
+                #statement
+                JointTrig { sin: #sin, cos: #cos }
+            }
+        });
+        functions.push(FunctionStats {
+            name: "joint_trig",
+            ops: OpCounts {
+                trig: shared.len(),
+                ..OpCounts::default()
+            },
+            emit_time: start.elapsed(),
+        });
+    }
 
     // ---- constants
     let name = &robot.name;

@@ -134,7 +134,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                     code.lines().count()
                 );
                 outln!(
-                    "{:<22} {:>7} {:>7} {:>6} {:>5} {:>6} {:>5} {:>6} {:>9}",
+                    "{:<26} {:>7} {:>7} {:>6} {:>5} {:>6} {:>5} {:>6} {:>9}",
                     "function",
                     "adds",
                     "muls",
@@ -147,7 +147,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 );
                 for f in &generated.functions {
                     outln!(
-                        "{:<22} {:>7} {:>7} {:>6} {:>5} {:>6} {:>5} {:>6} {:>9.2}",
+                        "{:<26} {:>7} {:>7} {:>6} {:>5} {:>6} {:>5} {:>6} {:>9.2}",
                         f.name,
                         f.ops.adds,
                         f.ops.muls,

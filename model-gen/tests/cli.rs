@@ -9,16 +9,19 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 /// The nine kernels every robot gets (issue 2, item 4).
-const FUNCTIONS: [&str; 9] = [
+const FUNCTIONS: [&str; 12] = [
     "mass_matrix",
     "christoffel",
     "coriolis_centrifugal",
     "gravity",
     "inverse_dynamics",
     "forward_dynamics",
+    "inverse_dynamics_with_trig",
+    "forward_dynamics_with_trig",
     "kinetic_energy",
     "potential_energy",
     "link_poses",
+    "joint_trig",
 ];
 
 fn workspace_root() -> PathBuf {
@@ -317,9 +320,23 @@ fn stats_lists_every_function_in_the_table_and_the_json() {
         assert!(f["emit_ms"].as_f64().is_some(), "{f}");
         // the table and the JSON describe the same code
         assert_eq!(table_row(&table, name), counts, "{name}");
-        // every kernel does arithmetic and, for this all-revolute arm, trigonometry
-        assert!(counts[0] + counts[1] + counts[2] > 0, "{name}: {f}");
-        assert!(counts[5] > 0, "{name}: {f}");
+        // for this all-revolute arm every kernel computes sin/cos, except those
+        // handed them by `joint_trig`, which only computes sin/cos
+        let given_trig = name.ends_with("_with_trig");
+        assert_eq!(counts[5] > 0, !given_trig, "{name}: {f}");
+        assert_eq!(
+            counts[0] + counts[1] + counts[2] > 0,
+            name != "joint_trig",
+            "{name}: {f}"
+        );
+    }
+    // sharing the trig changes nothing else
+    let by_name = |n: &str| functions.iter().find(|f| f["name"] == n).unwrap();
+    for kernel in ["inverse_dynamics", "forward_dynamics"] {
+        let (plain, shared) = (by_name(kernel), by_name(&format!("{kernel}_with_trig")));
+        for c in ["adds", "muls", "fused", "divs", "negs", "temporaries"] {
+            assert_eq!(plain[c], shared[c], "{kernel}.{c}");
+        }
     }
     // a(q) is a polynomial in sin/cos and the parameters: no division; solving for
     // qdd divides (by the pivots of the factorisation)

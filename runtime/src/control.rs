@@ -17,7 +17,7 @@
 //! | P-type | `uff^{k-1}` | `e^{k-1}` |
 //! | PD-type | `uff^{k-1} + Gamma_p e^{k-1}` | `ed^{k-1}` |
 
-use generated::{Params, RobotModel, Scalar};
+use generated::{JointTrig, Params, RobotModel, Scalar};
 
 /// Sign with `sgn(0) = 0` (SPEC §3; `f64::signum(0.0)` is `1.0`). NaN gives 0.
 #[inline]
@@ -32,15 +32,17 @@ pub fn sgn(x: f64) -> f64 {
 }
 
 /// Inner loop: the generalised forces that make the nominal model accelerate by
-/// `u`, `Qu = a_N(q) u + K_N(q, qd) - Qg_N(q)`.
+/// `u`, `Qu = a_N(q) u + K_N(q, qd) - Qg_N(q)`. `trig` is `R::joint_trig(q)`,
+/// shared with the plant's first integration stage at the same `q`.
 #[inline(always)]
 pub fn feedback_linearisation<R: RobotModel<N>, S: Scalar, const N: usize>(
     nominal: &Params<S, N>,
+    trig: &JointTrig<S, N>,
     q: &[S; N],
     qd: &[S; N],
     u: &[S; N],
 ) -> [S; N] {
-    R::inverse_dynamics(nominal, q, qd, u)
+    R::inverse_dynamics_with_trig(nominal, trig, q, qd, u)
 }
 
 /// Outer loop: `u = uff + Kp e + Kv ed` (diagonal gains).

@@ -10,7 +10,7 @@
 //! from the largest error of its active lanes.
 
 use crate::lanes::{Lanes, MAX_LANES};
-use generated::{Params, RobotModel};
+use generated::{JointTrig, Params, RobotModel};
 use thiserror::Error;
 
 /// Tolerances of the adaptive reference integrator.
@@ -110,23 +110,41 @@ impl ZeroOrderHoldIntegrator {
         torque: &[S; N],
         active: &[bool; MAX_LANES],
     ) -> Result<(), IntegrationFailure> {
+        let trig = R::joint_trig(q);
+        self.advance_with_trig::<R, S, N>(params, &trig, q, qd, torque, active)
+    }
+
+    /// [`Self::advance`] with `trig = R::joint_trig(q)` already computed (by the
+    /// controller, at the same sample): the first stage's forward dynamics reuse
+    /// it. The result is bit for bit that of [`Self::advance`].
+    #[inline]
+    pub fn advance_with_trig<R: RobotModel<N>, S: Lanes, const N: usize>(
+        &mut self,
+        params: &Params<S, N>,
+        trig: &JointTrig<S, N>,
+        q: &mut [S; N],
+        qd: &mut [S; N],
+        torque: &[S; N],
+        active: &[bool; MAX_LANES],
+    ) -> Result<(), IntegrationFailure> {
         match self.method {
             IntegrationMethod::Rk4 { substeps } => {
                 let h = self.dt / substeps as f64;
-                for _ in 0..substeps {
+                rk4_step_with_trig::<R, S, N>(params, trig, q, qd, torque, h);
+                for _ in 1..substeps {
                     rk4_step::<R, S, N>(params, q, qd, torque, h);
                 }
                 Ok(())
             }
-            IntegrationMethod::DormandPrince(settings) => {
-                self.dormand_prince_interval::<R, S, N>(params, q, qd, torque, active, &settings)
-            }
+            IntegrationMethod::DormandPrince(settings) => self
+                .dormand_prince_interval::<R, S, N>(params, trig, q, qd, torque, active, &settings),
         }
     }
 
     fn dormand_prince_interval<R: RobotModel<N>, S: Lanes, const N: usize>(
         &mut self,
         params: &Params<S, N>,
+        trig: &JointTrig<S, N>,
         q: &mut [S; N],
         qd: &mut [S; N],
         torque: &[S; N],
@@ -136,7 +154,10 @@ impl ZeroOrderHoldIntegrator {
         let dt = self.dt;
         let mut elapsed = 0.0;
         let mut h = self.proposed_step.min(dt);
-        let mut k1 = (*qd, acceleration::<R, S, N>(params, q, qd, torque));
+        let mut k1 = (
+            *qd,
+            R::forward_dynamics_with_trig(params, trig, q, qd, torque),
+        );
         for _ in 0..settings.max_steps_per_interval {
             let remaining = dt - elapsed;
             let last = h >= remaining * (1.0 - 1e-12);
@@ -185,11 +206,27 @@ pub fn rk4_step<R: RobotModel<N>, S: Lanes, const N: usize>(
     torque: &[S; N],
     h: f64,
 ) {
+    let trig = R::joint_trig(q);
+    rk4_step_with_trig::<R, S, N>(params, &trig, q, qd, torque, h);
+}
+
+/// [`rk4_step`] with `trig = R::joint_trig(q)` given: the first stage is at `q`
+/// itself, so its sin/cos are the controller's (the other three stages are at
+/// other configurations and compute their own).
+#[inline(always)]
+pub fn rk4_step_with_trig<R: RobotModel<N>, S: Lanes, const N: usize>(
+    params: &Params<S, N>,
+    trig: &JointTrig<S, N>,
+    q: &mut [S; N],
+    qd: &mut [S; N],
+    torque: &[S; N],
+    h: f64,
+) {
     let half = S::from_f64(0.5 * h);
     let full = S::from_f64(h);
     let sixth = S::from_f64(h / 6.0);
     let two = S::from_f64(2.0);
-    let a1 = acceleration::<R, S, N>(params, q, qd, torque);
+    let a1 = R::forward_dynamics_with_trig(params, trig, q, qd, torque);
     let q2 = axpy(q, half, qd);
     let qd2 = axpy(qd, half, &a1);
     let a2 = acceleration::<R, S, N>(params, &q2, &qd2, torque);

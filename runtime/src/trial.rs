@@ -316,7 +316,9 @@ impl<R: RobotModel<N>, S: Lanes, const N: usize> BatchSimulator<R, S, N> {
                 S::from_f64(input.uff_base[i]) + gain[i] * S::from_f64(input.direction[i])
             });
             let u = pd_command(&uff, &kp, &kv, &e, &ed);
-            let torque = feedback_linearisation::<R, S, N>(&self.nominal, &q, &qd, &u);
+            // sin/cos of q_j, shared by the controller and the plant's first stage
+            let trig = R::joint_trig(&q);
+            let torque = feedback_linearisation::<R, S, N>(&self.nominal, &trig, &q, &qd, &u);
             for i in 0..N {
                 let du = u[i] - S::from_f64(input.u_previous[i]);
                 sum_du2[i] += du * du;
@@ -352,7 +354,7 @@ impl<R: RobotModel<N>, S: Lanes, const N: usize> BatchSimulator<R, S, N> {
                 break;
             }
             let failed = integrator
-                .advance::<R, S, N>(&self.plant, &mut q, &mut qd, &torque, &active)
+                .advance_with_trig::<R, S, N>(&self.plant, &trig, &mut q, &mut qd, &torque, &active)
                 .is_err();
             let newly = out_of_bounds(&q, &qd, &settings.limits, failed);
             for lane in 0..used {

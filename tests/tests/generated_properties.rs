@@ -585,3 +585,99 @@ fn simd_and_single_precision_kernels_agree_with_f64() {
     }
     checker.finish("f64x4 and f32 kernels vs f64");
 }
+
+/// `inverse_dynamics_with_trig` / `forward_dynamics_with_trig` with
+/// `joint_trig(q)` give the plain kernels' results bit for bit, in every scalar
+/// type (the runtime shares one `joint_trig` between the controller and the
+/// plant's first RK4 stage, and its results must not depend on that).
+struct SharedTrig;
+
+impl SharedTrig {
+    fn check<R: RobotModel<N>, S: generated::Scalar, const N: usize>(
+        p: &Params<S, N>,
+        q: &[S; N],
+        qd: &[S; N],
+        x: &[S; N],
+        bits: impl Fn(&[S; N]) -> Vec<u64>,
+        ctx: &str,
+    ) {
+        let t = R::joint_trig(q);
+        assert_eq!(
+            bits(&R::inverse_dynamics_with_trig(p, &t, q, qd, x)),
+            bits(&R::inverse_dynamics(p, q, qd, x)),
+            "{} inverse dynamics, {ctx}",
+            R::NAME
+        );
+        assert_eq!(
+            bits(&R::forward_dynamics_with_trig(p, &t, q, qd, x)),
+            bits(&R::forward_dynamics(p, q, qd, x)),
+            "{} forward dynamics, {ctx}",
+            R::NAME
+        );
+        // prismatic joints carry no trig; every revolute angle a kernel reads is set
+        for (j, joint) in R::JOINTS.iter().enumerate() {
+            if joint.kind == generated::JointKind::Prismatic {
+                assert_eq!(bits(&[t.sin[j]; N]), bits(&[S::zero(); N]));
+            }
+        }
+    }
+}
+
+impl RobotVisitor for SharedTrig {
+    type Output = usize;
+    fn visit<R: RobotModel<N>, const N: usize>(self) -> usize {
+        let robot = load(R::YAML, R::SOURCE);
+        let kinds = joint_kinds(&robot);
+        let mut r = rng(0x7e16 ^ N as u64);
+        let nominal = R::nominal_params();
+        let mut checked = 0;
+        for s in 0..STATES {
+            let st: [State; 4] = std::array::from_fn(|_| random_state(&mut r, &kinds));
+            let ctx = format!("state {s}");
+            let (q, qd, x) = (
+                arr::<N>(&st[0].q),
+                arr::<N>(&st[0].qd),
+                arr::<N>(&st[0].tau),
+            );
+            let f64_bits = |v: &[f64; N]| v.iter().map(|x| x.to_bits()).collect();
+            Self::check::<R, f64, N>(&nominal, &q, &qd, &x, f64_bits, &ctx);
+            let f32_bits = |v: &[f32; N]| v.iter().map(|x| u64::from(x.to_bits())).collect();
+            let p32 = Params {
+                links: nominal.links.map(|l| LinkParams {
+                    mass: l.mass as f32,
+                    com: l.com.map(|c| c as f32),
+                    inertia: l.inertia.map(|c| c as f32),
+                    armature: l.armature as f32,
+                }),
+            };
+            let to32 = |v: &[f64; N]| v.map(|x| x as f32);
+            Self::check::<R, f32, N>(&p32, &to32(&q), &to32(&qd), &to32(&x), f32_bits, &ctx);
+            let qs: [[f64; N]; 4] = std::array::from_fn(|l| arr::<N>(&st[l].q));
+            let qds: [[f64; N]; 4] = std::array::from_fn(|l| arr::<N>(&st[l].qd));
+            let xs: [[f64; N]; 4] = std::array::from_fn(|l| arr::<N>(&st[l].tau));
+            let lanes_bits = |v: &[f64x4; N]| {
+                v.iter()
+                    .flat_map(|x| x.to_array().map(f64::to_bits))
+                    .collect()
+            };
+            Self::check::<R, f64x4, N>(
+                &to_lanes([&nominal; 4]),
+                &lanes(&qs),
+                &lanes(&qds),
+                &lanes(&xs),
+                lanes_bits,
+                &ctx,
+            );
+            checked += 1;
+        }
+        checked
+    }
+}
+
+#[test]
+fn kernels_with_shared_trig_equal_the_plain_kernels_bit_for_bit() {
+    for info in generated::ROBOTS {
+        let checked = generated::visit_robot(info.name, SharedTrig).unwrap();
+        assert_eq!(checked, STATES, "{}", info.name);
+    }
+}

@@ -633,6 +633,272 @@ impl RobotModel<3> for PaperArm {
         let x837 = x821 * x824;
         [x837, x836, x833]
     }
+    ///[`Self::inverse_dynamics`] with the sin/cos of `q` from [`Self::joint_trig`].
+    #[inline]
+    fn inverse_dynamics_with_trig<S: Scalar>(
+        p: &Params<S, 3>,
+        t: &JointTrig<S, 3>,
+        q: &[S; 3],
+        qd: &[S; 3],
+        qdd: &[S; 3],
+    ) -> [S; 3] {
+        let [s1, s2] = [t.sin[1], t.sin[2]];
+        let [c1, c2] = [t.cos[1], t.cos[2]];
+        let x133 = p.links[2].mass * p.links[2].com[0];
+        let x134 = p.links[2].com[0] * p.links[2].com[0];
+        let x135 = p.links[2].mass * x134;
+        let x136 = p.links[2].inertia[1] + x135;
+        let x137 = p.links[2].inertia[2] + x135;
+        let x138 = p.links[1].mass * p.links[1].com[0];
+        let x139 = p.links[1].com[0] * p.links[1].com[0];
+        let x140 = p.links[1].mass * x139;
+        let x141 = p.links[1].inertia[1] + x140;
+        let x142 = p.links[1].inertia[2] + x140;
+        let x362 = c1 * x138;
+        let x424 = qd[1] * qd[1];
+        let x436 = qd[0] * s1;
+        let x438 = qd[0] * c1;
+        let x441 = qd[1] * x436;
+        let x463 = p.links[1].inertia[0] * x436;
+        let x465 = qd[1] * x141;
+        let x466 = x142 * x438;
+        let x468 = x438 * x465;
+        let x469 = qd[1].mul_sub(x466, x468);
+        let x470 = x438 * x463;
+        let x474 = x436.mul_sub(x466, x470);
+        let x475 = x436 * x465;
+        let x479 = qd[1].mul_sub(x463, x475);
+        let x482 = S::from_f64(0.4) * x441;
+        let x489 = x438 * x438;
+        let x490 = S::from_f64(0.4) * x489;
+        let x491 = S::from_f64(0.4).mul_add(x424, x490);
+        let x493 = x436 * x438;
+        let x500 = s2 * x438;
+        let x502 = c2.mul_add(x436, x500);
+        let x504 = s2 * x436;
+        let x507 = c2.mul_sub(x438, x504);
+        let x525 = qd[1] + qd[2];
+        let x546 = x133 * x507;
+        let x547 = x133 * x525;
+        let x551 = x507 * x546;
+        let x552 = x525.mul_add(x547, x551);
+        let x568 = p.links[2].inertia[0] * x502;
+        let x570 = x136 * x525;
+        let x571 = x137 * x507;
+        let x573 = x507 * x570;
+        let x574 = x525.mul_sub(x571, x573);
+        let x575 = x507 * x568;
+        let x579 = x502.mul_sub(x571, x575);
+        let x580 = x502 * x570;
+        let x584 = x525.mul_sub(x568, x580);
+        let x648 = qdd[0] * s1;
+        let x651 = qd[1].mul_add(x438, x648);
+        let x653 = qdd[0].mul_sub(c1, x441);
+        let x666 = p.links[1].inertia[0].neg_mul_add(x651, x469);
+        let x667 = qdd[1].mul_add(x141, x474);
+        let x668 = x142.mul_add(x653, x479);
+        let x669 = S::from_f64(9.81).neg_mul_add(x362, x667);
+        let x671 = S::from_f64(0.4) * qdd[1];
+        let x673 = S::from_f64(9.81).mul_sub(c1, x671);
+        let x674 = S::from_f64(9.81).mul_add(s1, x491);
+        let x676 = S::from_f64(0.4).mul_sub(x653, x482);
+        let x677 = S::from_f64(0.4).neg_mul_add(x493, x673);
+        let x680 = s2 * x653;
+        let x682 = c2.mul_add(x651, x680);
+        let x684 = s2 * x651;
+        let x687 = c2.mul_sub(x653, x684);
+        let x688 = qd[2].mul_add(x507, x682);
+        let x690 = qd[2].neg_mul_add(x502, x687);
+        let x691 = qdd[1] + qdd[2];
+        let x694 = s2 * x677;
+        let x696 = c2.mul_add(x674, x694);
+        let x698 = s2 * x674;
+        let x701 = c2.mul_sub(x677, x698);
+        let x706 = x133 * x690;
+        let x707 = x133 * x691;
+        let x709 = p.links[2].mass.mul_add(x676, x706);
+        let x710 = p.links[2].mass.mul_sub(x701, x707);
+        let x711 = p.links[2].mass.mul_add(x696, x552);
+        let x713 = x502.neg_mul_add(x547, x709);
+        let x714 = x502.neg_mul_add(x546, x710);
+        let x722 = p.links[2].inertia[0].neg_mul_add(x688, x574);
+        let x723 = x136.mul_add(x691, x579);
+        let x724 = x137.mul_add(x690, x584);
+        let x725 = x133.neg_mul_add(x701, x723);
+        let x726 = x133.mul_add(x676, x724);
+        let x732 = c2 * x714;
+        let x733 = s2.mul_add(x711, x732);
+        let x735 = s2 * x726;
+        let x736 = c2.mul_add(x722, x735);
+        let x737 = s2 * x722;
+        let x740 = c2.mul_sub(x726, x737);
+        let x747 = x666 + x736;
+        let x748 = x669 + x725;
+        let x749 = x668 + x740;
+        let x750 = S::from_f64(0.4).neg_mul_add(x733, x748);
+        let x751 = S::from_f64(0.4).mul_add(x713, x749);
+        let x762 = s1 * x747;
+        let x765 = c1.mul_sub(x751, x762);
+        let x771 = qdd[0].mul_add(p.links[0].inertia[2], x765);
+        let x775 = qdd[0].mul_add(p.links[0].armature, x771);
+        let x777 = qdd[1].mul_add(p.links[1].armature, x750);
+        let x779 = qdd[2].mul_add(p.links[2].armature, x725);
+        [x775, x777, x779]
+    }
+    ///[`Self::forward_dynamics`] with the sin/cos of `q` from [`Self::joint_trig`].
+    #[inline]
+    fn forward_dynamics_with_trig<S: Scalar>(
+        p: &Params<S, 3>,
+        t: &JointTrig<S, 3>,
+        q: &[S; 3],
+        qd: &[S; 3],
+        tau: &[S; 3],
+    ) -> [S; 3] {
+        let [s1, s2] = [t.sin[1], t.sin[2]];
+        let [c1, c2] = [t.cos[1], t.cos[2]];
+        let x133 = p.links[2].mass * p.links[2].com[0];
+        let x134 = p.links[2].com[0] * p.links[2].com[0];
+        let x135 = p.links[2].mass * x134;
+        let x136 = p.links[2].inertia[1] + x135;
+        let x137 = p.links[2].inertia[2] + x135;
+        let x138 = p.links[1].mass * p.links[1].com[0];
+        let x139 = p.links[1].com[0] * p.links[1].com[0];
+        let x140 = p.links[1].mass * x139;
+        let x141 = p.links[1].inertia[1] + x140;
+        let x142 = p.links[1].inertia[2] + x140;
+        let x143 = c2 * x133;
+        let x144 = s2 * x133;
+        let x146 = p.links[2].inertia[0] * c2;
+        let x147 = s2 * x137;
+        let x148 = p.links[2].inertia[0] * s2;
+        let x150 = c2 * x137;
+        let x152 = s2 * x147;
+        let x153 = c2.mul_add(x146, x152);
+        let x154 = s2 * x146;
+        let x157 = c2.mul_sub(x147, x154);
+        let x159 = c2 * x150;
+        let x160 = s2.mul_add(x148, x159);
+        let x165 = S::from_f64(0.8) * x143;
+        let x167 = p.links[1].inertia[0] + x153;
+        let x170 = S::from_f64(0.4).mul_add(x144, x157);
+        let x171 = S::from_f64(0.16000000000000003) * p.links[2].mass;
+        let x172 = x136 + x171;
+        let x173 = x165 + x172;
+        let x174 = x141 + x173;
+        let x175 = x160 + x171;
+        let x176 = x165 + x175;
+        let x177 = x142 + x176;
+        let x179 = S::from_f64(0.4).mul_add(p.links[2].mass, x143);
+        let x180 = x138 + x179;
+        let x193 = c1 * x144;
+        let x195 = s1.mul_add(x180, x193);
+        let x198 = s1 * x170;
+        let x203 = s1 * x167;
+        let x205 = c1.mul_sub(x170, x203);
+        let x208 = c1.mul_sub(x177, x198);
+        let x216 = s1 * x205;
+        let x219 = c1.mul_sub(x208, x216);
+        let x232 = x195 + x219;
+        let x233 = x232 - x195;
+        let x234 = p.links[0].inertia[2] + x233;
+        let x239 = p.links[0].armature + x234;
+        let x241 = p.links[1].armature + x174;
+        let x246 = p.links[2].armature + x136;
+        let x249 = S::from_f64(0.4).mul_add(x143, x136);
+        let x362 = c1 * x138;
+        let x424 = qd[1] * qd[1];
+        let x436 = qd[0] * s1;
+        let x438 = qd[0] * c1;
+        let x439 = qd[1] * x438;
+        let x441 = qd[1] * x436;
+        let x463 = p.links[1].inertia[0] * x436;
+        let x465 = qd[1] * x141;
+        let x466 = x142 * x438;
+        let x468 = x438 * x465;
+        let x469 = qd[1].mul_sub(x466, x468);
+        let x470 = x438 * x463;
+        let x474 = x436.mul_sub(x466, x470);
+        let x475 = x436 * x465;
+        let x479 = qd[1].mul_sub(x463, x475);
+        let x480 = p.links[1].inertia[0].neg_mul_add(x439, x469);
+        let x481 = x142.neg_mul_add(x441, x479);
+        let x489 = x438 * x438;
+        let x490 = S::from_f64(0.4) * x489;
+        let x491 = S::from_f64(0.4).mul_add(x424, x490);
+        let x493 = x436 * x438;
+        let x494 = S::from_f64(0.4) * x493;
+        let x500 = s2 * x438;
+        let x502 = c2.mul_add(x436, x500);
+        let x504 = s2 * x436;
+        let x507 = c2.mul_sub(x438, x504);
+        let x508 = c2 * x439;
+        let x511 = s2.mul_sub(x441, x508);
+        let x514 = c2 * x441;
+        let x516 = s2.mul_add(x439, x514);
+        let x522 = qd[2].neg_mul_add(x507, x511);
+        let x523 = qd[2].mul_add(x502, x516);
+        let x525 = qd[1] + qd[2];
+        let x539 = p.links[2].mass * x441;
+        let x544 = x133 * x523;
+        let x546 = x133 * x507;
+        let x547 = x133 * x525;
+        let x551 = x507 * x546;
+        let x552 = x525.mul_add(x547, x551);
+        let x556 = x502 * x546;
+        let x558 = S::from_f64(0.8).mul_add(x539, x544);
+        let x561 = x502.mul_add(x547, x558);
+        let x568 = p.links[2].inertia[0] * x502;
+        let x570 = x136 * x525;
+        let x571 = x137 * x507;
+        let x573 = x507 * x570;
+        let x574 = x525.mul_sub(x571, x573);
+        let x575 = x507 * x568;
+        let x579 = x502.mul_sub(x571, x575);
+        let x580 = x502 * x570;
+        let x584 = x525.mul_sub(x568, x580);
+        let x587 = x133 * x441;
+        let x590 = p.links[2].inertia[0].mul_add(x522, x574);
+        let x591 = x137.neg_mul_add(x523, x584);
+        let x593 = S::from_f64(0.8).neg_mul_add(x587, x591);
+        let x605 = s2 * x593;
+        let x606 = c2.mul_add(x590, x605);
+        let x607 = s2 * x590;
+        let x610 = c2.mul_sub(x593, x607);
+        let x620 = x480 + x606;
+        let x622 = x481 + x610;
+        let x624 = S::from_f64(0.4).neg_mul_add(x561, x622);
+        let x638 = s1 * x620;
+        let x641 = c1.mul_sub(x624, x638);
+        let x674 = S::from_f64(9.81).mul_add(s1, x491);
+        let x698 = s2 * x674;
+        let x781 = S::from_f64(9.81).neg_mul_add(x362, x474);
+        let x782 = S::from_f64(9.81).mul_sub(c1, x494);
+        let x783 = s2 * x782;
+        let x785 = c2.mul_add(x674, x783);
+        let x788 = c2.mul_sub(x782, x698);
+        let x792 = p.links[2].mass.mul_add(x785, x552);
+        let x794 = p.links[2].mass.mul_sub(x788, x556);
+        let x797 = x133.neg_mul_add(x788, x579);
+        let x803 = c2 * x794;
+        let x804 = s2.mul_add(x792, x803);
+        let x809 = x781 + x797;
+        let x810 = S::from_f64(0.4).neg_mul_add(x804, x809);
+        let x821 = tau[0] - x641;
+        let x822 = tau[1] - x810;
+        let x823 = tau[2] - x797;
+        let x824 = S::from_f64(1.0) / x239;
+        let x825 = S::from_f64(1.0) / x241;
+        let x826 = x249 * x825;
+        let x827 = x826 * x826;
+        let x829 = x241.neg_mul_add(x827, x246);
+        let x830 = S::from_f64(1.0) / x829;
+        let x832 = x822.neg_mul_add(x826, x823);
+        let x833 = x830 * x832;
+        let x835 = x826 * x833;
+        let x836 = x822.mul_sub(x825, x835);
+        let x837 = x821 * x824;
+        [x837, x836, x833]
+    }
     ///Kinetic energy `0.5 qd^T a(q) qd`.
     #[inline]
     fn kinetic_energy<S: Scalar>(p: &Params<S, 3>, q: &[S; 3], qd: &[S; 3]) -> S {
@@ -763,6 +1029,15 @@ impl RobotModel<3> for PaperArm {
                 translation: [x80, x81, x84],
             },
         ]
+    }
+    ///Sine and cosine of the angles [`Self::inverse_dynamics_with_trig`] and [`Self::forward_dynamics_with_trig`] use (zero for the others).
+    #[inline]
+    fn joint_trig<S: Scalar>(q: &[S; 3]) -> JointTrig<S, 3> {
+        let ([s1, s2], [c1, c2]) = S::sin_cos_array([q[1], q[2]]);
+        JointTrig {
+            sin: [S::zero(), s1, s2],
+            cos: [S::zero(), c1, c2],
+        }
     }
 }
 /// Every generated robot, sorted by name.
