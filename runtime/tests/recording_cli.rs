@@ -42,23 +42,26 @@ fn lock_default_viewer_port() -> std::sync::MutexGuard<'static, ()> {
     guard
 }
 
-fn run(args: &[&str]) -> Output {
-    rodilc_command(args).output().unwrap()
-}
-
-fn short_run(out: &Path, extra: &[&str]) -> Output {
-    let out_arg = out.display().to_string();
-    let mut args = vec![
+/// `rodilc` arguments of the short run into `out`, then `extra`.
+fn short_args(out: &Path, extra: &[&str]) -> Vec<String> {
+    let out = out.display().to_string();
+    let head = [
         "run",
         "experiments/paper.yaml",
         "--quiet",
         "--no-table",
         "--output",
-        &out_arg,
+        &out,
     ];
-    args.extend(SHORT);
-    args.extend(extra);
-    let output = run(&args);
+    head.iter()
+        .chain(&SHORT)
+        .chain(extra)
+        .map(|a| a.to_string())
+        .collect()
+}
+
+fn short_run(out: &Path, extra: &[&str]) -> Output {
+    let output = rodilc_command(&short_args(out, extra)).output().unwrap();
     assert!(
         output.status.success(),
         "rodilc failed: {}\n{}",
@@ -303,18 +306,7 @@ fn recording_flags_choose_the_file_or_none() {
 fn spawn_without_a_viewer_says_how_to_install_it_and_still_writes_the_file() {
     let _port = lock_default_viewer_port();
     let dir = common::cli::scratch("rodilc-rec", "spawn");
-    let out_arg = dir.display().to_string();
-    let mut args = vec![
-        "run",
-        "experiments/paper.yaml",
-        "--quiet",
-        "--no-table",
-        "--output",
-        &out_arg,
-        "--spawn",
-    ];
-    args.extend(SHORT);
-    args.extend(["--set", "trials=1"]);
+    let args = short_args(&dir, &["--spawn", "--set", "trials=1"]);
     let out = rodilc_command(&args)
         .env("PATH", "/nonexistent")
         .output()
@@ -573,18 +565,7 @@ fn spawn_starts_the_viewer_on_path_and_streams_the_run_to_it() {
     )
     .unwrap();
 
-    let out_arg = dir.display().to_string();
-    let mut args = vec![
-        "run",
-        "experiments/paper.yaml",
-        "--quiet",
-        "--no-table",
-        "--output",
-        &out_arg,
-        "--no-rrd",
-        "--spawn",
-    ];
-    args.extend(SHORT);
+    let args = short_args(&dir, &["--no-rrd", "--spawn"]);
     // The viewer inherits rodilc's stdout and stderr and outlives it: files, not
     // pipes, or reading them would wait for the viewer to end.
     let log = dir.join("rodilc.log");

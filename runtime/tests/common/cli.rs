@@ -7,7 +7,7 @@ use std::process::{Command, Output};
 pub const ROOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
 
 /// `rodilc ARGS` from the workspace root, backtraces off so output is what a user sees.
-pub fn rodilc_command(args: &[&str]) -> Command {
+pub fn rodilc_command<A: AsRef<std::ffi::OsStr>>(args: &[A]) -> Command {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_rodilc"));
     cmd.args(args).current_dir(ROOT).env("RUST_BACKTRACE", "0");
     cmd
