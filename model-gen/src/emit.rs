@@ -369,6 +369,11 @@ pub fn emit_robot(
     let mut functions = Vec::new();
     let mut items = Vec::new();
 
+    // The angles whose sin/cos `joint_trig` computes: those the controller's
+    // inverse dynamics and the plant's forward dynamics use.
+    let mut shared = angles_used(g, &o.inverse_dynamics);
+    shared.extend(angles_used(g, &o.forward_dynamics));
+
     let mut kernel = |name: &'static str,
                       roots: Vec<Id>,
                       trig: Trig,
@@ -378,12 +383,29 @@ pub fn emit_robot(
         let start = Instant::now();
         let b = body(g, &roots, trig);
         let statements = b.statements;
+        // A kernel that needs exactly the shared angles is its `_with_trig` twin
+        // after `joint_trig` (bit for bit: same sin/cos, same statements), so it
+        // delegates instead of repeating the body.
+        let twin = match name {
+            "inverse_dynamics" => Some(("inverse_dynamics_with_trig", "qdd")),
+            "forward_dynamics" => Some(("forward_dynamics_with_trig", "tau")),
+            _ => None,
+        };
+        let delegate = twin
+            .filter(|_| trig == Trig::Compute && angles_used(g, &roots) == shared)
+            .map(|(twin, last)| {
+                let (twin, last) = (format_ident!("{twin}"), format_ident!("{last}"));
+                quote!(Self::#twin(p, &Self::joint_trig(q), q, qd, #last))
+            });
+        let code = match delegate {
+            Some(call) => call,
+            None => quote!(#(#statements)* #result),
+        };
         items.push(quote! {
             #[doc = #doc]
             #[inline]
             #signature {
-                #(#statements)*
-                #result
+                #code
             }
         });
         functions.push(FunctionStats {
@@ -514,8 +536,6 @@ pub fn emit_robot(
 
     {
         let start = Instant::now();
-        let mut shared = angles_used(g, &o.inverse_dynamics);
-        shared.extend(angles_used(g, &o.forward_dynamics));
         let statement = trig_statement(&shared, Trig::Compute);
         let entry = |prefix: &str| {
             let items = (0..n).map(|j| {
