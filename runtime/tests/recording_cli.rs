@@ -164,6 +164,12 @@ fn the_recording_holds_the_values_of_summary_json_and_the_final_trial_csv() {
         stderr.contains(&format!("recording: {}", rrd.display())),
         "{stderr}"
     );
+    // the size reported is that of the finished file (footer included)
+    let size = std::fs::metadata(&rrd).unwrap().len() as f64 / 1e6;
+    assert!(
+        stderr.contains(&format!("recording: {} ({size:.1} MB)", rrd.display())),
+        "{size:.1} MB on disk: {stderr}"
+    );
     let rec = Recording::read(&rrd).unwrap();
     check_recording_against_outputs(&rec, &dir);
     std::fs::remove_dir_all(&dir).unwrap();

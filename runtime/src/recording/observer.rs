@@ -1092,7 +1092,11 @@ impl Observer for RerunObserver {
     }
 
     fn run_finished(&mut self, interrupted: bool) {
-        match self.finalize(interrupted) {
+        let finalized = self.finalize(interrupted);
+        // Close the destinations now: the file sink writes the .rrd footer (its
+        // index) when it is dropped, so the size below is the file's real size.
+        self.rec.disconnect();
+        match finalized {
             Ok(summary) => {
                 if let Some(path) = &summary.rrd {
                     let size = std::fs::metadata(path).map(|m| m.len()).unwrap_or(0);
