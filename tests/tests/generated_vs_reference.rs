@@ -13,7 +13,7 @@
 //! error (a wrong sign, axis, lever arm, or a missing term) is O(1e-2) or larger.
 //! Relative error is taken over each quantity as a whole (see `compare`); the floors
 //! are 1e-3 of a characteristic size (`rodilc_tests::evaluation`), so they only
-//! matter where a quantity vanishes altogether. Link poses are now compared for every
+//! matter where a quantity vanishes altogether. Link poses are compared for every
 //! parameter set (they do not depend on the parameters).
 
 use generated::{RobotModel, RobotVisitor};
