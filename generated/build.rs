@@ -14,7 +14,7 @@ fn main() {
     let out = PathBuf::from(std::env::var_os("OUT_DIR").expect("set by cargo")).join("robots.rs");
     println!("cargo:rerun-if-changed={}", robots.display());
     // the files are declared even when loading fails, so fixing one reruns us
-    for file in model_gen::load::robot_files(&robots).unwrap_or_default() {
+    for file in robot::load::robot_files(&robots).unwrap_or_default() {
         println!("cargo:rerun-if-changed={}", file.display());
     }
     match model_gen::driver::generate_dir(&robots, &root) {

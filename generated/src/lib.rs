@@ -259,8 +259,7 @@ pub trait RobotModel<const N: usize>: Copy + Default + Send + Sync + 'static {
 )]
 #[rustfmt::skip]
 mod robots {
-    #[allow(unused_imports)]
-    use crate::{JointInfo, JointKind, JointTrig, LinkParams, LinkShape, Params, Pose, RobotModel, Scalar};
+    // the generated file starts with its own `use crate::{…}`
     include!(concat!(env!("OUT_DIR"), "/robots.rs"));
 }
 pub use robots::*;

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 
-fn robots() -> Vec<(String, model_gen::model::Robot, String)> {
+fn robots() -> Vec<(String, robot::model::Robot, String)> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let files = [
         root.join("../robots/paper_arm.yaml"),
@@ -17,7 +17,7 @@ fn robots() -> Vec<(String, model_gen::model::Robot, String)> {
         .filter(|f| f.exists())
         .map(|f| {
             let text = std::fs::read_to_string(f).unwrap();
-            let robot = model_gen::load::load_robot_str(&text, f).unwrap();
+            let robot = robot::load::load_robot_str(&text, f).unwrap();
             (robot.name.clone(), robot, text)
         })
         .collect()

@@ -27,7 +27,7 @@
 //! exactly zero in the robot file: those are structural zeros.
 
 use crate::expr::{Graph, Id, Var};
-use crate::model::{InertialParams, JointKind, Robot};
+use robot::model::{InertialParams, JointKind, Robot};
 
 type V3 = [Id; 3];
 type M3 = [[Id; 3]; 3];
@@ -1021,7 +1021,7 @@ impl Derivation {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-    use crate::model::{Body, Joint, JointLimits, Link};
+    use robot::model::{Body, Joint, JointLimits, Link};
     use std::path::PathBuf;
 
     /// A 4-DOF chain mixing joint types, off-axis joints and full inertias.

@@ -6,8 +6,8 @@ use std::io;
 use std::path::{Path, PathBuf};
 
 use crate::emit::{generate_file, RobotSource};
-use crate::error::LoadError;
-use crate::load::load_robot_sources;
+use robot::diagnostic::LoadError;
+use robot::load::load_robot_sources;
 
 /// The generated source of a robot directory, with the inputs it was made from.
 #[derive(Clone, Debug)]

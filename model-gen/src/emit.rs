@@ -14,7 +14,8 @@ use quote::{format_ident, quote};
 
 use crate::derive::{derive, Derivation, DeriveOptions};
 use crate::expr::{Graph, Id, Node, Var};
-use crate::model::{JointKind, Robot, Shape};
+use robot::model::{JointKind, Robot, Shape};
+use robot::validate::GENERATED_CRATE_ITEMS;
 
 /// Operation counts of one generated function (SPEC §1 kernels).
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
@@ -683,7 +684,14 @@ pub fn generate_file(robots: &[RobotSource<'_>]) -> String {
         let name = &r.robot.name;
         quote!(#name => Some(visitor.visit::<#ty, #n>()),)
     });
+    let imported = GENERATED_CRATE_ITEMS
+        .iter()
+        .filter(|i| i.imported)
+        .map(|i| format_ident!("{}", i.name));
     let file_tokens = quote! {
+        #[allow(unused_imports)]
+        use crate::{#(#imported),*};
+
         #(#items)*
 
         /// Every generated robot, sorted by name.

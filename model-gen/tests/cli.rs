@@ -178,7 +178,7 @@ fn check_reports_every_problem_of_a_bad_file_with_position_and_field() {
 
 #[test]
 fn every_file_of_the_invalid_corpus_fails_check_cleanly() {
-    let dir = workspace_root().join("model-gen/tests/invalid");
+    let dir = workspace_root().join("robot/tests/invalid");
     let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
         .unwrap()
         .map(|e| e.unwrap().path())

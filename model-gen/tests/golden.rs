@@ -11,7 +11,7 @@ fn paper_arm_generated_code_matches_snapshot() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let file = root.join("robots/paper_arm.yaml");
     let text = std::fs::read_to_string(&file).unwrap();
-    let robot = model_gen::load::load_robot_str(&text, &file).unwrap();
+    let robot = robot::load::load_robot_str(&text, &file).unwrap();
     let code = model_gen::emit::generate_single(&robot, "robots/paper_arm.yaml", &text);
     let golden = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden/paper_arm.rs");
     if std::env::var_os("UPDATE_GOLDEN").is_some() {

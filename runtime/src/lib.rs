@@ -7,7 +7,7 @@
 //! trial for a SIMD batch of candidate gains), [`pso`] (the particle swarm),
 //! [`experiment`] (experiment files), [`run`] (the trial loop of each case),
 //! [`output`] (result files and tables) and [`observer`] (hooks for progress
-//! bars and recorders). [`urdf`] converts URDF files to and from robot files.
+//! bars and recorders, such as the `recording` crate's Rerun recorder).
 
 pub mod control;
 pub mod experiment;
@@ -19,8 +19,6 @@ pub mod output;
 pub mod plant;
 pub mod progress;
 pub mod pso;
-pub mod recording;
 pub mod run;
 pub mod trajectory;
 pub mod trial;
-pub mod urdf;

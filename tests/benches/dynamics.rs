@@ -67,7 +67,7 @@ fn per_state<T, O>(b: &mut criterion::Bencher<'_>, items: &[T], f: impl Fn(&T) -
 impl RobotVisitor for Bench<'_> {
     type Output = ();
     fn visit<R: RobotModel<N>, const N: usize>(self) {
-        let robot = model_gen::load::load_robot_str(R::YAML, std::path::Path::new(R::SOURCE))
+        let robot = robot::load::load_robot_str(R::YAML, std::path::Path::new(R::SOURCE))
             .unwrap_or_else(|e| panic!("{} does not load: {e}", R::SOURCE));
         let reference = ReferenceModel::new(&robot);
         let params_vec = robot.nominal_params();

@@ -3,7 +3,7 @@
 //! armature).
 
 use generated::{LinkParams, Params};
-use model_gen::model::InertialParams;
+use robot::model::InertialParams;
 
 /// `params` as the generated crate's type; panics if `params.len() != N`.
 pub fn to_generated<const N: usize>(params: &[InertialParams]) -> Params<f64, N> {

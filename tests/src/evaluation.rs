@@ -9,8 +9,8 @@ use crate::compare::{flatten, Checker};
 use crate::random::State;
 use crate::ReferenceModel;
 use generated::{Params, RobotModel};
-use model_gen::model::{InertialParams, Robot};
 use nalgebra::Vector3;
+use robot::model::{InertialParams, Robot};
 
 pub use model_gen::derive::Evaluation;
 

@@ -9,10 +9,10 @@
 //! random rotation), so they are symmetric positive definite and satisfy the
 //! triangle inequality, as validation requires.
 
-use model_gen::model::{Body, InertialParams, Joint, JointKind, JointLimits, Link, Robot};
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
+use robot::model::{Body, InertialParams, Joint, JointKind, JointLimits, Link, Robot};
 use std::path::PathBuf;
 
 pub use rand::SeedableRng;

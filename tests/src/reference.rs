@@ -27,8 +27,8 @@
 //! equations of motion `a(q) qdd + K(q, qd) - Qg(q) = Qu`. Armature adds to `a_ii` and
 //! `armature_i qdd_i` to `Qu_i` (SPEC §2).
 
-use model_gen::model::{InertialParams, JointKind, Robot};
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Rotation3, Unit, Vector3, Vector6};
+use robot::model::{InertialParams, JointKind, Robot};
 
 /// One joint's geometry, in the reference configuration.
 #[derive(Clone, Debug, PartialEq)]

@@ -1,5 +1,5 @@
 //! Frustum centre of mass and central inertia (SPEC §1 "links as truncated cones",
-//! `model_gen::shapes`) against numerical integration of the defining integrals, and
+//! `robot::shapes`) against numerical integration of the defining integrals, and
 //! against the textbook cylinder and cone limits.
 //!
 //! The integration is independent of the closed forms' derivation (slicing into disks,
@@ -13,9 +13,9 @@
 //! so the two agree to round-off: tolerance 1e-12 relative (measured 1.4e-13, from the
 //! cancellation in `int x x^T - V c c^T` for long thin links).
 
-use model_gen::shapes::Frustum;
 use nalgebra::{Matrix3, Vector3};
 use rand::Rng;
+use robot::shapes::Frustum;
 use rodilc_tests::compare::Checker;
 use rodilc_tests::random::{random_axis, rng};
 use std::f64::consts::PI;

@@ -15,9 +15,9 @@
 //!   `f64` to f32 accuracy.
 
 use generated::{LinkParams, Params, RobotModel, RobotVisitor};
-use model_gen::model::{InertialParams, Robot};
 use nalgebra::{DMatrix, Vector3};
 use rand_chacha::ChaCha8Rng;
+use robot::model::{InertialParams, Robot};
 use rodilc_tests::compare::{flatten, Checker};
 use rodilc_tests::convert::to_generated;
 use rodilc_tests::integrate::rk4_step;
@@ -36,7 +36,7 @@ fn arr<const N: usize>(v: &[f64]) -> [f64; N] {
 }
 
 fn load(yaml: &str, source: &str) -> Robot {
-    model_gen::load::load_robot_str(yaml, std::path::Path::new(source))
+    robot::load::load_robot_str(yaml, std::path::Path::new(source))
         .unwrap_or_else(|e| panic!("shipped robot {source} does not load: {e}"))
 }
 

@@ -3,7 +3,7 @@
 //! graph interpreted before any simplification or CSE.
 //!
 //! For each robot in `generated::ROBOTS`, the robot file is loaded again with
-//! `model_gen::load::load_robot_str` and handed to the reference; on seeded random
+//! `robot::load::load_robot_str` and handed to the reference; on seeded random
 //! states and three parameter sets (nominal, every link 15 % heavier as in SPEC §2, and
 //! a random perturbation of every nonzero parameter), the mass matrix, Christoffel
 //! symbols, K, Qg, inverse and forward dynamics, energies and link poses must agree.
@@ -18,7 +18,7 @@
 
 use generated::{RobotModel, RobotVisitor};
 use model_gen::derive::{derive, DeriveOptions};
-use model_gen::model::{InertialParams, Robot};
+use robot::model::{InertialParams, Robot};
 use rodilc_tests::compare::Checker;
 use rodilc_tests::convert::{from_generated, to_generated};
 use rodilc_tests::evaluation::{
@@ -30,7 +30,7 @@ use rodilc_tests::ReferenceModel;
 const STATES: usize = 25;
 
 fn load(yaml: &str, source: &str) -> Robot {
-    model_gen::load::load_robot_str(yaml, std::path::Path::new(source))
+    robot::load::load_robot_str(yaml, std::path::Path::new(source))
         .unwrap_or_else(|e| panic!("shipped robot {source} does not load: {e}"))
 }
 

@@ -10,9 +10,9 @@
 //! truncation (`h^4 / 30 * |a^(5)|`, ~3e-14 for h = 1e-3) and round-off
 //! (`~eps |a| / h`, ~2e-13), so they get 1e-9.
 
-use model_gen::model::{Body, InertialParams, Joint, JointKind, JointLimits, Link, Robot};
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use rand::Rng;
+use robot::model::{Body, InertialParams, Joint, JointKind, JointLimits, Link, Robot};
 use rodilc_tests::compare::{flatten, Checker};
 use rodilc_tests::random::rng;
 use rodilc_tests::ReferenceModel;

@@ -14,7 +14,7 @@
 //! - energy conserved by zero-torque motion (RK4), while a deliberately wrong model
 //!   (K scaled by 0.9) is caught by the same bound.
 
-use model_gen::model::{InertialParams, Robot};
+use robot::model::{InertialParams, Robot};
 use rodilc_tests::compare::{flatten, Checker};
 use rodilc_tests::integrate::rk4_step;
 use rodilc_tests::random::{joint_kinds, perturbed_params, random_robot, random_state, rng};

@@ -3,11 +3,11 @@
 //! `cargo build --offline`, then changed the way a user changes it: a new robot, a
 //! bad robot, a touched file, two files defining the same robot.
 //!
-//! The copy is a minimal workspace (members `model-gen` and `generated`) whose
+//! The copy is a minimal workspace (members `robot`, `model-gen` and `generated`) whose
 //! `Cargo.toml` is the real one with only the member list changed, with the real
 //! `Cargo.lock` and `.cargo/config.toml`. Its target directory is a cache under this
 //! workspace's `target/tmp`, so registry crates are compiled once and then reused;
-//! every artifact of `model-gen` and `generated` is deleted from the cache first and
+//! every artifact of `robot`, `model-gen` and `generated` is deleted from the cache first and
 //! the test checks that cargo really compiled them (`"fresh": false`).
 //!
 //! Cold (registry crates not yet in the cache) this takes about a minute on a 2-core
@@ -49,11 +49,11 @@ fn package_name(manifest: &Path) -> String {
         .to_string()
 }
 
-/// The real root manifest with `members = ["model-gen", "generated"]`, without
+/// The real root manifest with `members = ["robot", "model-gen", "generated"]`, without
 /// `default-members`, and without the profile overrides of the members left out
 /// (cargo would warn about them); everything else verbatim.
 fn minimal_manifest(repo: &Path, real: &str) -> String {
-    let kept = ["model-gen", "generated"];
+    let kept = ["robot", "model-gen", "generated"];
     let mut out = String::new();
     let mut table = String::new();
     let mut dropped_members: Vec<String> = Vec::new();
@@ -81,7 +81,7 @@ fn minimal_manifest(repo: &Path, real: &str) -> String {
                 .filter(|m| !m.is_empty() && !kept.contains(&m.as_str()))
                 .map(|m| package_name(&repo.join(m).join("Cargo.toml")))
                 .collect();
-            out.push_str("members = [\"model-gen\", \"generated\"]\n");
+            out.push_str("members = [\"robot\", \"model-gen\", \"generated\"]\n");
             continue;
         }
         if table == "[workspace]" && trimmed.starts_with("default-members") {
@@ -91,7 +91,7 @@ fn minimal_manifest(repo: &Path, real: &str) -> String {
         out.push('\n');
     }
     assert!(
-        out.contains("members = [\"model-gen\", \"generated\"]"),
+        out.contains("members = [\"robot\", \"model-gen\", \"generated\"]"),
         "no `members` line found in the root Cargo.toml"
     );
     out
@@ -108,6 +108,8 @@ fn forget_workspace_crates(target: &Path) {
         "model-gen-",
         "model_gen-",
         "libmodel_gen",
+        "robot-",
+        "librobot",
         "build_script_build-",
         "registry_probe",
     ];
@@ -319,7 +321,7 @@ fn values_after(stdout: &str, key: &str) -> Vec<f64> {
 fn user_workspace(repo: &Path, started: Instant) -> Workspace {
     let root = std::env::temp_dir().join(format!("rodilc-user-build-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&root);
-    for dir in ["model-gen", "generated", "robots", ".cargo"] {
+    for dir in ["robot", "model-gen", "generated", "robots", ".cargo"] {
         if repo.join(dir).exists() {
             copy_dir(&repo.join(dir), &root.join(dir));
         }
@@ -362,7 +364,9 @@ fn fresh_build(ws: &Workspace, repo: &Path) -> PathBuf {
             Some("build-script-executed") if is_crate("generated") => {
                 out_dir = Some(PathBuf::from(message["out_dir"].as_str().unwrap()));
             }
-            Some("compiler-artifact") if is_crate("generated") || is_crate("model-gen") => {
+            Some("compiler-artifact")
+                if is_crate("generated") || is_crate("model-gen") || is_crate("robot") =>
+            {
                 let target = message["target"]["name"].as_str().unwrap().to_string();
                 assert_eq!(message["fresh"], false, "{target} was taken from the cache");
                 compiled.push(target);
@@ -371,7 +375,10 @@ fn fresh_build(ws: &Workspace, repo: &Path) -> PathBuf {
         }
     }
     compiled.sort();
-    assert_eq!(compiled, ["build-script-build", "generated", "model_gen"]);
+    assert_eq!(
+        compiled,
+        ["build-script-build", "generated", "model_gen", "robot"]
+    );
     let robots_rs = out_dir
         .expect("the build script of generated ran")
         .join("robots.rs");

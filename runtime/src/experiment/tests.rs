@@ -1,4 +1,6 @@
 use super::*;
+use crate::plant::Payload;
+use crate::pso::Topology;
 
 const PAPER: &str = include_str!("../../../experiments/paper.yaml");
 
@@ -17,7 +19,7 @@ fn robots() -> Vec<AvailableRobot<'static>> {
 
 fn parse(text: &str, overrides: &[&str]) -> Result<Experiment, ConfigErrors> {
     let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
-    Experiment::parse(text, "exp.yaml", "exp", &overrides, &robots())
+    Experiment::parse(text, Path::new("exp.yaml"), "exp", &overrides, &robots())
 }
 
 fn messages(text: &str, overrides: &[&str]) -> Vec<String> {
@@ -25,7 +27,7 @@ fn messages(text: &str, overrides: &[&str]) -> Vec<String> {
         .unwrap_err()
         .0
         .iter()
-        .map(ToString::to_string)
+        .map(Diagnostic::headline)
         .collect()
 }
 
@@ -151,14 +153,14 @@ cases:
 ";
     let m = messages(text, &[]);
     let expected = [
-        "exp.yaml:2:9: trials: expected a whole number >= 0, found `many`",
+        "exp.yaml:2:9: trials: expected a whole number >= 0, found the string \"many\"",
         "exp.yaml:3:5: dt: expected a positive sample time in seconds, found -1",
         "exp.yaml:5:9: trajectory.goal: expected 3 numbers (one per joint), found 2",
-        "exp.yaml:6:24: feedback.kp.2: expected a gain >= 0, found `x`",
-        "exp.yaml:7:44: pso.colour: unknown field, expected one of `particles`, `iterations`, `inertia`, `c1`, `c2`, `topology`, `lower`, `upper`, `w_u`, `w_e`, `w_max`",
+        "exp.yaml:6:24: feedback.kp.2: expected a gain >= 0, found the string \"x\"",
+        "exp.yaml:7:44: pso.colour: unknown field `colour`",
         "exp.yaml:7:15: pso.upper.1: upper bound 1 is below the lower bound 2",
         "exp.yaml:9:28: cases.0.schedule: unknown value `swarm`, expected one of `pso`, `constant`",
-        "exp.yaml:10:7: cases.1: missing field `gains` (3 numbers, a learning gain >= 0)",
+        "exp.yaml:10:5: cases.1: missing field `gains`",
     ];
     for e in expected {
         assert!(
@@ -173,18 +175,23 @@ cases:
 #[test]
 fn structural_mistakes_are_explained() {
     let m = messages("robot: paper_arm\n", &[]);
-    assert!(m.contains(&"exp.yaml:1:1: missing field `trajectory` (the desired motion, `{ start: [..], goal: [..] }`)".to_string()), "{m:?}");
+    assert!(
+        m.contains(&"exp.yaml:1:1: missing field `trajectory`".to_string()),
+        "{m:?}"
+    );
     assert!(m.iter().any(|x| x.contains("missing field `cases`")));
     let m = messages("- a\n- b\n", &[]);
     assert_eq!(m.len(), 1);
     assert!(
-        m[0].starts_with("exp.yaml:1:1: expected a mapping with fields `name`, `robot`"),
+        m[0].starts_with(
+            "exp.yaml:1:1: expected an experiment (a mapping), found a list of 2 items"
+        ),
         "{}",
         m[0]
     );
     let m = messages("robot: [paper_arm\n", &[]);
     assert!(
-        m[0].starts_with("exp.yaml:") && m[0].contains("invalid YAML"),
+        m[0].starts_with("exp.yaml:") && m[0].contains("yaml syntax error"),
         "{m:?}"
     );
     let m = messages(PAPER, &["duration=5.0005"]);
@@ -207,7 +214,8 @@ fn structural_mistakes_are_explained() {
     );
     assert!(
         m.iter()
-            .any(|x| x.contains("integrator.substeps: expected a whole number >= 1, found `0`")),
+            .any(|x| x
+                .contains("integrator.substeps: expected a whole number >= 1, found the number 0")),
         "{m:?}"
     );
     assert!(
@@ -242,4 +250,39 @@ fn messages_are_lowercase_without_trailing_period() {
         assert!(!line.ends_with('.'), "{line}");
         assert!(!message.starts_with(|c: char| c.is_uppercase()), "{line}");
     }
+}
+
+#[test]
+fn numbers_and_keys_follow_the_robot_files_yaml_rules() {
+    // one number dialect (YAML 1.2 core schema) for files and overrides alike
+    let m = messages(PAPER, &["error_bound=0.00_8"]);
+    assert_eq!(
+        m,
+        ["--set error_bound=0.00_8: error_bound: expected a positive error bound in rad (or m), found the string \"0.00_8\""]
+    );
+    let e = parse(PAPER, &["pso.particles=0x1E", "error_bound=8e-3"]).unwrap();
+    assert_eq!((e.pso.swarm.particles, e.error_bound), (30, 0.008));
+    let m = messages(PAPER, &["trials=1e3"]);
+    assert_eq!(
+        m,
+        ["--set trials=1e3: trials: expected a whole number >= 0, found the number 1e3"]
+    );
+    // duplicate keys are reported once per repetition, like in robot files
+    let text = PAPER.replace("seed: 1", "seed: 1\nseed: 2");
+    let errors = parse(&text, &[]).unwrap_err().0;
+    assert_eq!(errors.len(), 1, "{errors:?}");
+    assert!(
+        errors[0].message.starts_with("duplicate field `seed`"),
+        "{errors:?}"
+    );
+    // misspelt fields get a suggestion in the help line
+    let errors = parse(PAPER, &["pso.uper=1"]).unwrap_err().0;
+    assert_eq!(errors[0].message, "unknown field `uper`");
+    assert!(
+        errors[0]
+            .help
+            .as_deref()
+            .is_some_and(|h| h.starts_with("did you mean `upper`?")),
+        "{errors:?}"
+    );
 }

@@ -1,7 +1,6 @@
 //! Shared helpers of the runtime's integration tests.
 #![allow(dead_code)]
 
-pub mod cli;
 pub mod two_link;
 
 use runtime::integrator::IntegrationMethod;

@@ -1,0 +1,1102 @@
+//! [`RerunObserver`]: streams an experiment run into a Rerun recording (issue 4).
+
+use super::arm::{self, ArmKinematics, RobotDrawing};
+use super::blueprint::{self, CaseLayout};
+use super::{paths, plot2d, style, SIGNALS, TIME_TIMELINE, TRIAL_SIGNALS, TRIAL_TIMELINE};
+use generated::{LinkShape, Pose};
+use rerun::external::re_uri;
+use rerun::log::Chunk;
+use rerun::sink::{FileSink, GrpcSink, LogSink};
+use rerun::time::TimeInt;
+use rerun::{
+    AsComponents, RecordingStream, RecordingStreamBuilder, TimeColumn, TimePoint, Timeline,
+};
+use runtime::observer::{CaseInfo, Observer, SwarmSnapshot, TrialRecord, TrialSeries};
+use std::collections::HashSet;
+use std::path::PathBuf;
+use std::time::Duration;
+
+/// Where and how to record.
+#[derive(Clone, Debug)]
+pub struct RecordingConfig {
+    /// Name shown in the viewer (e.g. the experiment's name).
+    pub recording_name: String,
+    /// `.rrd` file to write, if any.
+    pub rrd: Option<PathBuf>,
+    /// Start a viewer (`rerun` on PATH) and stream to it.
+    pub spawn: bool,
+    /// Stream to a running viewer at this URL (`rerun+http://host:port/proxy`).
+    pub connect: Option<String>,
+    /// Keep every `stride`-th sample of each trial's signals; `None`: at most
+    /// [`RecordingConfig::MAX_SERIES_POINTS`] samples. The last trial of each case
+    /// is always recorded in full.
+    pub series_stride: Option<usize>,
+    /// Frames of the arm's animation per trial (at most).
+    pub arm_frames: usize,
+}
+
+impl RecordingConfig {
+    pub const MAX_SERIES_POINTS: usize = 500;
+    pub const ARM_FRAMES: usize = 250;
+
+    /// A configuration writing only the file `rrd`.
+    pub fn file(recording_name: impl Into<String>, rrd: impl Into<PathBuf>) -> Self {
+        Self {
+            recording_name: recording_name.into(),
+            rrd: Some(rrd.into()),
+            spawn: false,
+            connect: None,
+            series_stride: None,
+            arm_frames: Self::ARM_FRAMES,
+        }
+    }
+}
+
+/// The experiment file, logged as a text document.
+#[derive(Clone, Debug, Default)]
+pub struct ExperimentDocument {
+    /// Path as given on the command line.
+    pub path: String,
+    /// The file's text.
+    pub text: String,
+    /// `--set` overrides applied on top of the file.
+    pub overrides: Vec<String>,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum RecordingError {
+    #[error("cannot create the recording file {path}: {source}")]
+    File {
+        path: PathBuf,
+        #[source]
+        source: rerun::sink::FileSinkError,
+    },
+    #[error(
+        "the rerun viewer (`rerun`) was not found on PATH; install it with \
+         `pip install rerun-sdk==0.36.3` or `cargo install rerun-cli --version 0.36.3 --locked`, \
+         or drop --spawn and open the recording file later with `rerun FILE`"
+    )]
+    ViewerNotFound,
+    #[error("cannot start the rerun viewer: {0}")]
+    Spawn(String),
+    #[error("--connect expects a viewer url like {example}, got {url:?}: {reason}")]
+    BadUrl {
+        url: String,
+        example: &'static str,
+        reason: String,
+    },
+    #[error("nothing to record to: give an .rrd file, --spawn or --connect")]
+    NoDestination,
+    #[error("rerun: {0}")]
+    Rerun(#[from] rerun::RecordingStreamError),
+    #[error("rerun: {0}")]
+    Chunk(#[from] rerun::log::ChunkError),
+    #[error("rerun: {0}")]
+    Serialization(#[from] rerun::SerializationError),
+    #[error("rerun: flushing the recording failed: {0}")]
+    Flush(String),
+    #[error("{count} recording step(s) failed, the first: {first}")]
+    Logging { count: usize, first: String },
+}
+
+/// What was recorded.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RecordingSummary {
+    pub rrd: Option<PathBuf>,
+    /// Per case (in start order): name and number of trials recorded.
+    pub trials: Vec<(String, usize)>,
+    /// Whether the run ended without finishing every case it started.
+    pub interrupted: bool,
+}
+
+/// Looks up a robot's file and kinematics by registry name.
+pub type RobotLookup = Box<dyn Fn(&str) -> Option<RobotDrawing> + Send>;
+
+struct SwarmBuffer {
+    trial: usize,
+    dims: usize,
+    positions: Vec<[f32; 3]>,
+    costs: Vec<f64>,
+    global_best: Vec<[f32; 3]>,
+    global_best_cost: f64,
+}
+
+struct Arm {
+    /// Distance between the cases' arm bases, and the arm's reach (m).
+    spacing: f64,
+    reach: f64,
+    kinematics: Box<dyn ArmKinematics>,
+    shapes: Vec<LinkShape>,
+    link_names: Vec<String>,
+}
+
+struct CaseState {
+    info: CaseInfo,
+    index: usize,
+    arm: Option<Arm>,
+    swarm: Option<SwarmBuffer>,
+    desired_path_logged: bool,
+    trials_logged: usize,
+    last: Option<(TrialRecord, TrialSeries)>,
+    finished: bool,
+    first_converged: Option<usize>,
+}
+
+/// Records an experiment run to Rerun; see the module docs for the layout.
+pub struct RerunObserver {
+    rec: RecordingStream,
+    config: RecordingConfig,
+    has_grpc: bool,
+    experiment: ExperimentDocument,
+    robot_lookup: RobotLookup,
+    robots_logged: HashSet<String>,
+    cases: Vec<CaseState>,
+    warnings: Vec<String>,
+    errors: Vec<String>,
+    trial_timeline: Timeline,
+    time_timeline: Timeline,
+    finalized: Option<RecordingSummary>,
+}
+
+fn viewer_uri(url: &str) -> Result<re_uri::ProxyUri, RecordingError> {
+    let bad = |reason: String| RecordingError::BadUrl {
+        url: url.to_string(),
+        example: super::DEFAULT_VIEWER_URL,
+        reason,
+    };
+    match url.parse::<re_uri::RedapUri>() {
+        Ok(re_uri::RedapUri::Proxy(uri)) => Ok(uri),
+        Ok(_) => Err(bad(
+            "not a viewer proxy endpoint (it must end in /proxy)".into()
+        )),
+        Err(err) => Err(bad(err.to_string())),
+    }
+}
+
+fn spawn_viewer() -> Result<String, RecordingError> {
+    match rerun::spawn(&rerun::SpawnOptions::default()) {
+        Ok(info) => Ok(format!("rerun+http://127.0.0.1:{}/proxy", info.port)),
+        Err(rerun::SpawnError::ExecutableNotFoundInPath { .. })
+        | Err(rerun::SpawnError::ExecutableNotFound { .. }) => Err(RecordingError::ViewerNotFound),
+        Err(err) => Err(RecordingError::Spawn(err.to_string())),
+    }
+}
+
+fn to_f32(v: [f64; 3]) -> [f32; 3] {
+    [v[0] as f32, v[1] as f32, v[2] as f32]
+}
+
+fn color(c: [u8; 3]) -> rerun::Color {
+    rerun::Color::from_rgb(c[0], c[1], c[2])
+}
+
+/// Rerun's `Mat3x3` is column-major; `Pose::rotation` is row-major.
+fn rotation_columns(r: &[[f64; 3]; 3]) -> [[f32; 3]; 3] {
+    let mut cols = [[0f32; 3]; 3];
+    for c in 0..3 {
+        for row in 0..3 {
+            cols[c][row] = r[row][c] as f32;
+        }
+    }
+    cols
+}
+
+impl RerunObserver {
+    /// Opens the recording's destinations; robots are looked up in the generated
+    /// registry.
+    ///
+    /// A missing viewer binary with `--spawn` is a warning (see [`Self::warnings`])
+    /// when a file is written anyway, and an error otherwise.
+    pub fn new(
+        config: RecordingConfig,
+        experiment: ExperimentDocument,
+    ) -> Result<Self, RecordingError> {
+        Self::with_robot_lookup(config, experiment, Box::new(arm::generated_robot))
+    }
+
+    /// As [`Self::new`], with robots resolved by `robot_lookup` (tests, tools).
+    pub fn with_robot_lookup(
+        config: RecordingConfig,
+        experiment: ExperimentDocument,
+        robot_lookup: RobotLookup,
+    ) -> Result<Self, RecordingError> {
+        let mut warnings = Vec::new();
+        let mut sinks: Vec<Box<dyn LogSink>> = Vec::new();
+        if let Some(path) = &config.rrd {
+            if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+                std::fs::create_dir_all(dir).map_err(|err| RecordingError::File {
+                    path: path.clone(),
+                    source: rerun::sink::FileSinkError::CreateFile {
+                        source: err,
+                        path: path.clone(),
+                    },
+                })?;
+            }
+            let sink = FileSink::new(path.clone()).map_err(|source| RecordingError::File {
+                path: path.clone(),
+                source,
+            })?;
+            sinks.push(Box::new(sink));
+        }
+        let mut has_grpc = false;
+        if let Some(url) = &config.connect {
+            sinks.push(Box::new(GrpcSink::new(viewer_uri(url)?)));
+            has_grpc = true;
+        }
+        if config.spawn {
+            match spawn_viewer() {
+                Ok(url) => {
+                    sinks.push(Box::new(GrpcSink::new(viewer_uri(&url)?)));
+                    has_grpc = true;
+                }
+                Err(RecordingError::ViewerNotFound) if !sinks.is_empty() => {
+                    warnings.push(format!(
+                        "{}; recording to the file only",
+                        RecordingError::ViewerNotFound
+                    ));
+                }
+                Err(err) => return Err(err),
+            }
+        }
+        if sinks.is_empty() {
+            return Err(RecordingError::NoDestination);
+        }
+        let rec = RecordingStreamBuilder::new("rodilc")
+            .recording_name(config.recording_name.clone())
+            .set_sinks(sinks)?;
+        let observer = Self {
+            rec,
+            config,
+            has_grpc,
+            experiment,
+            robot_lookup,
+            robots_logged: HashSet::new(),
+            cases: Vec::new(),
+            warnings,
+            errors: Vec::new(),
+            trial_timeline: Timeline::new_sequence(TRIAL_TIMELINE),
+            time_timeline: Timeline::new_duration(TIME_TIMELINE),
+            finalized: None,
+        };
+        observer.log_preamble()?;
+        Ok(observer)
+    }
+
+    /// Problems that did not stop the recording (e.g. no viewer for `--spawn`).
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
+
+    fn log_preamble(&self) -> Result<(), RecordingError> {
+        self.rec
+            .log_static("/", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
+        let mut doc = format!("# experiment `{}`\n\n", self.experiment.path);
+        if !self.experiment.overrides.is_empty() {
+            doc.push_str("overrides (`--set`):\n\n");
+            for o in &self.experiment.overrides {
+                doc.push_str(&format!("- `{o}`\n"));
+            }
+            doc.push('\n');
+        }
+        doc.push_str(&format!(
+            "```yaml\n{}\n```\n",
+            self.experiment.text.trim_end()
+        ));
+        self.rec
+            .log_static(paths::EXPERIMENT, &rerun::TextDocument::from_markdown(doc))?;
+        Ok(())
+    }
+
+    fn trial_point(&self, trial: usize) -> TimePoint {
+        TimePoint::from([(self.trial_timeline, TimeInt::new_temporal(trial as i64))])
+    }
+
+    /// Trial `k` at time 0: per-trial data that should also show on `time`.
+    fn trial_start_point(&self, trial: usize) -> TimePoint {
+        TimePoint::from([
+            (self.trial_timeline, TimeInt::new_temporal(trial as i64)),
+            (self.time_timeline, TimeInt::new_temporal(0)),
+        ])
+    }
+
+    fn send_row(
+        &self,
+        path: &str,
+        point: TimePoint,
+        archetype: &dyn AsComponents,
+    ) -> Result<(), RecordingError> {
+        let chunk = Chunk::builder(path)
+            .with_archetype_auto_row(point, archetype)
+            .build()?;
+        self.rec.send_chunk(chunk);
+        Ok(())
+    }
+
+    fn record_error(&mut self, result: Result<(), RecordingError>) {
+        if let Err(err) = result {
+            self.errors.push(err.to_string());
+        }
+    }
+
+    fn case_index(&self, name: &str) -> Option<usize> {
+        self.cases.iter().position(|c| c.info.name == name)
+    }
+
+    fn send_blueprint(&self) -> Result<(), RecordingError> {
+        let layout: Vec<CaseLayout> = self
+            .cases
+            .iter()
+            .map(|c| CaseLayout {
+                name: c.info.name.clone(),
+                has_swarm: c.info.schedule == "pso",
+            })
+            .collect();
+        let bound = self
+            .cases
+            .first()
+            .map(|c| c.info.error_bound)
+            .unwrap_or(0.0);
+        let eye = self
+            .cases
+            .iter()
+            .filter_map(|c| c.arm.as_ref().map(|a| (a.spacing, a.reach)))
+            .next()
+            .map(|(spacing, reach)| blueprint::arm_eye(self.cases.len(), spacing, reach));
+        blueprint::send(&self.rec, blueprint::layout(&layout, bound, eye))?;
+        Ok(())
+    }
+
+    fn start_case(&mut self, case: &CaseInfo) -> Result<(), RecordingError> {
+        let index = self.cases.len();
+        let robot = (self.robot_lookup)(&case.robot);
+        if robot.is_none() {
+            self.warnings.push(format!(
+                "robot {:?} is not in the generated registry; the recording has no 3D arm",
+                case.robot
+            ));
+        }
+        let mut arm_state = None;
+        if let Some(drawing) = robot {
+            if !self.robots_logged.contains(&case.robot) {
+                let doc = format!(
+                    "# robot `{}` ({})\n\n```yaml\n{}\n```\n",
+                    case.robot,
+                    drawing.source,
+                    drawing.yaml.trim_end()
+                );
+                self.rec.log_static(
+                    paths::robot(&case.robot),
+                    &rerun::TextDocument::from_markdown(doc),
+                )?;
+                self.robots_logged.insert(case.robot.clone());
+            }
+            let kinematics = drawing.kinematics;
+            let shapes = kinematics.shapes();
+            let link_names = kinematics.link_names();
+            let mut reference = Vec::new();
+            kinematics.link_poses(&vec![0.0; kinematics.dof()], &mut reference);
+            let reach = arm::reach(&reference, &shapes).max(0.2);
+            let base = [1.6 * reach * index as f64, 0.0, 0.0];
+            let arm_path = paths::arm(&case.name);
+            self.rec.log_static(
+                arm_path.as_str(),
+                &rerun::Transform3D::from_translation(to_f32(base)),
+            )?;
+            self.rec.log_static(
+                format!("{arm_path}/label"),
+                &rerun::Points3D::new([[0.0f32, 0.0, 0.0]])
+                    .with_labels([case.name.clone()])
+                    .with_radii([0.02f32])
+                    .with_colors([color([230, 230, 230])]),
+            )?;
+            for (i, (shape, name)) in shapes.iter().zip(&link_names).enumerate() {
+                if let LinkShape::Frustum {
+                    direction,
+                    length,
+                    base_radius,
+                    tip_radius,
+                } = *shape
+                {
+                    let mesh = arm::frustum_mesh(direction, length, base_radius, tip_radius, 24);
+                    let c = style::LINK_COLORS[i % style::LINK_COLORS.len()];
+                    self.rec.log_static(
+                        paths::link(&case.name, name),
+                        &rerun::Mesh3D::new(mesh.positions)
+                            .with_vertex_normals(mesh.normals)
+                            .with_triangle_indices(mesh.triangles)
+                            .with_albedo_factor(c),
+                    )?;
+                } else {
+                    // A link without a shape: a small sphere at its joint.
+                    self.rec.log_static(
+                        paths::link(&case.name, name),
+                        &rerun::Points3D::new([[0.0f32, 0.0, 0.0]]).with_radii([0.03f32]),
+                    )?;
+                }
+            }
+            arm_state = Some(Arm {
+                spacing: 1.6 * reach,
+                reach,
+                kinematics,
+                shapes,
+                link_names,
+            });
+        }
+
+        // Series styles (static: they hold on every timeline).
+        let dof = case.dof;
+        let joint_series = |prefix: &str, suffix: &str| -> rerun::SeriesLines {
+            rerun::SeriesLines::new()
+                .with_names((0..dof).map(|i| format!("{}: {prefix}{}{suffix}", case.name, i + 1)))
+                .with_colors((0..dof).map(|i| color(style::joint_color(index, i))))
+                .with_widths([2.0f32])
+        };
+        self.rec.log_static(
+            paths::metric(&case.name, "max_abs_error"),
+            &joint_series("max |e", "|"),
+        )?;
+        self.rec.log_static(
+            paths::metric(&case.name, "rms_error"),
+            &joint_series("rms e", ""),
+        )?;
+        self.rec
+            .log_static(paths::metric(&case.name, "gains"), &joint_series("M", ""))?;
+        self.rec.log_static(
+            paths::metric(&case.name, "cost"),
+            &rerun::SeriesLines::new()
+                .with_names([format!("{}: J", case.name)])
+                .with_colors([color(style::joint_color(index, 0))])
+                .with_widths([2.0f32]),
+        )?;
+        // The error bound spans the case's trial range.
+        self.rec.log_static(
+            paths::ERROR_BOUND,
+            &rerun::SeriesLines::new()
+                .with_names(["error bound"])
+                .with_colors([color(style::BOUND_COLOR)])
+                .with_widths([1.5f32]),
+        )?;
+        self.rec.send_columns(
+            paths::ERROR_BOUND,
+            [TimeColumn::new_sequence(
+                TRIAL_TIMELINE,
+                [0i64, case.trials as i64],
+            )],
+            rerun::Scalars::new([case.error_bound, case.error_bound]).columns_of_unit_batches()?,
+        )?;
+
+        let mut summary = format!(
+            "# case `{}`\n\n- schedule: {}\n- robot: {}\n- trials: {}\n- dt: {} s, {} samples per trial\n- error bound: {} rad\n",
+            case.name, case.schedule, case.robot, case.trials, case.dt, case.samples, case.error_bound
+        );
+        if !case.gain_lower.is_empty() {
+            summary.push_str(&format!(
+                "- PSO box: lower {:?}, upper {:?}\n",
+                case.gain_lower, case.gain_upper
+            ));
+        }
+        self.rec.log_static(
+            paths::summary(&case.name),
+            &rerun::TextDocument::from_markdown(summary),
+        )?;
+
+        if case.schedule == "pso" && !case.gain_lower.is_empty() {
+            self.log_gain_box(case)?;
+        }
+
+        self.cases.push(CaseState {
+            info: case.clone(),
+            index,
+            arm: arm_state,
+            swarm: None,
+            desired_path_logged: false,
+            trials_logged: 0,
+            last: None,
+            finished: false,
+            first_converged: None,
+        });
+        self.send_blueprint()
+    }
+
+    /// The PSO search box and labelled axes in gain space.
+    fn log_gain_box(&self, case: &CaseInfo) -> Result<(), RecordingError> {
+        let dims = case.gain_lower.len().min(3);
+        let mut lo = [0f32; 3];
+        let mut size = [0f32; 3];
+        for d in 0..dims {
+            lo[d] = case.gain_lower[d] as f32;
+            size[d] = (case.gain_upper[d] - case.gain_lower[d]) as f32;
+        }
+        let swarm = paths::swarm(&case.name);
+        self.rec.log_static(
+            format!("{swarm}/search_box"),
+            &rerun::Boxes3D::from_mins_and_sizes([lo], [size])
+                .with_colors([color([150, 150, 150])]),
+        )?;
+        let vectors: Vec<[f32; 3]> = (0..dims)
+            .map(|d| {
+                let mut v = [0f32; 3];
+                v[d] = size[d];
+                v
+            })
+            .collect();
+        self.rec.log_static(
+            format!("{swarm}/axes"),
+            &rerun::Arrows3D::from_vectors(vectors)
+                .with_origins(std::iter::repeat_n(lo, dims))
+                .with_labels((0..dims).map(|d| {
+                    format!(
+                        "M{} [{}, {}]",
+                        d + 1,
+                        case.gain_lower[d],
+                        case.gain_upper[d]
+                    )
+                }))
+                .with_colors((0..dims).map(|d| color(style::joint_color(0, d)))),
+        )?;
+        Ok(())
+    }
+
+    fn log_metrics(&self, case: &CaseInfo, record: &TrialRecord) -> Result<(), RecordingError> {
+        let point = self.trial_point(record.trial);
+        for (name, values) in [
+            ("max_abs_error", &record.max_abs_error),
+            ("rms_error", &record.rms_error),
+            ("gains", &record.gains),
+        ] {
+            self.send_row(
+                &paths::metric(&case.name, name),
+                point.clone(),
+                &rerun::Scalars::new(values.iter().copied()),
+            )?;
+        }
+        self.send_row(
+            &paths::metric(&case.name, "cost"),
+            point.clone(),
+            &rerun::Scalars::new([record.cost]),
+        )?;
+        if record.diverged {
+            self.send_row(
+                paths::EVENTS,
+                point,
+                &rerun::TextLog::new(format!("{}: trial {} diverged", case.name, record.trial))
+                    .with_level(rerun::TextLogLevel::WARN),
+            )?;
+        }
+        Ok(())
+    }
+
+    fn log_signals(
+        &self,
+        case: &CaseInfo,
+        index: usize,
+        series: &TrialSeries,
+        entity: impl Fn(&str) -> String,
+        stride: usize,
+        signals: &[(&str, &str)],
+    ) -> Result<(), RecordingError> {
+        let dof = series.dof;
+        let samples = series.t.len();
+        let idx = super::decimated_indices(samples, stride);
+        for &(name, label) in signals {
+            let Some(values) = super::signal(series, name) else {
+                continue;
+            };
+            if values.len() < samples * dof || dof == 0 {
+                continue;
+            }
+            let path = entity(name);
+            let pale = name.ends_with("_desired") || name == "u_ff";
+            self.rec.log_static(
+                path.as_str(),
+                &rerun::SeriesLines::new()
+                    .with_names((0..dof).map(|i| format!("{}: {label}{}", case.name, i + 1)))
+                    .with_colors(
+                        (0..dof).map(|i| color(style::joint_color(index + usize::from(pale), i))),
+                    )
+                    .with_widths([1.5f32]),
+            )?;
+            let flat: Vec<f64> = idx
+                .iter()
+                .flat_map(|&j| values[j * dof..(j + 1) * dof].iter().copied())
+                .collect();
+            self.rec.send_columns(
+                path.as_str(),
+                [TimeColumn::new_duration_secs(
+                    TIME_TIMELINE,
+                    idx.iter().map(|&j| series.t[j]),
+                )],
+                rerun::Scalars::new(flat).columns(std::iter::repeat_n(dof, idx.len()))?,
+            )?;
+        }
+        Ok(())
+    }
+
+    /// The 2D chart of this trial's position errors (follows the `trial` cursor).
+    fn log_error_chart(
+        &self,
+        case: &CaseInfo,
+        index: usize,
+        trial: usize,
+        series: &TrialSeries,
+        stride: usize,
+    ) -> Result<(), RecordingError> {
+        let dof = series.dof;
+        let samples = series.t.len();
+        if dof == 0 || series.e.len() < samples * dof || samples == 0 {
+            return Ok(());
+        }
+        let idx = super::decimated_indices(samples, stride);
+        let chart = plot2d::error_chart(
+            index,
+            &format!("{}: position errors e_i(t), trial {trial}", case.name),
+            &series.t,
+            &series.e,
+            dof,
+            &idx,
+            case.error_bound,
+        );
+        let base = paths::error_chart(&case.name);
+        let point = self.trial_start_point(trial);
+        self.send_row(
+            &format!("{base}/frame"),
+            point.clone(),
+            &rerun::LineStrips2D::new([chart.frame, chart.zero_line])
+                .with_colors([color([120, 120, 120])])
+                .with_radii([0.003f32]),
+        )?;
+        self.send_row(
+            &format!("{base}/bound"),
+            point.clone(),
+            &rerun::LineStrips2D::new(chart.bound_lines)
+                .with_colors([color(style::BOUND_COLOR)])
+                .with_radii([0.003f32]),
+        )?;
+        self.send_row(
+            &format!("{base}/curves"),
+            point.clone(),
+            &rerun::LineStrips2D::new(chart.curves)
+                .with_colors((0..dof).map(|i| color(style::joint_color(0, i))))
+                .with_radii([0.004f32]),
+        )?;
+        let (positions, texts): (Vec<[f32; 2]>, Vec<String>) = chart.legend.into_iter().unzip();
+        self.send_row(
+            &format!("{base}/legend"),
+            point.clone(),
+            &rerun::Points2D::new(positions)
+                .with_labels(texts)
+                .with_radii([0.02f32])
+                .with_show_labels(true)
+                .with_colors((0..dof).map(|i| color(style::joint_color(0, i)))),
+        )?;
+        let (positions, texts): (Vec<[f32; 2]>, Vec<String>) = chart.labels.into_iter().unzip();
+        self.send_row(
+            &format!("{base}/labels"),
+            point,
+            &rerun::Points2D::new(positions)
+                .with_labels(texts)
+                .with_radii([0.001f32])
+                .with_show_labels(true)
+                .with_colors([color([220, 220, 220])]),
+        )?;
+        Ok(())
+    }
+
+    fn log_arm(
+        &self,
+        case: &CaseInfo,
+        arm: &Arm,
+        trial: usize,
+        series: &TrialSeries,
+        log_desired: bool,
+    ) -> Result<(), RecordingError> {
+        let dof = series.dof;
+        let samples = series.t.len();
+        if arm.kinematics.dof() != dof || series.q.len() < samples * dof || samples == 0 {
+            return Ok(());
+        }
+        let frames =
+            super::decimated_indices(samples, super::stride_for(samples, self.config.arm_frames));
+        let links = arm.link_names.len();
+        let mut translations = vec![Vec::with_capacity(frames.len()); links];
+        let mut rotations = vec![Vec::with_capacity(frames.len()); links];
+        let mut poses: Vec<Pose<f64>> = Vec::with_capacity(links);
+        for &j in &frames {
+            poses.clear();
+            arm.kinematics
+                .link_poses(&series.q[j * dof..(j + 1) * dof], &mut poses);
+            for (l, pose) in poses.iter().enumerate().take(links) {
+                translations[l].push(to_f32(pose.translation));
+                rotations[l].push(rotation_columns(&pose.rotation));
+            }
+        }
+        for (l, name) in arm.link_names.iter().enumerate() {
+            let transforms = rerun::Transform3D::update_fields()
+                .with_many_translation(std::mem::take(&mut translations[l]))
+                .with_many_mat3x3(std::mem::take(&mut rotations[l]))
+                .columns_of_unit_batches()?;
+            self.rec.send_columns(
+                paths::link(&case.name, name),
+                [
+                    TimeColumn::new_sequence(
+                        TRIAL_TIMELINE,
+                        std::iter::repeat_n(trial as i64, frames.len()),
+                    ),
+                    TimeColumn::new_duration_secs(
+                        TIME_TIMELINE,
+                        frames.iter().map(|&j| series.t[j]),
+                    ),
+                ],
+                transforms,
+            )?;
+        }
+
+        let path_idx = super::decimated_indices(samples, super::stride_for(samples, 500));
+        let end_effector = |q: &[f64]| -> Vec<[f32; 3]> {
+            let mut poses = Vec::with_capacity(links);
+            path_idx
+                .iter()
+                .map(|&j| {
+                    poses.clear();
+                    arm.kinematics
+                        .link_poses(&q[j * dof..(j + 1) * dof], &mut poses);
+                    match (poses.last(), arm.shapes.last()) {
+                        (Some(pose), Some(shape)) => to_f32(arm::link_tip(pose, shape)),
+                        _ => [0.0; 3],
+                    }
+                })
+                .collect()
+        };
+        let arm_path = paths::arm(&case.name);
+        if log_desired && series.q_desired.len() >= samples * dof {
+            self.rec.log_static(
+                format!("{arm_path}/desired_path"),
+                &rerun::LineStrips3D::new([end_effector(&series.q_desired)])
+                    .with_colors([color(style::DESIRED_PATH_COLOR)])
+                    .with_radii([0.004f32]),
+            )?;
+        }
+        self.send_row(
+            &format!("{arm_path}/actual_path"),
+            self.trial_start_point(trial),
+            &rerun::LineStrips3D::new([end_effector(&series.q)])
+                .with_colors([color(style::ACTUAL_PATH_COLOR)])
+                .with_radii([0.003f32])
+                .with_labels([format!("trial {trial}")]),
+        )?;
+        Ok(())
+    }
+
+    fn log_swarm(
+        &self,
+        case: &CaseInfo,
+        swarm: &SwarmBuffer,
+        record: &TrialRecord,
+    ) -> Result<(), RecordingError> {
+        let path = paths::swarm(&case.name);
+        let point = self.trial_start_point(swarm.trial);
+        // Radius relative to the search box, so the cloud reads at any gain scale.
+        let extent = case
+            .gain_upper
+            .iter()
+            .zip(&case.gain_lower)
+            .take(3)
+            .map(|(u, l)| (u - l).abs())
+            .fold(0.0f64, f64::max)
+            .max(1e-6);
+        let radius = (0.006 * extent) as f32;
+        self.send_row(
+            &format!("{path}/particles"),
+            point.clone(),
+            &rerun::Points3D::new(swarm.positions.iter().copied())
+                .with_colors(style::cost_colors(&swarm.costs).into_iter().map(color))
+                .with_radii([radius]),
+        )?;
+        self.send_row(
+            &format!("{path}/global_best_path"),
+            point.clone(),
+            &rerun::LineStrips3D::new([swarm.global_best.iter().copied()])
+                .with_colors([color(style::GBEST_COLOR)])
+                .with_radii([radius * 0.4]),
+        )?;
+        let mut chosen = [0f32; 3];
+        for (d, g) in record.gains.iter().take(swarm.dims).enumerate() {
+            chosen[d] = *g as f32;
+        }
+        let label = format!(
+            "trial {}: M = ({}), J = {:.4e}",
+            swarm.trial,
+            record
+                .gains
+                .iter()
+                .map(|g| format!("{g:.4}"))
+                .collect::<Vec<_>>()
+                .join(", "),
+            swarm.global_best_cost
+        );
+        self.send_row(
+            &format!("{path}/global_best"),
+            point,
+            &rerun::Points3D::new([chosen])
+                .with_colors([color(style::GBEST_COLOR)])
+                .with_radii([radius * 2.5])
+                .with_labels([label]),
+        )?;
+        Ok(())
+    }
+
+    fn log_trial(
+        &mut self,
+        case: &CaseInfo,
+        record: &TrialRecord,
+        series: &TrialSeries,
+    ) -> Result<(), RecordingError> {
+        let Some(ci) = self.case_index(&case.name) else {
+            return Ok(());
+        };
+        self.log_metrics(case, record)?;
+        let samples = series.t.len();
+        let stride = self
+            .config
+            .series_stride
+            .unwrap_or_else(|| super::stride_for(samples, RecordingConfig::MAX_SERIES_POINTS));
+        let index = self.cases[ci].index;
+        self.log_signals(
+            case,
+            index,
+            series,
+            |s| paths::trial_signal(&case.name, record.trial, s),
+            stride,
+            &TRIAL_SIGNALS,
+        )?;
+        self.log_error_chart(case, index, record.trial, series, stride)?;
+        let state = &self.cases[ci];
+        if let Some(arm) = &state.arm {
+            self.log_arm(case, arm, record.trial, series, !state.desired_path_logged)?;
+        }
+        if let Some(swarm) = state.swarm.as_ref().filter(|s| s.trial == record.trial) {
+            self.log_swarm(case, swarm, record)?;
+        }
+        let state = &mut self.cases[ci];
+        state.desired_path_logged = true;
+        state.swarm = None;
+        state.trials_logged += 1;
+        match &mut state.last {
+            Some((r, s)) => {
+                r.clone_from(record);
+                s.clone_from(series);
+            }
+            None => state.last = Some((record.clone(), series.clone())),
+        }
+        Ok(())
+    }
+
+    /// Logs the last trial in full under `/C/last_trial`.
+    fn log_last_trial(&mut self, ci: usize) -> Result<(), RecordingError> {
+        let Some((record, series)) = self.cases[ci].last.take() else {
+            return Ok(());
+        };
+        let case = self.cases[ci].info.clone();
+        let index = self.cases[ci].index;
+        self.log_signals(
+            &case,
+            index,
+            &series,
+            |s| paths::last_trial_signal(&case.name, s),
+            1,
+            &SIGNALS,
+        )?;
+        let state = &self.cases[ci];
+        let mut summary = format!(
+            "# case `{}`\n\n- schedule: {}\n- robot: {}\n- trials recorded: {}\n- last trial: {} (max |e_i| = {:?})\n- error bound: {} rad\n",
+            case.name,
+            case.schedule,
+            case.robot,
+            state.trials_logged,
+            record.trial,
+            record.max_abs_error,
+            case.error_bound
+        );
+        summary.push_str(&match (state.finished, state.first_converged) {
+            (true, Some(k)) => format!("- every joint below the bound from trial {k} on\n"),
+            (true, None) => "- never converged below the bound\n".to_string(),
+            (false, _) => "- interrupted before the case finished\n".to_string(),
+        });
+        self.rec.log_static(
+            paths::summary(&case.name),
+            &rerun::TextDocument::from_markdown(summary),
+        )?;
+        Ok(())
+    }
+
+    /// Finishes the recording: logs each unfinished case's last trial in full,
+    /// flushes every destination and closes the file. Call it also after an
+    /// interrupted run; the file is readable with all trials logged so far.
+    /// (As an [`Observer`], the recording finishes in `run_finished`, or when
+    /// dropped.)
+    pub fn finish(mut self) -> Result<RecordingSummary, RecordingError> {
+        let summary = self.finalize(false);
+        self.rec.disconnect();
+        summary
+    }
+
+    fn finalize(&mut self, interrupted: bool) -> Result<RecordingSummary, RecordingError> {
+        if let Some(summary) = &self.finalized {
+            return Ok(summary.clone());
+        }
+        let mut interrupted = interrupted;
+        for ci in 0..self.cases.len() {
+            if !self.cases[ci].finished {
+                interrupted = true;
+                let result = self.log_last_trial(ci);
+                self.record_error(result);
+                let point = self.trial_point(self.cases[ci].trials_logged.saturating_sub(1));
+                let msg = format!(
+                    "{}: run stopped after {} trial(s)",
+                    self.cases[ci].info.name, self.cases[ci].trials_logged
+                );
+                let result = self.send_row(
+                    paths::EVENTS,
+                    point,
+                    &rerun::TextLog::new(msg).with_level(rerun::TextLogLevel::WARN),
+                );
+                self.record_error(result);
+            }
+        }
+        let flushed = if self.has_grpc {
+            self.rec.flush_with_timeout(Duration::from_secs(10))
+        } else {
+            self.rec.flush_blocking()
+        };
+        if let Err(err) = flushed {
+            self.errors
+                .push(format!("flushing the recording failed: {err}"));
+        }
+        let summary = RecordingSummary {
+            rrd: self.config.rrd.clone(),
+            trials: self
+                .cases
+                .iter()
+                .map(|c| (c.info.name.clone(), c.trials_logged))
+                .collect(),
+            interrupted,
+        };
+        self.finalized = Some(summary.clone());
+        if let Some(first) = self.errors.first() {
+            return Err(RecordingError::Logging {
+                count: self.errors.len(),
+                first: first.clone(),
+            });
+        }
+        Ok(summary)
+    }
+}
+
+impl Drop for RerunObserver {
+    fn drop(&mut self) {
+        if self.finalized.is_none() {
+            if let Err(err) = self.finalize(false) {
+                eprintln!("warning: recording: {err}");
+            }
+        }
+    }
+}
+
+impl Observer for RerunObserver {
+    fn case_started(&mut self, case: &CaseInfo) {
+        if self.case_index(&case.name).is_some() {
+            return;
+        }
+        let result = self.start_case(case);
+        self.record_error(result);
+    }
+
+    fn swarm_iteration(&mut self, case: &CaseInfo, swarm: &SwarmSnapshot<'_>) {
+        let Some(ci) = self.case_index(&case.name) else {
+            return;
+        };
+        let dims = case.dof.min(3);
+        let pad = |x: &[f64]| {
+            let mut p = [0f32; 3];
+            for (d, v) in x.iter().take(dims).enumerate() {
+                p[d] = *v as f32;
+            }
+            p
+        };
+        let state = &mut self.cases[ci];
+        let buffer = match &mut state.swarm {
+            Some(b) if b.trial == swarm.trial => b,
+            slot => slot.insert(SwarmBuffer {
+                trial: swarm.trial,
+                dims,
+                positions: Vec::new(),
+                costs: Vec::new(),
+                global_best: Vec::new(),
+                global_best_cost: f64::INFINITY,
+            }),
+        };
+        buffer
+            .positions
+            .extend(swarm.positions.iter().map(|p| pad(p)));
+        buffer.costs.extend_from_slice(swarm.costs);
+        buffer.global_best.push(pad(swarm.global_best));
+        buffer.global_best_cost = swarm.global_best_cost;
+    }
+
+    fn trial_finished(&mut self, case: &CaseInfo, record: &TrialRecord, series: &TrialSeries) {
+        let result = self.log_trial(case, record, series);
+        self.record_error(result);
+    }
+
+    fn case_finished(&mut self, case: &CaseInfo, first_converged_trial: Option<usize>) {
+        let Some(ci) = self.case_index(&case.name) else {
+            return;
+        };
+        self.cases[ci].finished = true;
+        self.cases[ci].first_converged = first_converged_trial;
+        let last_trial = self.cases[ci]
+            .last
+            .as_ref()
+            .map(|(r, _)| r.trial)
+            .unwrap_or(0);
+        let result = self.log_last_trial(ci);
+        self.record_error(result);
+        let msg = match first_converged_trial {
+            Some(k) => format!(
+                "{}: every joint below the error bound from trial {k} on",
+                case.name
+            ),
+            None => format!(
+                "{}: not below the error bound within {} trials",
+                case.name, case.trials
+            ),
+        };
+        let result = self.send_row(
+            paths::EVENTS,
+            self.trial_point(last_trial),
+            &rerun::TextLog::new(msg),
+        );
+        self.record_error(result);
+    }
+
+    fn run_finished(&mut self, interrupted: bool) {
+        let finalized = self.finalize(interrupted);
+        // Close the destinations now: the file sink writes the .rrd footer (its
+        // index) when it is dropped, so the size below is the file's real size.
+        self.rec.disconnect();
+        match finalized {
+            Ok(summary) => {
+                if let Some(path) = &summary.rrd {
+                    let size = std::fs::metadata(path).map(|m| m.len()).unwrap_or(0);
+                    eprintln!(
+                        "recording: {} ({:.1} MB); open it with `rerun {}`",
+                        path.display(),
+                        size as f64 / 1e6,
+                        path.display()
+                    );
+                }
+            }
+            Err(err) => eprintln!("warning: recording: {err}"),
+        }
+    }
+}

@@ -1,0 +1,415 @@
+//! The one diagnostic type of every robot-description front end: robot files, experiment
+//! files, `--set` overrides and URDF files.
+//!
+//! A [`Diagnostic`] names where the problem is (the file and the line and column of the
+//! offending value, or the `--set` override that wrote it), the field path inside the
+//! document (`links[2].body.inertia`, `pso.w_u`, or a URDF element), what is wrong, and
+//! (usually) what to do about it. A [`LoadError`] carries *every* diagnostic of a robot
+//! load: the loaders collect all problems of a file (and of every file of a directory)
+//! before they fail.
+//!
+//! Display format, one block per diagnostic:
+//!
+//! ```text
+//! error: robots/arm.yaml:7:13: links[0].body.mass: mass must be positive, found -2.0
+//!   help: give the link's mass in kg, e.g. `mass: 2.0`
+//! error: --set pso.w_u=-1: pso.w_u: expected a weight >= 0, found -1
+//! ```
+//!
+//! Parts that are not known are left out: `FILE:LINE:` without a column, `FILE:`
+//! without a line (e.g. an unreadable file), and no `FIELD:` part for problems that do
+//! not belong to a field (YAML syntax errors). [`Diagnostic::headline`] is the first
+//! line without the `error: ` prefix, for containers that list many problems.
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// A position in a source file, both 1-based. The column counts characters, not bytes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Default)]
+pub struct SourcePos {
+    pub line: usize,
+    pub column: usize,
+}
+
+impl SourcePos {
+    pub fn new(line: usize, column: usize) -> Self {
+        SourcePos { line, column }
+    }
+}
+
+impl fmt::Display for SourcePos {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}:{}", self.line, self.column)
+    }
+}
+
+/// Where a diagnostic's value was written.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub enum Origin {
+    /// In the file, at a line and column when they are known (1-based; the column
+    /// counts characters).
+    File {
+        line: Option<usize>,
+        column: Option<usize>,
+    },
+    /// In a `--set key=value` override, given here as written.
+    Override { argument: String },
+}
+
+/// One problem found in a robot, experiment or URDF file, or in a `--set` override.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{}", render_diagnostic(self))]
+pub struct Diagnostic {
+    /// The file the problem is in, or that the override applies to (as given).
+    pub file: PathBuf,
+    /// Where in it: a position, or an override.
+    pub origin: Origin,
+    /// Path of the field inside the document, e.g. `links[2].body.inertia` (for URDF,
+    /// the element, e.g. ``joint `elbow` ``); empty when the problem does not belong to
+    /// a field (YAML syntax, unreadable file).
+    pub field_path: String,
+    /// What is wrong (lowercase, no trailing period).
+    pub message: String,
+    /// What to do about it (lowercase, no trailing period).
+    pub help: Option<String>,
+}
+
+impl Diagnostic {
+    /// A diagnostic at a known source position.
+    pub fn at(
+        file: &Path,
+        pos: SourcePos,
+        field_path: impl Into<String>,
+        message: impl Into<String>,
+    ) -> Self {
+        Diagnostic {
+            file: file.to_path_buf(),
+            origin: Origin::File {
+                line: Some(pos.line),
+                column: Some(pos.column),
+            },
+            field_path: field_path.into(),
+            message: message.into(),
+            help: None,
+        }
+    }
+
+    /// A diagnostic about a whole file (no line or column), e.g. an I/O error.
+    pub fn file_level(file: &Path, message: impl Into<String>) -> Self {
+        Diagnostic {
+            file: file.to_path_buf(),
+            origin: Origin::File {
+                line: None,
+                column: None,
+            },
+            field_path: String::new(),
+            message: message.into(),
+            help: None,
+        }
+    }
+
+    /// A diagnostic about a value written by the `--set` override `argument` to `file`.
+    pub fn in_override(
+        file: &Path,
+        argument: &str,
+        field_path: impl Into<String>,
+        message: impl Into<String>,
+    ) -> Self {
+        Diagnostic {
+            file: file.to_path_buf(),
+            origin: Origin::Override {
+                argument: argument.to_owned(),
+            },
+            field_path: field_path.into(),
+            message: message.into(),
+            help: None,
+        }
+    }
+
+    /// The same diagnostic with a help line.
+    pub fn with_help(mut self, help: impl Into<String>) -> Self {
+        self.help = Some(help.into());
+        self
+    }
+
+    pub fn file(&self) -> &Path {
+        &self.file
+    }
+    /// The line in the file (`None` for an override or a whole-file problem).
+    pub fn line(&self) -> Option<usize> {
+        match self.origin {
+            Origin::File { line, .. } => line,
+            Origin::Override { .. } => None,
+        }
+    }
+    /// The column in the file (`None` for an override or without a line).
+    pub fn column(&self) -> Option<usize> {
+        match self.origin {
+            Origin::File { column, .. } => column,
+            Origin::Override { .. } => None,
+        }
+    }
+    pub fn field_path(&self) -> &str {
+        &self.field_path
+    }
+    pub fn message(&self) -> &str {
+        &self.message
+    }
+    pub fn help(&self) -> Option<&str> {
+        self.help.as_deref()
+    }
+    /// Line and column, when both are known.
+    pub fn pos(&self) -> Option<SourcePos> {
+        Some(SourcePos::new(self.line()?, self.column()?))
+    }
+
+    /// `FILE:LINE:COL` (as much of it as is known), or `--set ARGUMENT`.
+    pub fn location(&self) -> String {
+        match &self.origin {
+            Origin::Override { argument } => format!("--set {argument}"),
+            Origin::File { line, column } => {
+                let mut out = self.file.display().to_string();
+                if let Some(line) = line {
+                    out.push_str(&format!(":{line}"));
+                    if let Some(column) = column {
+                        out.push_str(&format!(":{column}"));
+                    }
+                }
+                out
+            }
+        }
+    }
+
+    /// `LOCATION: FIELD: MESSAGE`, the first line without its `error: ` prefix.
+    pub fn headline(&self) -> String {
+        if self.field_path.is_empty() {
+            format!("{}: {}", self.location(), self.message)
+        } else {
+            format!("{}: {}: {}", self.location(), self.field_path, self.message)
+        }
+    }
+}
+
+fn render_diagnostic(d: &Diagnostic) -> String {
+    match &d.help {
+        Some(help) => format!("error: {}\n  help: {help}", d.headline()),
+        None => format!("error: {}", d.headline()),
+    }
+}
+
+/// Every problem of one load (a file, a text, or a directory of files). Never empty.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{}", render_all(&self.diagnostics))]
+pub struct LoadError {
+    diagnostics: Vec<Diagnostic>,
+}
+
+fn render_all(diagnostics: &[Diagnostic]) -> String {
+    diagnostics
+        .iter()
+        .map(ToString::to_string)
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+impl LoadError {
+    /// Wraps diagnostics; they are ordered by file (in the order first seen) and then by
+    /// position, so that the report reads top to bottom.
+    pub fn new(diagnostics: Vec<Diagnostic>) -> Self {
+        let mut files: Vec<PathBuf> = Vec::new();
+        for d in &diagnostics {
+            if !files.contains(&d.file) {
+                files.push(d.file.clone());
+            }
+        }
+        let mut diagnostics = diagnostics;
+        diagnostics.sort_by_key(|d| {
+            let file_rank = files.iter().position(|f| *f == d.file).unwrap_or(0);
+            (file_rank, d.line().unwrap_or(0), d.column().unwrap_or(0))
+        });
+        LoadError { diagnostics }
+    }
+
+    pub fn diagnostics(&self) -> &[Diagnostic] {
+        &self.diagnostics
+    }
+
+    pub fn into_diagnostics(self) -> Vec<Diagnostic> {
+        self.diagnostics
+    }
+
+    /// Number of diagnostics (at least one).
+    pub fn len(&self) -> usize {
+        self.diagnostics.len()
+    }
+
+    /// Always `false` for an error built by the loader; present for API symmetry.
+    pub fn is_empty(&self) -> bool {
+        self.diagnostics.is_empty()
+    }
+}
+
+/// Which text a YAML value was read from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Default)]
+pub enum Source {
+    /// The document (the file) itself.
+    #[default]
+    Document,
+    /// The `--set` override with this index, in the order given.
+    Override(usize),
+}
+
+/// Where a value was written: its text and its position in that text.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Default)]
+pub struct Mark {
+    pub source: Source,
+    pub pos: SourcePos,
+}
+
+impl From<SourcePos> for Mark {
+    fn from(pos: SourcePos) -> Self {
+        Mark {
+            source: Source::Document,
+            pos,
+        }
+    }
+}
+
+/// Collects the diagnostics of one file (and of the `--set` overrides applied to it)
+/// while it is read and validated.
+#[derive(Debug)]
+pub struct Diagnostics {
+    file: PathBuf,
+    overrides: Vec<String>,
+    list: Vec<Diagnostic>,
+}
+
+impl Diagnostics {
+    pub fn new(file: &Path) -> Self {
+        Self::with_overrides(file, &[])
+    }
+
+    /// A collector for `file` with the `--set` arguments that [`Source::Override`]
+    /// indices refer to.
+    pub fn with_overrides(file: &Path, overrides: &[String]) -> Self {
+        Diagnostics {
+            file: file.to_path_buf(),
+            overrides: overrides.to_vec(),
+            list: Vec::new(),
+        }
+    }
+
+    pub fn file(&self) -> &Path {
+        &self.file
+    }
+
+    /// A diagnostic at `mark` (a file position or an override).
+    pub fn diagnostic(
+        &self,
+        mark: impl Into<Mark>,
+        path: &str,
+        message: impl Into<String>,
+    ) -> Diagnostic {
+        let mark = mark.into();
+        match mark.source {
+            Source::Override(i) if i < self.overrides.len() => {
+                Diagnostic::in_override(&self.file, &self.overrides[i], path, message)
+            }
+            _ => Diagnostic::at(&self.file, mark.pos, path, message),
+        }
+    }
+
+    /// Records a problem at `mark` without a help line.
+    pub fn error(&mut self, mark: impl Into<Mark>, path: &str, message: impl Into<String>) {
+        let d = self.diagnostic(mark, path, message);
+        self.list.push(d);
+    }
+
+    /// Records a problem at `mark` with a help line.
+    pub fn error_help(
+        &mut self,
+        mark: impl Into<Mark>,
+        path: &str,
+        message: impl Into<String>,
+        help: impl Into<String>,
+    ) {
+        let d = self.diagnostic(mark, path, message).with_help(help);
+        self.list.push(d);
+    }
+
+    pub fn push(&mut self, diagnostic: Diagnostic) {
+        self.list.push(diagnostic);
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.list.is_empty()
+    }
+
+    pub fn len(&self) -> usize {
+        self.list.len()
+    }
+
+    pub fn into_vec(self) -> Vec<Diagnostic> {
+        self.list
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn display_has_file_position_field_message_and_help() {
+        let d = Diagnostic::at(
+            Path::new("robots/a.yaml"),
+            SourcePos::new(7, 13),
+            "links[0].body.mass",
+            "mass must be positive, found -2.0",
+        )
+        .with_help("give the mass in kg");
+        assert_eq!(
+            d.to_string(),
+            "error: robots/a.yaml:7:13: links[0].body.mass: mass must be positive, found -2.0\n  help: give the mass in kg"
+        );
+    }
+
+    #[test]
+    fn display_leaves_out_unknown_parts() {
+        let d = Diagnostic::file_level(Path::new("x.yaml"), "cannot read file: not found");
+        assert_eq!(d.to_string(), "error: x.yaml: cannot read file: not found");
+        let mut d = Diagnostic::at(Path::new("x.yaml"), SourcePos::new(3, 1), "", "bad");
+        d.origin = Origin::File {
+            line: Some(3),
+            column: None,
+        };
+        assert_eq!(d.to_string(), "error: x.yaml:3: bad");
+        let d = Diagnostic::in_override(Path::new("x.yaml"), "pso.w_u=-1", "pso.w_u", "bad")
+            .with_help("give a weight >= 0");
+        assert_eq!(
+            d.to_string(),
+            "error: --set pso.w_u=-1: pso.w_u: bad\n  help: give a weight >= 0"
+        );
+        assert_eq!(d.headline(), "--set pso.w_u=-1: pso.w_u: bad");
+    }
+
+    #[test]
+    fn load_error_orders_by_file_then_position_and_prints_all() {
+        let a = Path::new("a.yaml");
+        let b = Path::new("b.yaml");
+        let err = LoadError::new(vec![
+            Diagnostic::at(b, SourcePos::new(1, 1), "name", "n"),
+            Diagnostic::at(a, SourcePos::new(9, 2), "x", "second"),
+            Diagnostic::at(a, SourcePos::new(2, 5), "y", "first"),
+        ]);
+        let lines: Vec<String> = err.to_string().lines().map(str::to_owned).collect();
+        assert_eq!(
+            lines,
+            [
+                "error: b.yaml:1:1: name: n",
+                "error: a.yaml:2:5: y: first",
+                "error: a.yaml:9:2: x: second"
+            ]
+        );
+        assert_eq!(err.len(), 3);
+    }
+}

@@ -1,0 +1,1152 @@
+//! URDF → robot model (SPEC §1 reference-configuration convention).
+//!
+//! The importer takes the serial chain from a base link to a tip link and
+//! re-expresses it at `q = 0` in the base link's axes, which become the inertial
+//! frame `Oxyz`:
+//!
+//! - every link's pose at `q = 0` is composed from the joint origins
+//!   (`xyz` and `rpy`) from the base down;
+//! - joint `i`'s point `O_i` is the origin of its child link's frame; `rho_ii` is
+//!   `O_i - O_{i-1}` in base axes (`O_0` is the base link's origin, so fixed
+//!   links between the base and the first moving joint shift it);
+//! - `e_i` is the joint's `<axis>` (given in the joint frame) rotated into base
+//!   axes and normalised;
+//! - each link's `<inertial>` (origin `xyz`/`rpy`, mass, tensor) is rotated
+//!   into base axes: `J = R_link R_rpy I R_rpy^T R_link^T`;
+//! - links rigidly attached to a moving link (through fixed joints, and subtrees
+//!   that branch off the chain, whose joints are held at `q = 0`) are merged into
+//!   its body exactly: total mass, mass-weighted centre of mass, and every
+//!   tensor moved to the common centre of mass by the parallel-axis theorem;
+//! - links before the first moving joint, and everything hanging from them, are
+//!   the fixed base and are dropped.
+//!
+//! A link without `<inertial>` is massless. That is fine for links of the fixed
+//! base and for links merged into a body with mass (frames such as `tool0`); a
+//! moving body whose merged mass is zero is an error.
+//!
+//! Joints: `revolute` and `continuous` become revolute, `prismatic` stays
+//! prismatic, `fixed` is merged; `floating`, `planar`, `spherical`, `mimic` and
+//! anything else are refused. Limits written in `<limit>` are kept (a
+//! continuous joint has no position limits; velocity or effort `0`, the usual
+//! placeholder, means "not given"). Armature (reflected rotor inertia) is read
+//! from Drake's transmission extension: `rotor_inertia * gear_ratio^2` of the
+//! `<actuator>` of a `<transmission>` that names the joint. Gravity is
+//! `(0, 0, -9.81)` (URDF is `z` up) unless the file carries rodilc's
+//! `<rodilc:gravity xyz="..."/>` or the caller gives one.
+
+use super::error::{problem, UrdfError};
+use super::geometry::{
+    add, mat_add, mat_vec, norm, point_mass_inertia, rotate_tensor, scale, sub, Mat3, Transform,
+    Vec3,
+};
+use super::scan::{self, ScannedDocument};
+use crate::diagnostic::Diagnostic;
+use crate::model::{Body, Joint, JointKind, JointLimits, Link, Robot};
+use crate::validate::{normalise, robot_name_problem, MIN_AXIS_LENGTH};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+/// Gravity of an imported robot: URDF's convention is `z` up.
+pub const URDF_GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
+
+/// XML namespace of rodilc's URDF extension elements (`<rodilc:gravity xyz="..."/>`,
+/// a child of `<robot>`: URDF itself has no gravity).
+pub const RODILC_NAMESPACE: &str = "urn:rodilc:urdf";
+
+/// What to import from a URDF file.
+#[derive(Clone, Debug, Default)]
+pub struct ImportOptions {
+    /// The fixed base link (default: the root of the tree).
+    pub base: Option<String>,
+    /// The last link of the chain (default: the only end of the moving chain).
+    pub tip: Option<String>,
+    /// Registry name of the robot (default: the URDF's robot name in snake_case).
+    pub name: Option<String>,
+    /// Gravity in base axes (default: the file's `<rodilc:gravity>`, else
+    /// [`URDF_GRAVITY`]).
+    pub gravity: Option<[f64; 3]>,
+}
+
+/// An imported robot, with remarks about what the conversion did.
+#[derive(Clone, Debug)]
+pub struct ImportedRobot {
+    pub robot: Robot,
+    /// URDF joint name of each link's joint, in chain order.
+    pub joint_names: Vec<String>,
+    pub base: String,
+    pub tip: String,
+    /// Things the user should know (locked branches, ignored values), lowercase.
+    pub notes: Vec<String>,
+}
+
+impl ImportedRobot {
+    /// The robot file: a header saying where it came from, then the robot YAML.
+    pub fn to_yaml(&self) -> String {
+        let one_line = |s: &str| s.replace(['\n', '\r'], " ");
+        let mut out = format!(
+            "# imported by `rodilc import-urdf` from {}: the chain from link `{}` to link `{}`,\n\
+             # in the reference configuration of SPEC §1 (q = 0, the base link's axes, z up)\n",
+            one_line(&self.robot.source.display().to_string()),
+            one_line(&self.base),
+            one_line(&self.tip)
+        );
+        let pairs: Vec<String> = self
+            .robot
+            .links
+            .iter()
+            .zip(&self.joint_names)
+            .map(|(l, j)| format!("{} <- joint `{}`", l.name, one_line(j)))
+            .collect();
+        out.push_str(&format!(
+            "# links and their URDF joints: {}\n",
+            pairs.join(", ")
+        ));
+        for note in &self.notes {
+            out.push_str(&format!("# note: {}\n", one_line(note)));
+        }
+        out.push_str(&crate::write::robot_to_yaml(&self.robot));
+        out
+    }
+}
+
+/// Reads and imports a URDF file.
+pub fn import_urdf_file(path: &Path, options: &ImportOptions) -> Result<ImportedRobot, UrdfError> {
+    let text = std::fs::read_to_string(path).map_err(|source| UrdfError::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    import_urdf_str(&text, path, options)
+}
+
+/// Imports URDF `text`; `path` is used in messages and as the robot's source.
+pub fn import_urdf_str(
+    text: &str,
+    path: &Path,
+    options: &ImportOptions,
+) -> Result<ImportedRobot, UrdfError> {
+    let invalid = |problems: Vec<Diagnostic>| UrdfError::invalid(path, problems);
+    let doc = scan::scan(text).map_err(|p| invalid(vec![p]))?;
+    check_document(&doc).map_err(invalid)?;
+    let urdf = urdf_rs::read_from_string(text).map_err(|e| {
+        invalid(vec![problem(
+            None,
+            "robot",
+            format!(
+                "urdf-rs cannot read the file: {}",
+                lowercase_first(&e.to_string())
+            ),
+        )])
+    })?;
+    if urdf.links.len() != doc.links.len() || urdf.joints.len() != doc.joints.len() {
+        return Err(invalid(vec![problem(
+            None,
+            "robot",
+            format!(
+                "urdf-rs read {} links and {} joints, the XML has {} and {}; <link> and <joint> must be direct children of <robot>",
+                urdf.links.len(),
+                urdf.joints.len(),
+                doc.links.len(),
+                doc.joints.len()
+            ),
+        )]));
+    }
+    let mut imported = Converter::new(&doc, &urdf, path, options)
+        .and_then(|c| c.convert())
+        .map_err(invalid)?;
+    // The robot file we would write must load: run it through the loader, which
+    // checks what the conversion cannot (positive definite inertia, triangle
+    // inequality, name rules) and gives the canonical robot.
+    let yaml = crate::write::robot_to_yaml(&imported.robot);
+    match crate::load::load_robot_str(&yaml, path) {
+        Ok(robot) => imported.robot = robot,
+        Err(e) => {
+            let problems = e
+                .diagnostics()
+                .iter()
+                .map(|d| loader_problem(&imported, d))
+                .collect();
+            return Err(invalid(problems));
+        }
+    }
+    Ok(imported)
+}
+
+/// A loader diagnostic about the converted robot, named by the URDF elements it came from.
+fn loader_problem(imported: &ImportedRobot, d: &crate::diagnostic::Diagnostic) -> Diagnostic {
+    let field = d.field_path();
+    let link = field
+        .strip_prefix("links[")
+        .and_then(|rest| rest.split(']').next())
+        .and_then(|i| i.parse::<usize>().ok())
+        .and_then(|i| Some((imported.robot.links.get(i)?, imported.joint_names.get(i)?)));
+    let element = match link {
+        Some((link, joint)) => format!("link `{}` (moved by joint `{joint}`)", link.name),
+        None => "robot".to_string(),
+    };
+    let mut message = format!("the converted robot is invalid: {field}: {}", d.message());
+    if let Some(help) = d.help() {
+        message.push_str(&format!("; {help}"));
+    }
+    if field.contains(".body") {
+        message.push_str("; check the <inertial> of this link and of the links fixed to it");
+    }
+    problem(None, element, message)
+}
+
+fn lowercase_first(s: &str) -> String {
+    let mut chars = s.chars();
+    match chars.next() {
+        Some(c) => c.to_lowercase().chain(chars).collect(),
+        None => String::new(),
+    }
+}
+
+const JOINT_TYPES: [&str; 7] = [
+    "revolute",
+    "continuous",
+    "prismatic",
+    "fixed",
+    "floating",
+    "planar",
+    "spherical",
+];
+
+/// Checks what urdf-rs would reject without a position, and what it silently accepts.
+fn check_document(doc: &ScannedDocument) -> Result<(), Vec<Diagnostic>> {
+    let mut problems = Vec::new();
+    if let Some((element, at)) = &doc.xacro {
+        problems.push(problem(
+            *at,
+            format!("<{element}>"),
+            "this is an unexpanded xacro file; expand it first (`xacro robot.urdf.xacro > robot.urdf`)",
+        ));
+    }
+    for (i, link) in doc.links.iter().enumerate() {
+        if link.name.as_deref().is_none_or(str::is_empty) {
+            problems.push(problem(
+                link.at,
+                format!("link #{}", i + 1),
+                "<link> has no name attribute",
+            ));
+        }
+    }
+    for (i, joint) in doc.joints.iter().enumerate() {
+        let element = match &joint.name {
+            Some(name) if !name.is_empty() => format!("joint `{name}`"),
+            _ => {
+                problems.push(problem(
+                    joint.at,
+                    format!("joint #{}", i + 1),
+                    "<joint> has no name attribute",
+                ));
+                format!("joint #{}", i + 1)
+            }
+        };
+        match joint.kind.as_deref() {
+            None => problems.push(problem(
+                joint.at,
+                &element,
+                "<joint> has no type attribute; expected revolute, continuous, prismatic or fixed",
+            )),
+            Some(kind) if !JOINT_TYPES.contains(&kind) => problems.push(problem(
+                joint.at,
+                &element,
+                format!("unknown joint type \"{kind}\"; expected revolute, continuous, prismatic or fixed"),
+            )),
+            Some(_) => {}
+        }
+        if joint.parent.is_none() {
+            problems.push(problem(
+                joint.at,
+                &element,
+                "missing <parent link=\"...\"/>",
+            ));
+        }
+        if joint.child.is_none() {
+            problems.push(problem(joint.at, &element, "missing <child link=\"...\"/>"));
+        }
+    }
+    if problems.is_empty() {
+        Ok(())
+    } else {
+        Err(problems)
+    }
+}
+
+fn is_moving(kind: &urdf_rs::JointType) -> bool {
+    matches!(
+        kind,
+        urdf_rs::JointType::Revolute
+            | urdf_rs::JointType::Continuous
+            | urdf_rs::JointType::Prismatic
+    )
+}
+
+/// Mass properties of one link in base axes.
+struct MassPart {
+    mass: f64,
+    com: Vec3,
+    /// Central inertia in base axes.
+    inertia: Mat3,
+}
+
+struct Converter<'a> {
+    doc: &'a ScannedDocument,
+    urdf: &'a urdf_rs::Robot,
+    path: &'a Path,
+    options: &'a ImportOptions,
+    link_index: HashMap<&'a str, usize>,
+    /// Joint index whose child is the link, per link.
+    parent_joint: Vec<Option<usize>>,
+    /// Joint indices whose parent is the link, per link, in document order.
+    child_joints: Vec<Vec<usize>>,
+}
+
+fn all_ok(problems: Vec<Diagnostic>) -> Result<(), Vec<Diagnostic>> {
+    if problems.is_empty() {
+        Ok(())
+    } else {
+        Err(problems)
+    }
+}
+
+impl<'a> Converter<'a> {
+    fn new(
+        doc: &'a ScannedDocument,
+        urdf: &'a urdf_rs::Robot,
+        path: &'a Path,
+        options: &'a ImportOptions,
+    ) -> Result<Self, Vec<Diagnostic>> {
+        let mut problems = Vec::new();
+        let mut link_index: HashMap<&str, usize> = HashMap::new();
+        for (i, link) in urdf.links.iter().enumerate() {
+            if let Some(&first) = link_index.get(link.name.as_str()) {
+                problems.push(problem(
+                    doc.links[i].at,
+                    format!("link `{}`", link.name),
+                    format!(
+                        "defined twice (first at line {}); link names must be unique",
+                        doc.links[first].at.map_or(0, |a| a.line)
+                    ),
+                ));
+            } else {
+                link_index.insert(link.name.as_str(), i);
+            }
+        }
+        let mut seen_joints: HashMap<&str, usize> = HashMap::new();
+        let mut parent_joint = vec![None; urdf.links.len()];
+        let mut parents_of: Vec<Vec<usize>> = vec![Vec::new(); urdf.links.len()];
+        let mut child_joints = vec![Vec::new(); urdf.links.len()];
+        for (j, joint) in urdf.joints.iter().enumerate() {
+            let at = doc.joints[j].at;
+            let element = format!("joint `{}`", joint.name);
+            if let Some(&first) = seen_joints.get(joint.name.as_str()) {
+                problems.push(problem(
+                    at,
+                    &element,
+                    format!(
+                        "defined twice (first at line {}); joint names must be unique",
+                        doc.joints[first].at.map_or(0, |a| a.line)
+                    ),
+                ));
+            } else {
+                seen_joints.insert(joint.name.as_str(), j);
+            }
+            let parent = link_index.get(joint.parent.link.as_str()).copied();
+            let child = link_index.get(joint.child.link.as_str()).copied();
+            for (role, name, found) in [
+                ("parent", &joint.parent.link, parent),
+                ("child", &joint.child.link, child),
+            ] {
+                if found.is_none() {
+                    problems.push(problem(
+                        at,
+                        &element,
+                        format!("its {role} link `{name}` is not defined; add a <link name=\"{name}\"> or fix the name"),
+                    ));
+                }
+            }
+            if let (Some(p), Some(c)) = (parent, child) {
+                if p == c {
+                    problems.push(problem(
+                        at,
+                        &element,
+                        format!(
+                            "connects link `{}` to itself: a closed loop, which is not supported",
+                            joint.parent.link
+                        ),
+                    ));
+                    continue;
+                }
+                parents_of[c].push(j);
+                parent_joint[c] = Some(j);
+                child_joints[p].push(j);
+            }
+        }
+        for (link, joints) in parents_of.iter().enumerate() {
+            if joints.len() > 1 {
+                let list: Vec<String> = joints
+                    .iter()
+                    .map(|&j| {
+                        let at = doc.joints[j]
+                            .at
+                            .map_or(String::new(), |a| format!(" (line {})", a.line));
+                        format!("`{}`{at}", urdf.joints[j].name)
+                    })
+                    .collect();
+                problems.push(problem(
+                    doc.links[link].at,
+                    format!("link `{}`", urdf.links[link].name),
+                    format!(
+                        "has {} parent joints ({}): closed loops and links with several parents are not supported; a URDF must be a tree",
+                        joints.len(),
+                        list.join(", ")
+                    ),
+                ));
+            }
+        }
+        all_ok(problems)?;
+        let converter = Converter {
+            doc,
+            urdf,
+            path,
+            options,
+            link_index,
+            parent_joint,
+            child_joints,
+        };
+        converter.check_loops()?;
+        Ok(converter)
+    }
+
+    fn link_name(&self, link: usize) -> &'a str {
+        &self.urdf.links[link].name
+    }
+
+    fn joint_element(&self, j: usize) -> String {
+        format!("joint `{}`", self.urdf.joints[j].name)
+    }
+
+    /// With at most one parent per link, a cycle is a set of links that no root reaches.
+    fn check_loops(&self) -> Result<(), Vec<Diagnostic>> {
+        let n = self.urdf.links.len();
+        let mut reached = vec![false; n];
+        let roots: Vec<usize> = (0..n).filter(|&l| self.parent_joint[l].is_none()).collect();
+        let mut stack = roots.clone();
+        while let Some(l) = stack.pop() {
+            reached[l] = true;
+            for &j in &self.child_joints[l] {
+                stack.push(self.link_index[self.urdf.joints[j].child.link.as_str()]);
+            }
+        }
+        let mut problems = Vec::new();
+        let mut reported = vec![false; n];
+        for start in 0..n {
+            if reached[start] || reported[start] {
+                continue;
+            }
+            // Walk up the parents until a link repeats: that is the loop. A walk
+            // that runs into an already reported loop is not reported again.
+            let mut path = Vec::new();
+            let mut link = start;
+            while !path.contains(&link) && !reported[link] {
+                path.push(link);
+                let j = self.parent_joint[link].expect("unreached links have parents");
+                link = self.link_index[self.urdf.joints[j].parent.link.as_str()];
+            }
+            for &l in &path {
+                reported[l] = true;
+            }
+            let Some(cycle_start) = path.iter().position(|&l| l == link) else {
+                continue;
+            };
+            let cycle = &path[cycle_start..];
+            let joint_of = |l: usize| self.parent_joint[l].expect("links in a loop have parents");
+            let joints: Vec<String> = cycle
+                .iter()
+                .rev()
+                .map(|&l| format!("`{}`", self.urdf.joints[joint_of(l)].name))
+                .collect();
+            let first = joint_of(*cycle.last().expect("a loop has links"));
+            problems.push(problem(
+                self.doc.joints[first].at,
+                self.joint_element(first),
+                format!(
+                    "joints {} form a closed loop through links {}; only open chains (trees) are supported",
+                    joints.join(" -> "),
+                    cycle
+                        .iter()
+                        .rev()
+                        .map(|&l| format!("`{}`", self.urdf.joints[joint_of(l)].parent.link))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            ));
+        }
+        all_ok(problems)
+    }
+
+    fn child_of(&self, j: usize) -> usize {
+        self.link_index[self.urdf.joints[j].child.link.as_str()]
+    }
+
+    #[allow(clippy::result_large_err)] // one diagnostic, on the rare error path
+    fn find_link(&self, role: &str, name: &str) -> Result<usize, Diagnostic> {
+        self.link_index.get(name).copied().ok_or_else(|| {
+            let mut names: Vec<&str> = self.urdf.links.iter().map(|l| l.name.as_str()).collect();
+            names.sort_unstable();
+            problem(
+                None,
+                format!("--{role} `{name}`"),
+                format!("no such link; the links are {}", names.join(", ")),
+            )
+        })
+    }
+
+    /// Links of the subtree under `link` (including it), depth first, document order.
+    fn subtree(&self, link: usize) -> Vec<usize> {
+        let mut out = Vec::new();
+        let mut stack = vec![link];
+        while let Some(l) = stack.pop() {
+            out.push(l);
+            for &j in self.child_joints[l].iter().rev() {
+                stack.push(self.child_of(j));
+            }
+        }
+        out
+    }
+
+    fn choose_base(&self) -> Result<usize, Vec<Diagnostic>> {
+        if let Some(name) = &self.options.base {
+            return self.find_link("base", name).map_err(|p| vec![p]);
+        }
+        let roots: Vec<usize> = (0..self.urdf.links.len())
+            .filter(|&l| self.parent_joint[l].is_none())
+            .collect();
+        match roots.as_slice() {
+            [root] => Ok(*root),
+            [] => Err(vec![problem(None, "robot", "the file defines no links")]),
+            _ => Err(vec![problem(
+                self.doc.links[roots[1]].at,
+                format!("link `{}`", self.link_name(roots[1])),
+                format!(
+                    "the URDF has {} root links ({}), it is not one tree; choose the base with --base",
+                    roots.len(),
+                    roots.iter().map(|&l| format!("`{}`", self.link_name(l))).collect::<Vec<_>>().join(", ")
+                ),
+            )]),
+        }
+    }
+
+    /// The ends of the moving chains under `base`: child links of moving joints
+    /// with no moving joint below them.
+    fn candidate_tips(&self, base: usize) -> Vec<usize> {
+        let below = self.subtree(base);
+        below
+            .into_iter()
+            .filter(|&l| {
+                l != base
+                    && self.parent_joint[l]
+                        .is_some_and(|j| is_moving(&self.urdf.joints[j].joint_type))
+                    && self.subtree(l).iter().all(|&d| {
+                        d == l
+                            || self.parent_joint[d]
+                                .is_none_or(|j| !is_moving(&self.urdf.joints[j].joint_type))
+                    })
+            })
+            .collect()
+    }
+
+    fn choose_tip(&self, base: usize) -> Result<usize, Vec<Diagnostic>> {
+        if let Some(name) = &self.options.tip {
+            let tip = self.find_link("tip", name).map_err(|p| vec![p])?;
+            if tip == base || !self.subtree(base).contains(&tip) {
+                return Err(vec![problem(
+                    self.doc.links[tip].at,
+                    format!("--tip `{name}`"),
+                    format!(
+                        "the tip must be a link below the base `{}`; candidate tips are {}",
+                        self.link_name(base),
+                        self.tip_list(base)
+                    ),
+                )]);
+            }
+            return Ok(tip);
+        }
+        let candidates = self.candidate_tips(base);
+        match candidates.as_slice() {
+            [tip] => Ok(*tip),
+            [] => Err(vec![problem(
+                self.doc.links[base].at,
+                format!("link `{}`", self.link_name(base)),
+                "no revolute, continuous or prismatic joint below the base; there is nothing to move",
+            )]),
+            _ => Err(vec![problem(
+                None,
+                "robot",
+                format!(
+                    "the kinematic tree branches below `{}`, so the chain is ambiguous; choose it with --tip, candidate tips are {}",
+                    self.link_name(base),
+                    self.tip_list(base)
+                ),
+            )]),
+        }
+    }
+
+    fn tip_list(&self, base: usize) -> String {
+        let tips: Vec<String> = self
+            .candidate_tips(base)
+            .iter()
+            .map(|&l| format!("`{}`", self.link_name(l)))
+            .collect();
+        if tips.is_empty() {
+            "none".to_string()
+        } else {
+            tips.join(", ")
+        }
+    }
+
+    fn convert(&self) -> Result<ImportedRobot, Vec<Diagnostic>> {
+        let base = self.choose_base()?;
+        let tip = self.choose_tip(base)?;
+        let below_base = self.subtree(base);
+
+        // Every joint that takes part must be one we can model.
+        let mut problems = Vec::new();
+        for &l in &below_base {
+            for &j in &self.child_joints[l] {
+                self.check_joint_supported(j, &mut problems);
+            }
+        }
+        all_ok(problems)?;
+
+        // The chain: joints from the base to the tip.
+        let mut path_joints = Vec::new();
+        let mut link = tip;
+        while link != base {
+            let j = self.parent_joint[link].expect("links below the base have parents");
+            path_joints.push(j);
+            link = self.link_index[self.urdf.joints[j].parent.link.as_str()];
+        }
+        path_joints.reverse();
+        let moving: Vec<usize> = path_joints
+            .iter()
+            .copied()
+            .filter(|&j| is_moving(&self.urdf.joints[j].joint_type))
+            .collect();
+        if moving.is_empty() {
+            return Err(vec![problem(
+                self.doc.links[tip].at,
+                format!("link `{}`", self.link_name(tip)),
+                format!(
+                    "no revolute, continuous or prismatic joint between the base `{}` and the tip; candidate tips are {}",
+                    self.link_name(base),
+                    self.tip_list(base)
+                ),
+            )]);
+        }
+
+        // Poses at q = 0 in base axes, and the body (0 = fixed base, k = DOF k) of each link.
+        let mut problems = Vec::new();
+        let mut pose: HashMap<usize, Transform> = HashMap::new();
+        let mut segment: HashMap<usize, usize> = HashMap::new();
+        let mut notes = Vec::new();
+        pose.insert(base, Transform::IDENTITY);
+        segment.insert(base, 0);
+        for &l in &below_base {
+            for &j in &self.child_joints[l] {
+                let joint = &self.urdf.joints[j];
+                let origin = &joint.origin;
+                self.check_finite(j, "<origin xyz>", &origin.xyz.0, &mut problems);
+                self.check_finite(j, "<origin rpy>", &origin.rpy.0, &mut problems);
+                let child = self.child_of(j);
+                pose.insert(
+                    child,
+                    pose[&l].compose(&Transform::from_xyz_rpy(origin.xyz.0, origin.rpy.0)),
+                );
+                let seg = match moving.iter().position(|&m| m == j) {
+                    Some(k) => k + 1,
+                    None => {
+                        if is_moving(&joint.joint_type) && segment[&l] > 0 {
+                            notes.push(format!(
+                                "joint `{}` is not on the chain from `{}` to `{}`: it is held at its zero position and link `{}` is merged into the body of `{}`",
+                                joint.name,
+                                self.link_name(base),
+                                self.link_name(tip),
+                                joint.child.link,
+                                self.link_name(self.child_of(moving[segment[&l] - 1]))
+                            ));
+                        }
+                        segment[&l]
+                    }
+                };
+                segment.insert(child, seg);
+            }
+        }
+
+        // Mass properties per body.
+        let n = moving.len();
+        let mut parts: Vec<Vec<(usize, MassPart)>> = (0..=n).map(|_| Vec::new()).collect();
+        for &l in &below_base {
+            if let Some(part) = self.mass_part(l, &pose[&l], &mut problems) {
+                parts[segment[&l]].push((l, part));
+            }
+        }
+        let dropped: Vec<String> = parts[0]
+            .iter()
+            .filter(|(_, p)| p.mass > 0.0)
+            .map(|(l, _)| format!("`{}`", self.link_name(*l)))
+            .collect();
+        if !dropped.is_empty() {
+            notes.push(format!(
+                "links {} belong to the fixed base; their inertia does not enter the model",
+                dropped.join(", ")
+            ));
+        }
+
+        let armature = self.armatures(&mut problems);
+        let mut links = Vec::with_capacity(n);
+        let mut previous_point = [0.0; 3];
+        for (k, &j) in moving.iter().enumerate() {
+            let joint = &self.urdf.joints[j];
+            let child = self.child_of(j);
+            let frame = pose[&child];
+            let point = frame.translation;
+            let axis = self.axis(j, &frame, &mut problems);
+            let body = self.merge(k + 1, &parts[k + 1], j, &mut problems);
+            let kind = match joint.joint_type {
+                urdf_rs::JointType::Prismatic => JointKind::Prismatic,
+                _ => JointKind::Revolute,
+            };
+            let limits = self.limits(j, &mut problems, &mut notes);
+            let (Some(axis), Some(body)) = (axis, body) else {
+                previous_point = point;
+                continue;
+            };
+            links.push(Link {
+                name: self.link_name(child).to_string(),
+                joint: Joint {
+                    kind,
+                    axis,
+                    origin: snap_vector(sub(point, previous_point)),
+                    limits,
+                },
+                armature: armature.get(joint.name.as_str()).copied().unwrap_or(0.0),
+                body: Body {
+                    mass: body.mass,
+                    com: snap_vector(sub(body.com, point)),
+                    inertia: snap_tensor(body.inertia),
+                },
+                shape: None,
+            });
+            previous_point = point;
+        }
+        let name = self.robot_name(&mut problems);
+        let gravity = self.gravity(&mut problems);
+        all_ok(problems)?;
+        Ok(ImportedRobot {
+            robot: Robot {
+                name,
+                source: PathBuf::from(self.path),
+                gravity,
+                links,
+            },
+            joint_names: moving
+                .iter()
+                .map(|&j| self.urdf.joints[j].name.clone())
+                .collect(),
+            base: self.link_name(base).to_string(),
+            tip: self.link_name(tip).to_string(),
+            notes,
+        })
+    }
+
+    fn check_joint_supported(&self, j: usize, problems: &mut Vec<Diagnostic>) {
+        let joint = &self.urdf.joints[j];
+        let at = self.doc.joints[j].at;
+        let element = self.joint_element(j);
+        let kind = self.doc.joints[j].kind.as_deref().unwrap_or("");
+        if matches!(
+            joint.joint_type,
+            urdf_rs::JointType::Floating
+                | urdf_rs::JointType::Planar
+                | urdf_rs::JointType::Spherical
+        ) {
+            problems.push(problem(
+                at,
+                &element,
+                format!(
+                    "{kind} joints are not supported: rodilc models a fixed-base chain of revolute and prismatic joints; remove the joint or choose a --base below it"
+                ),
+            ));
+        }
+        if let Some(mimic_at) = self.doc.joints[j].mimic {
+            problems.push(problem(
+                Some(mimic_at),
+                format!("{element} <mimic>"),
+                "mimic joints are not supported: every joint of the chain must be an independent coordinate",
+            ));
+        }
+    }
+
+    fn check_finite(&self, j: usize, what: &str, values: &[f64], problems: &mut Vec<Diagnostic>) {
+        if values.iter().any(|v| !v.is_finite()) {
+            problems.push(problem(
+                self.doc.joints[j].at,
+                format!("{} {what}", self.joint_element(j)),
+                format!("values must be finite numbers, found {values:?}"),
+            ));
+        }
+    }
+
+    /// The joint axis in base axes, normalised.
+    fn axis(
+        &self,
+        j: usize,
+        frame: &Transform,
+        problems: &mut Vec<Diagnostic>,
+    ) -> Option<[f64; 3]> {
+        let local = self.urdf.joints[j].axis.xyz.0;
+        let at = self.doc.joints[j].axis.or(self.doc.joints[j].at);
+        let length = norm(local);
+        if !length.is_finite() || length < MIN_AXIS_LENGTH {
+            problems.push(problem(
+                at,
+                format!("{} <axis>", self.joint_element(j)),
+                format!(
+                    "xyz=\"{} {} {}\" is not a direction (zero or not finite); give the axis as a nonzero vector such as \"0 0 1\"",
+                    local[0], local[1], local[2]
+                ),
+            ));
+            return None;
+        }
+        // The loader's normalisation keeps unit vectors to the bit, so an axis
+        // written by the exporter comes back unchanged.
+        let world = mat_vec(&frame.rotation, normalise(local));
+        Some(normalise(snap_vector(world)))
+    }
+
+    /// The link's mass properties in base axes; `None` if it has no `<inertial>` or no mass.
+    fn mass_part(
+        &self,
+        l: usize,
+        frame: &Transform,
+        problems: &mut Vec<Diagnostic>,
+    ) -> Option<MassPart> {
+        let inertial_at = self.doc.links[l].inertial?;
+        let inertial = &self.urdf.links[l].inertial;
+        let element = format!("link `{}` <inertial>", self.link_name(l));
+        let i = &inertial.inertia;
+        let values = [
+            inertial.mass.value,
+            i.ixx,
+            i.iyy,
+            i.izz,
+            i.ixy,
+            i.ixz,
+            i.iyz,
+            inertial.origin.xyz[0],
+            inertial.origin.xyz[1],
+            inertial.origin.xyz[2],
+            inertial.origin.rpy[0],
+            inertial.origin.rpy[1],
+            inertial.origin.rpy[2],
+        ];
+        if values.iter().any(|v| !v.is_finite()) {
+            problems.push(problem(
+                Some(inertial_at),
+                element,
+                "mass, inertia and origin must be finite numbers",
+            ));
+            return None;
+        }
+        let mass = inertial.mass.value;
+        if mass < 0.0 {
+            problems.push(problem(
+                Some(inertial_at),
+                element,
+                format!("<mass value=\"{mass}\"> is negative; masses are positive (kg)"),
+            ));
+            return None;
+        }
+        if mass == 0.0 {
+            return None;
+        }
+        let tensor = [
+            [i.ixx, i.ixy, i.ixz],
+            [i.ixy, i.iyy, i.iyz],
+            [i.ixz, i.iyz, i.izz],
+        ];
+        let inertial_frame = frame.compose(&Transform::from_xyz_rpy(
+            inertial.origin.xyz.0,
+            inertial.origin.rpy.0,
+        ));
+        Some(MassPart {
+            mass,
+            com: inertial_frame.translation,
+            inertia: rotate_tensor(&inertial_frame.rotation, &tensor),
+        })
+    }
+
+    /// Merges the links of body `k` exactly (parallel-axis theorem).
+    fn merge(
+        &self,
+        k: usize,
+        parts: &[(usize, MassPart)],
+        j: usize,
+        problems: &mut Vec<Diagnostic>,
+    ) -> Option<MassPart> {
+        let mass: f64 = parts.iter().map(|(_, p)| p.mass).sum();
+        let child = self.child_of(j);
+        if mass <= 0.0 {
+            let missing = if self.doc.links[child].inertial.is_none() {
+                "has no <inertial>"
+            } else {
+                "has zero mass"
+            };
+            problems.push(problem(
+                self.doc.links[child].at,
+                format!("link `{}`", self.link_name(child)),
+                format!(
+                    "moved by joint `{}` (joint {k} of the chain), it {missing} and nothing with mass is fixed to it; add an <inertial> with positive mass",
+                    self.urdf.joints[j].name
+                ),
+            ));
+            return None;
+        }
+        let com = scale(
+            1.0 / mass,
+            parts
+                .iter()
+                .fold([0.0; 3], |acc, (_, p)| add(acc, scale(p.mass, p.com))),
+        );
+        let inertia = parts.iter().fold([[0.0; 3]; 3], |acc, (_, p)| {
+            mat_add(
+                &mat_add(&acc, &p.inertia),
+                &point_mass_inertia(p.mass, sub(p.com, com)),
+            )
+        });
+        Some(MassPart { mass, com, inertia })
+    }
+
+    fn limits(
+        &self,
+        j: usize,
+        problems: &mut Vec<Diagnostic>,
+        notes: &mut Vec<String>,
+    ) -> JointLimits {
+        let joint = &self.urdf.joints[j];
+        let Some(written) = &self.doc.joints[j].limit else {
+            return JointLimits::default();
+        };
+        let element = format!("{} <limit>", self.joint_element(j));
+        let limit = &joint.limit;
+        let finite = |present: bool, v: f64| (present && v.is_finite()).then_some(v);
+        let mut out = JointLimits::default();
+        if joint.joint_type != urdf_rs::JointType::Continuous {
+            out.lower = finite(written.lower, limit.lower);
+            out.upper = finite(written.upper, limit.upper);
+            if let (Some(lower), Some(upper)) = (out.lower, out.upper) {
+                if lower > upper {
+                    problems.push(problem(
+                        written.at,
+                        &element,
+                        format!("lower=\"{lower}\" is above upper=\"{upper}\"; swap them"),
+                    ));
+                }
+            }
+        }
+        for (name, present, value, slot) in [
+            (
+                "velocity",
+                written.velocity,
+                limit.velocity,
+                &mut out.velocity,
+            ),
+            ("effort", written.effort, limit.effort, &mut out.effort),
+        ] {
+            match finite(present, value) {
+                Some(v) if v < 0.0 => problems.push(problem(
+                    written.at,
+                    &element,
+                    format!("{name}=\"{v}\" is negative; limits are magnitudes"),
+                )),
+                Some(0.0) => notes.push(format!(
+                    "joint `{}`: {name}=\"0\" is read as \"no {name} limit\"",
+                    joint.name
+                )),
+                v => *slot = v,
+            }
+        }
+        out
+    }
+
+    /// Armature per joint from Drake's `<drake:rotor_inertia>` / `<drake:gear_ratio>`.
+    fn armatures(&self, problems: &mut Vec<Diagnostic>) -> HashMap<&'a str, f64> {
+        let mut out = HashMap::new();
+        let parse = |value: &scan::ScannedValue,
+                     what: &str,
+                     t: &str,
+                     problems: &mut Vec<Diagnostic>|
+         -> Option<f64> {
+            match value.text.trim().parse::<f64>() {
+                Ok(v) if v.is_finite() && v >= 0.0 => Some(v),
+                _ => {
+                    problems.push(problem(
+                        value.at,
+                        format!("transmission `{t}` <{what}>"),
+                        format!("value=\"{}\" is not a nonnegative number", value.text),
+                    ));
+                    None
+                }
+            }
+        };
+        for t in &self.doc.transmissions {
+            for actuator in &t.actuators {
+                let Some(rotor) = &actuator.rotor_inertia else {
+                    continue;
+                };
+                let Some(rotor) = parse(rotor, "drake:rotor_inertia", &t.name, problems) else {
+                    continue;
+                };
+                let ratio = match &actuator.gear_ratio {
+                    Some(g) => match parse(g, "drake:gear_ratio", &t.name, problems) {
+                        Some(g) => g,
+                        None => continue,
+                    },
+                    None => 1.0,
+                };
+                for joint in &t.joints {
+                    match self.urdf.joints.iter().find(|j| &j.name == joint) {
+                        Some(j) => {
+                            *out.entry(j.name.as_str()).or_insert(0.0) += rotor * ratio * ratio
+                        }
+                        None => problems.push(problem(
+                            t.at,
+                            format!("transmission `{}`", t.name),
+                            format!("its joint `{joint}` is not defined; fix the joint name"),
+                        )),
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    fn gravity(&self, problems: &mut Vec<Diagnostic>) -> [f64; 3] {
+        if let Some(g) = self.options.gravity {
+            return g;
+        }
+        let Some(written) = &self.doc.gravity else {
+            return URDF_GRAVITY;
+        };
+        let values: Vec<f64> = written
+            .text
+            .split_whitespace()
+            .map(|v| v.parse::<f64>().unwrap_or(f64::NAN))
+            .collect();
+        match <[f64; 3]>::try_from(values) {
+            Ok(g) if g.iter().all(|x| x.is_finite()) => g,
+            _ => {
+                problems.push(problem(
+                    written.at,
+                    "<rodilc:gravity>",
+                    format!(
+                        "xyz=\"{}\" is not three finite numbers; write e.g. xyz=\"0 0 -9.81\"",
+                        written.text
+                    ),
+                ));
+                URDF_GRAVITY
+            }
+        }
+    }
+
+    fn robot_name(&self, problems: &mut Vec<Diagnostic>) -> String {
+        match &self.options.name {
+            Some(name) => {
+                if let Some((message, help)) = robot_name_problem(name) {
+                    problems.push(problem(
+                        None,
+                        format!("--name `{name}`"),
+                        format!("{message}; {help}"),
+                    ));
+                }
+                name.clone()
+            }
+            None => registry_name(self.doc.robot_name.as_deref().unwrap_or("")),
+        }
+    }
+}
+
+/// Sets components that are rounding noise (below 1e-14 of the largest) to exactly zero,
+/// so axes such as `(6e-17, 0, 1)` read `(0, 0, 1)` and structural zeros survive.
+fn snap_vector(v: Vec3) -> Vec3 {
+    let largest = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    v.map(|x| if x.abs() <= 1e-14 * largest { 0.0 } else { x })
+}
+
+fn snap_tensor(t: Mat3) -> Mat3 {
+    let largest = t.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
+    t.map(|row| row.map(|x| if x.abs() <= 1e-14 * largest { 0.0 } else { x }))
+}
+
+/// The registry name for a URDF robot name: its snake_case form, with `_robot`
+/// appended when that is a Rust keyword or a reserved type name.
+pub fn registry_name(urdf_name: &str) -> String {
+    let name = snake_case(urdf_name);
+    if robot_name_problem(&name).is_some() {
+        format!("{name}_robot")
+    } else {
+        name
+    }
+}
+
+/// A robot name in snake_case: `KukaIiwa-14` → `kuka_iiwa_14`.
+pub fn snake_case(name: &str) -> String {
+    let mut out = String::new();
+    let mut previous: Option<char> = None;
+    for c in name.chars() {
+        if c.is_ascii_alphanumeric() {
+            if c.is_ascii_uppercase()
+                && previous.is_some_and(|p| p.is_ascii_lowercase() || p.is_ascii_digit())
+            {
+                out.push('_');
+            }
+            out.push(c.to_ascii_lowercase());
+        } else if !out.ends_with('_') && !out.is_empty() {
+            out.push('_');
+        }
+        previous = Some(c);
+    }
+    let trimmed = out.trim_end_matches('_').to_string();
+    match trimmed.chars().next() {
+        None => "imported_robot".to_string(),
+        Some(c) if c.is_ascii_digit() => format!("robot_{trimmed}"),
+        Some(_) => trimmed,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn snake_case_names() {
+        assert_eq!(snake_case("KukaIiwa-14"), "kuka_iiwa_14");
+        assert_eq!(snake_case("ur5e"), "ur5e");
+        assert_eq!(snake_case("  my robot!! "), "my_robot");
+        assert_eq!(snake_case("6dof"), "robot_6dof");
+        assert_eq!(snake_case(""), "imported_robot");
+        assert_eq!(registry_name("Type"), "type_robot");
+        for name in ["KukaIiwa-14", "a__b", "x--", "Type", "UR5e_"] {
+            assert!(robot_name_problem(&registry_name(name)).is_none(), "{name}");
+        }
+    }
+
+    #[test]
+    fn snapping_removes_rounding_noise_only() {
+        assert_eq!(snap_vector([6e-17, 0.0, 1.0]), [0.0, 0.0, 1.0]);
+        assert_eq!(snap_vector([1e-3, 0.0, 1.0]), [1e-3, 0.0, 1.0]);
+        assert_eq!(snap_vector([1e-20, 0.0, 0.0]), [1e-20, 0.0, 0.0]);
+    }
+}

@@ -1,0 +1,347 @@
+//! `rodilc`: run iterative-learning-control experiments on the generated robots
+//! (docs/method.md §3–§5), list the robots, evaluate their dynamics, and convert
+//! robots to and from URDF.
+
+use anyhow::{bail, Context, Result};
+use clap::{Args, Parser, Subcommand};
+use runtime::experiment::{registered_robots, Experiment};
+use runtime::observer::Observer;
+use runtime::output::{case_table, write_results};
+use runtime::progress::ProgressObserver;
+use runtime::run::run_experiment;
+use serde_json::json;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// `println!` that ends the program quietly when stdout is closed (e.g. piped
+/// into `head`) instead of panicking.
+macro_rules! outln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        if writeln!(std::io::stdout(), $($arg)*).is_err() {
+            std::process::exit(0);
+        }
+    }};
+}
+
+/// `print!` with the same handling of a closed stdout as [`outln!`].
+macro_rules! out {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        if write!(std::io::stdout(), $($arg)*).is_err() {
+            std::process::exit(0);
+        }
+    }};
+}
+
+mod recording_args;
+mod urdf_cli;
+
+/// The experiment run when `rodilc` is called without arguments.
+const PAPER_EXPERIMENT: &str = "experiments/paper.yaml";
+
+#[derive(Parser)]
+#[command(
+    name = "rodilc",
+    version,
+    about = "Iterative learning control of robots generated from robots/*.yaml",
+    long_about = "Iterative learning control of robots generated from robots/*.yaml: feedback \
+                  linearisation with the nominal model, PD feedback and a sign-D learning \
+                  feed-forward whose gains a particle swarm tunes before every trial, on a \
+                  simulated robot that differs from the model.\n\nWithout a command, runs \
+                  experiments/paper.yaml (the paper's experiment, both cases)."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run an experiment file and write its results
+    Run(RunArgs),
+    /// List the generated robots
+    Robots,
+    /// Print a robot's nominal dynamics at one state as JSON
+    Dynamics(DynamicsArgs),
+    /// Convert a URDF serial chain into a robot file (SPEC §1 reference configuration)
+    ImportUrdf(urdf_cli::ImportUrdfArgs),
+    /// Write a robot as URDF (world-aligned frames, exact inertials)
+    ExportUrdf(urdf_cli::ExportUrdfArgs),
+}
+
+/// Options of `rodilc run` (observers such as recorders add their flags here).
+#[derive(Args, Debug, Clone)]
+struct RunArgs {
+    /// Experiment file (YAML, see experiments/paper.yaml)
+    #[arg(default_value = PAPER_EXPERIMENT)]
+    file: PathBuf,
+    /// Override a field of the file, as a dotted path and a YAML value, e.g.
+    /// `--set pso.w_u=0.01 --set trials=80 --set cases.1.gains=[0.1,0.1,0.1]`
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    overrides: Vec<String>,
+    /// Write the results here instead of the file's `output` folder
+    #[arg(long, value_name = "DIR")]
+    output: Option<PathBuf>,
+    /// Worker threads for the swarm's simulations (default: one per core);
+    /// results are identical for any number
+    #[arg(long, value_name = "N")]
+    threads: Option<usize>,
+    /// No progress bar
+    #[arg(long)]
+    quiet: bool,
+    /// Do not print the per-trial tables
+    #[arg(long)]
+    no_table: bool,
+    #[command(flatten)]
+    recording: recording_args::RecordingArgs,
+}
+
+#[derive(Args, Debug)]
+struct DynamicsArgs {
+    /// Robot name (see `rodilc robots`)
+    robot: String,
+    /// Joint positions, comma separated (e.g. `--q 0.1,-0.2,0.3`)
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        required = true
+    )]
+    q: Vec<f64>,
+    /// Joint velocities (default zero)
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    qd: Vec<f64>,
+    /// Joint accelerations: also print the inverse dynamics `Qu`
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    qdd: Option<Vec<f64>>,
+    /// Joint torques / forces: also print the forward dynamics `qdd`
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    tau: Option<Vec<f64>>,
+}
+
+fn main() -> std::process::ExitCode {
+    // errors are printed as a message chain, never with a backtrace (even with
+    // RUST_BACKTRACE set): they are the user's input problems, not crashes
+    match dispatch(Cli::parse()) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn dispatch(cli: Cli) -> Result<()> {
+    match cli.command {
+        None => run(default_run_args()),
+        Some(Command::Run(args)) => run(args),
+        Some(Command::Robots) => robots(),
+        Some(Command::Dynamics(args)) => dynamics(&args),
+        Some(Command::ImportUrdf(args)) => urdf_cli::import_urdf(&args),
+        Some(Command::ExportUrdf(args)) => urdf_cli::export_urdf(&args),
+    }
+}
+
+fn default_run_args() -> RunArgs {
+    let mut file = PathBuf::from(PAPER_EXPERIMENT);
+    if !file.exists() {
+        // `cargo run` from inside the workspace but not at its root
+        let in_workspace = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("..")
+            .join(PAPER_EXPERIMENT);
+        if in_workspace.exists() {
+            file = in_workspace;
+        }
+    }
+    RunArgs {
+        file,
+        overrides: Vec::new(),
+        output: None,
+        threads: None,
+        quiet: false,
+        no_table: false,
+        recording: Default::default(),
+    }
+}
+
+/// The observers of a run, from the command-line options.
+fn build_observers(args: &RunArgs, experiment: &Experiment) -> Result<Vec<Box<dyn Observer>>> {
+    let mut observers: Vec<Box<dyn Observer>> = Vec::new();
+    if !args.quiet {
+        observers.push(Box::new(ProgressObserver::new(experiment)));
+    }
+    if let Some(recorder) = rerun_recorder(args, experiment)? {
+        observers.push(recorder);
+    }
+    Ok(observers)
+}
+
+/// The Rerun recording the options ask for: by default a `.rrd` file in the
+/// output folder.
+fn rerun_recorder(args: &RunArgs, experiment: &Experiment) -> Result<Option<Box<dyn Observer>>> {
+    use recording::{ExperimentDocument, RerunObserver};
+    let plan = args.recording.plan(&experiment.output);
+    if !plan.is_active() {
+        return Ok(None);
+    }
+    let text = std::fs::read_to_string(&args.file)
+        .with_context(|| format!("cannot read {}", args.file.display()))?;
+    let document = ExperimentDocument {
+        path: args.file.display().to_string(),
+        text,
+        overrides: args.overrides.clone(),
+    };
+    let recorder = RerunObserver::new(plan.config(&experiment.name), document)
+        .context("cannot start the rerun recording")?;
+    for warning in recorder.warnings() {
+        eprintln!("warning: {warning}");
+    }
+    Ok(Some(Box::new(recorder)))
+}
+
+fn run(args: RunArgs) -> Result<()> {
+    let mut experiment = match Experiment::load(&args.file, &args.overrides, &registered_robots()) {
+        Ok(experiment) => experiment,
+        Err(errors) => {
+            // every problem in the `error:` / `help:` form, then one summary line
+            for diagnostic in &errors.0 {
+                eprintln!("{diagnostic}");
+            }
+            let count = errors.0.len();
+            let problems = if count == 1 { "problem" } else { "problems" };
+            bail!(
+                "invalid experiment {}: {count} {problems} (above)",
+                args.file.display()
+            );
+        }
+    };
+    // Joint limits: refuse a desired trajectory that leaves them, warn about effort.
+    let limits = runtime::experiment::limits::check_experiment_limits(&experiment);
+    for warning in limits.warnings() {
+        eprintln!("warning: {warning}");
+    }
+    if let Some(message) = limits.error_message(&experiment.robot) {
+        bail!("{}: {message}", args.file.display());
+    }
+    if let Some(output) = &args.output {
+        experiment.output.clone_from(output);
+    }
+    if let Some(threads) = args.threads {
+        if threads == 0 {
+            bail!("--threads must be at least 1");
+        }
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build_global()
+            .context("cannot start the worker threads")?;
+    }
+    let mut observers = build_observers(&args, &experiment)?;
+    // Ctrl-C: finish the current trial, keep what was done, exit with status 130.
+    runtime::interrupt::install_handler().map_err(anyhow::Error::msg)?;
+    let started = Instant::now();
+    let result = run_experiment(&experiment, &mut observers)?;
+    let elapsed = started.elapsed();
+    // Dropping the observers closes the recording file.
+    drop(observers);
+    if !args.no_table {
+        for case in &result.cases {
+            outln!("{}", case_table(case));
+        }
+    }
+    for case in &result.cases {
+        match case.first_converged_trial {
+            Some(k) => outln!(
+                "{}: every joint below {} rad from trial {k} on",
+                case.info.name,
+                experiment.error_bound
+            ),
+            None => outln!(
+                "{}: never stays below {} rad",
+                case.info.name,
+                experiment.error_bound
+            ),
+        }
+    }
+    let files = write_results(&result).with_context(|| {
+        format!(
+            "cannot write the results to {}",
+            experiment.output.display()
+        )
+    })?;
+    outln!(
+        "ran in {:.2} s; results in {}",
+        elapsed.as_secs_f64(),
+        experiment.output.display()
+    );
+    for f in files {
+        outln!("  {}", f.display());
+    }
+    if result.interrupted {
+        eprintln!(
+            "interrupted: the results and the recording hold the trials finished before Ctrl-C"
+        );
+        std::process::exit(runtime::interrupt::EXIT_CODE);
+    }
+    Ok(())
+}
+
+fn robots() -> Result<()> {
+    if generated::ROBOTS.is_empty() {
+        outln!("no robots generated (add robot files to robots/)");
+    }
+    for r in generated::ROBOTS {
+        let joints: Vec<&str> = r.joints.iter().map(|j| j.kind.as_str()).collect();
+        outln!(
+            "{:<24} {} joints ({})  {}",
+            r.name,
+            r.dof,
+            joints.join(", "),
+            r.source
+        );
+    }
+    Ok(())
+}
+
+fn dynamics(args: &DynamicsArgs) -> Result<()> {
+    let Some(robot) = generated::ROBOTS.iter().find(|r| r.name == args.robot) else {
+        let names: Vec<&str> = generated::ROBOTS.iter().map(|r| r.name).collect();
+        bail!(
+            "unknown robot `{}`; available robots: {}",
+            args.robot,
+            if names.is_empty() {
+                "none".into()
+            } else {
+                names.join(", ")
+            }
+        );
+    };
+    let d = robot.dynamics;
+    let qd = if args.qd.is_empty() {
+        vec![0.0; robot.dof]
+    } else {
+        args.qd.clone()
+    };
+    let err = |e: String| anyhow::anyhow!("{e} for robot `{}`", robot.name);
+    let mut out = json!({
+        "robot": robot.name,
+        "q": args.q,
+        "qd": qd,
+        "mass_matrix": d.mass_matrix(&args.q).map_err(err)?,
+        "christoffel": d.christoffel(&args.q).map_err(err)?,
+        "coriolis_centrifugal": d.coriolis_centrifugal(&args.q, &qd).map_err(err)?,
+        "gravity": d.gravity(&args.q).map_err(err)?,
+        "kinetic_energy": d.kinetic_energy(&args.q, &qd).map_err(err)?,
+        "potential_energy": d.potential_energy(&args.q).map_err(err)?,
+    });
+    if let Some(qdd) = &args.qdd {
+        out["qdd"] = json!(qdd);
+        out["inverse_dynamics"] = json!(d.inverse_dynamics(&args.q, &qd, qdd).map_err(err)?);
+    }
+    if let Some(tau) = &args.tau {
+        out["tau"] = json!(tau);
+        out["forward_dynamics"] = json!(d.forward_dynamics(&args.q, &qd, tau).map_err(err)?);
+    }
+    outln!("{}", serde_json::to_string_pretty(&out)?);
+    Ok(())
+}

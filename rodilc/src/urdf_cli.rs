@@ -1,0 +1,119 @@
+//! `rodilc import-urdf` and `rodilc export-urdf`: thin command-line wrappers around
+//! [`robot::urdf`].
+
+use anyhow::{bail, Context, Result};
+use clap::Args;
+use robot::urdf::export::robot_to_urdf;
+use robot::urdf::{import_urdf_file, ImportOptions};
+use std::path::{Path, PathBuf};
+
+#[derive(Args, Debug)]
+pub struct ImportUrdfArgs {
+    /// URDF file (expand xacro files first)
+    file: PathBuf,
+    /// Fixed base link of the chain (default: the tree's root)
+    #[arg(long, value_name = "LINK")]
+    base: Option<String>,
+    /// Last link of the chain; needed when the tree branches
+    #[arg(long, value_name = "LINK")]
+    tip: Option<String>,
+    /// Robot name, snake_case (default: the URDF's robot name)
+    #[arg(long)]
+    name: Option<String>,
+    /// Gravity in the base link's axes, e.g. `--gravity 0,0,-9.81` (default: the
+    /// file's <rodilc:gravity>, else 0,0,-9.81: URDF is z up)
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, num_args = 1)]
+    gravity: Option<Vec<f64>>,
+    /// Write the robot file here (e.g. robots/NAME.yaml) instead of standard output
+    #[arg(short, long, value_name = "FILE")]
+    output: Option<PathBuf>,
+}
+
+#[derive(Args, Debug)]
+pub struct ExportUrdfArgs {
+    /// Registered robot name (see `rodilc robots`), or a robot file (`*.yaml`)
+    robot: String,
+    /// Write the URDF here instead of standard output
+    #[arg(short, long, value_name = "FILE")]
+    output: Option<PathBuf>,
+}
+
+pub fn import_urdf(args: &ImportUrdfArgs) -> Result<()> {
+    let gravity = match args.gravity.as_deref() {
+        None => None,
+        Some(&[x, y, z]) if [x, y, z].iter().all(|v| v.is_finite()) => Some([x, y, z]),
+        Some(other) => {
+            bail!("--gravity needs three finite numbers, e.g. `--gravity 0,0,-9.81`, got {other:?}")
+        }
+    };
+    let options = ImportOptions {
+        base: args.base.clone(),
+        tip: args.tip.clone(),
+        name: args.name.clone(),
+        gravity,
+    };
+    let imported = import_urdf_file(&args.file, &options)?;
+    for note in &imported.notes {
+        eprintln!("note: {note}");
+    }
+    let yaml = imported.to_yaml();
+    match &args.output {
+        None => out!("{yaml}"),
+        Some(path) => {
+            write_file(path, &yaml)?;
+            eprintln!(
+                "wrote robot `{}` ({} joints, chain `{}` -> `{}`) to {}; build again (`cargo build`) to generate its dynamics",
+                imported.robot.name,
+                imported.robot.dof(),
+                imported.base,
+                imported.tip,
+                path.display()
+            );
+        }
+    }
+    Ok(())
+}
+
+pub fn export_urdf(args: &ExportUrdfArgs) -> Result<()> {
+    let path = Path::new(&args.robot);
+    let is_file = path.extension().is_some_and(|e| e == "yaml" || e == "yml");
+    let urdf = if is_file {
+        let robot = robot::load::load_robot_file(path).map_err(|e| anyhow::anyhow!("{e}"))?;
+        robot_to_urdf(&robot)
+    } else {
+        registered_robot_urdf(&args.robot)?
+    };
+    match &args.output {
+        None => out!("{urdf}"),
+        Some(out) => {
+            write_file(out, &urdf)?;
+            eprintln!("wrote {} to {}", args.robot, out.display());
+        }
+    }
+    Ok(())
+}
+
+/// The URDF of a registered robot (`generated::ROBOTS`), from the text of its
+/// robot file as it was built.
+fn registered_robot_urdf(name: &str) -> Result<String> {
+    let Some(info) = generated::ROBOTS.iter().find(|r| r.name == name) else {
+        let known: Vec<&str> = generated::ROBOTS.iter().map(|r| r.name).collect();
+        let known = if known.is_empty() {
+            "none".to_string()
+        } else {
+            known.join(", ")
+        };
+        bail!("no robot named `{name}` is registered; registered robots: {known}");
+    };
+    let robot = robot::load::load_robot_str(info.yaml, Path::new(info.source))
+        .map_err(|e| anyhow::anyhow!("robot `{name}`: its robot file does not load: {e}"))?;
+    Ok(robot_to_urdf(&robot))
+}
+
+fn write_file(path: &Path, text: &str) -> Result<()> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create the folder {}", dir.display()))?;
+    }
+    std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))
+}

@@ -1,0 +1,214 @@
+//! The `rodilc` command line, run as a user would.
+
+mod common;
+
+use common::cli::{rodilc, text};
+
+#[test]
+fn help_explains_the_commands_and_options() {
+    let out = rodilc(&["--help"]);
+    assert!(out.status.success());
+    let help = text(&out.stdout);
+    for word in ["run", "robots", "dynamics", "experiments/paper.yaml"] {
+        assert!(help.contains(word), "{help}");
+    }
+    let help = text(&rodilc(&["run", "--help"]).stdout);
+    for word in [
+        "--set",
+        "KEY=VALUE",
+        "--output",
+        "--threads",
+        "--quiet",
+        "pso.w_u=0.01",
+    ] {
+        assert!(help.contains(word), "{help}");
+    }
+}
+
+#[test]
+fn a_missing_file_is_a_clear_error() {
+    let out = rodilc(&["run", "no/such/experiment.yaml"]);
+    assert!(!out.status.success());
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("no/such/experiment.yaml: cannot read the experiment file"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+#[test]
+fn an_invalid_file_reports_every_problem_with_its_line() {
+    let dir = common::cli::scratch("rodilc-cli", "invalid");
+    let file = dir.join("bad.yaml");
+    std::fs::write(
+        &file,
+        "robot: no_such_robot\ntrials: -1\ntrajectory: { goal: 1 }\ncases: []\n",
+    )
+    .unwrap();
+    let out = rodilc(&["run", file.to_str().unwrap(), "--set", "dt=fast"]);
+    assert!(!out.status.success());
+    let err = text(&out.stderr);
+    let f = file.display();
+    assert!(
+        err.contains(&format!(
+            "{f}:1:8: robot: unknown robot `no_such_robot`; available robots:"
+        )),
+        "{err}"
+    );
+    assert!(
+        err.contains(&format!(
+            "{f}:2:9: trials: expected a whole number >= 0, found the number -1"
+        )),
+        "{err}"
+    );
+    assert!(
+        err.contains(
+            "error: --set dt=fast: dt: expected a positive sample time in seconds, found the string \"fast\""
+        ),
+        "{err}"
+    );
+    for robot in generated::ROBOTS {
+        assert!(err.contains(&format!("`{}`", robot.name)), "{err}");
+    }
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn dynamics_of_an_unknown_robot_lists_the_known_ones() {
+    let out = rodilc(&["dynamics", "no_such_robot", "--q", "0"]);
+    assert!(!out.status.success());
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("unknown robot `no_such_robot`; available robots:"),
+        "{err}"
+    );
+    let out = rodilc(&["robots"]);
+    assert!(out.status.success());
+    let listing = text(&out.stdout);
+    for robot in generated::ROBOTS {
+        assert!(listing.contains(robot.name), "{listing}");
+    }
+}
+
+#[test]
+fn run_writes_the_result_files_and_prints_the_tables() {
+    let dir = common::cli::scratch("rodilc-cli", "run");
+    let out = rodilc(&[
+        "run",
+        "experiments/paper.yaml",
+        "--set",
+        "trials=2",
+        "--set",
+        "pso.iterations=2",
+        "--quiet",
+        "--output",
+        dir.to_str().unwrap(),
+    ]);
+    let stdout = text(&out.stdout);
+    assert!(out.status.success(), "{}\n{}", stdout, text(&out.stderr));
+    assert!(
+        stdout.contains("case `pso` (pso gains), robot paper_arm, error bound 0.008"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("case `constant` (constant gains)"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("    2    "), "{stdout}");
+    assert!(
+        stdout.contains("pso: never stays below 0.008 rad"),
+        "{stdout}"
+    );
+    for file in [
+        "summary.json",
+        "metrics.csv",
+        "pso_final_trial.csv",
+        "constant_final_trial.csv",
+    ] {
+        assert!(dir.join(file).exists(), "{file} missing");
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(
+        summary["cases"][1]["trials"][2]["gains"],
+        serde_json::json!([0.05, 0.095, 0.06])
+    );
+    assert_eq!(summary["cases"][0]["trials"].as_array().unwrap().len(), 3);
+    let series = std::fs::read_to_string(dir.join("constant_final_trial.csv")).unwrap();
+    assert_eq!(series.lines().count(), 1 + 5001);
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn dynamics_prints_the_registry_values_as_json() {
+    let out = rodilc(&[
+        "dynamics",
+        "paper_arm",
+        "--q",
+        "-0.1,0.2,0.3",
+        "--qd",
+        "0.5,-0.4,0.3",
+        "--qdd",
+        "1,2,3",
+        "--tau",
+        "1,-2,0.5",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let robot = generated::ROBOTS
+        .iter()
+        .find(|r| r.name == "paper_arm")
+        .unwrap();
+    let (q, qd) = ([-0.1, 0.2, 0.3], [0.5, -0.4, 0.3]);
+    let d = robot.dynamics;
+    // serde_json prints exact shortest representations and, with
+    // `float_roundtrip`, parses them back bit for bit
+    let numbers = |v: &serde_json::Value| -> Vec<f64> {
+        fn flatten(v: &serde_json::Value, out: &mut Vec<f64>) {
+            match v {
+                serde_json::Value::Array(items) => items.iter().for_each(|x| flatten(x, out)),
+                x => out.push(x.as_f64().unwrap()),
+            }
+        }
+        let mut out = Vec::new();
+        flatten(v, &mut out);
+        out
+    };
+    let same = |printed: &serde_json::Value, direct: Vec<f64>| {
+        let printed = numbers(printed);
+        assert_eq!(printed.len(), direct.len());
+        assert_eq!(printed, direct, "JSON round trip is exact");
+    };
+    same(&json["mass_matrix"], d.mass_matrix(&q).unwrap().concat());
+    same(
+        &json["christoffel"],
+        d.christoffel(&q).unwrap().concat().concat(),
+    );
+    same(&json["gravity"], d.gravity(&q).unwrap());
+    same(
+        &json["coriolis_centrifugal"],
+        d.coriolis_centrifugal(&q, &qd).unwrap(),
+    );
+    same(
+        &json["kinetic_energy"],
+        vec![d.kinetic_energy(&q, &qd).unwrap()],
+    );
+    same(
+        &json["inverse_dynamics"],
+        d.inverse_dynamics(&q, &qd, &[1.0, 2.0, 3.0]).unwrap(),
+    );
+    same(
+        &json["forward_dynamics"],
+        d.forward_dynamics(&q, &qd, &[1.0, -2.0, 0.5]).unwrap(),
+    );
+    // the inverse of the printed forward dynamics gives back the torque
+    let qdd: Vec<f64> = serde_json::from_value(json["forward_dynamics"].clone()).unwrap();
+    let tau = d.inverse_dynamics(&q, &qd, &qdd).unwrap();
+    for (t, expected) in tau.iter().zip([1.0, -2.0, 0.5]) {
+        assert!((t - expected).abs() < 1e-12, "{tau:?}");
+    }
+    let out = rodilc(&["dynamics", "paper_arm", "--q", "1,2"]);
+    assert!(!out.status.success());
+    assert!(text(&out.stderr).contains("q has 2 values, expected 3 for robot `paper_arm`"));
+}

@@ -1,0 +1,4 @@
+//! Shared helpers of the `rodilc` command-line tests.
+#![allow(dead_code)]
+
+pub mod cli;

@@ -1,0 +1,925 @@
+//! Reading an experiment file: the YAML tree of [`robot::yaml`] (the reader shared
+//! with robot files and `--set` overrides), its fields read against the tables
+//! below, every problem collected as a [`Diagnostic`] before failing.
+
+use super::{AvailableRobot, CaseSpec, Experiment, GainSchedule, PsoSpec, TrajectorySpec};
+use crate::control::LearningLaw;
+use crate::integrator::{DormandPrinceSettings, IntegrationMethod};
+use crate::plant::{Payload, Uncertainty};
+use crate::pso::{SwarmSettings, Topology};
+use crate::trial::{CostWeights, DivergenceLimits};
+use robot::diagnostic::{Diagnostic, Diagnostics, Mark, Origin, Source};
+use robot::yaml::{
+    apply_override, describe, field, parse_yaml, FieldSpec, Fields, Node, NodeKind, Scalar,
+    ScalarValue,
+};
+use std::path::{Path, PathBuf};
+
+const TOP_FIELDS: &[FieldSpec] = &[
+    field("name", "the experiment's name (default: the file name)"),
+    field("robot", "a robot name, see `rodilc robots`"),
+    field("output", "the results folder (default: results/<name>)"),
+    field(
+        "seed",
+        "the seed of the swarm's random numbers, a whole number",
+    ),
+    field("trials", "the number of learning trials after trial 0"),
+    field("duration", "the task time T in seconds"),
+    field("dt", "the control sample time in seconds"),
+    field("integrator", "`{ method: rk4 | dopri5, ... }`"),
+    field(
+        "uncertainty",
+        "`{ mass_scale, payload }` of the simulated robot",
+    ),
+    field(
+        "trajectory",
+        "the desired motion, `{ start: [..], goal: [..] }`",
+    ),
+    field("feedback", "the PD gains `{ kp, kv }`"),
+    field(
+        "learning",
+        "the learning law `{ law: sign_d | d | p | pd }`",
+    ),
+    field(
+        "error_bound",
+        "the convergence bound on max |e_i|, in rad (or m)",
+    ),
+    field(
+        "divergence",
+        "`{ max_position, max_velocity }` beyond which a trial diverged",
+    ),
+    field(
+        "pso",
+        "the swarm and its cost `{ particles, iterations, ..., w_u, w_e }`",
+    ),
+    field("cases", "a list of `{ name, schedule: pso | constant }`"),
+];
+const INTEGRATOR_FIELDS: &[FieldSpec] = &[
+    field("method", "`rk4` or `dopri5`"),
+    field(
+        "substeps",
+        "RK4 steps per control sample, a whole number >= 1",
+    ),
+    field("relative_tolerance", "the dopri5 relative tolerance"),
+    field("absolute_tolerance", "the dopri5 absolute tolerance"),
+    field(
+        "max_steps_per_interval",
+        "the dopri5 step limit per control sample",
+    ),
+];
+const UNCERTAINTY_FIELDS: &[FieldSpec] = &[
+    field(
+        "mass_scale",
+        "the real links' mass factor, one or one per link",
+    ),
+    field(
+        "payload",
+        "a point mass `{ mass, position: [x, y, z] }` on the last link",
+    ),
+];
+const PAYLOAD_FIELDS: &[FieldSpec] = &[
+    field("mass", "the payload's mass in kg"),
+    field(
+        "position",
+        "the payload's position relative to the last joint in m",
+    ),
+];
+const TRAJECTORY_FIELDS: &[FieldSpec] = &[
+    field("start", "the start position of each joint (default 0)"),
+    field("goal", "the goal position of each joint"),
+    field(
+        "start_velocity",
+        "the start velocity of each joint (default 0)",
+    ),
+    field(
+        "goal_velocity",
+        "the goal velocity of each joint (default 0)",
+    ),
+    field(
+        "start_acceleration",
+        "the start acceleration of each joint (default 0)",
+    ),
+    field(
+        "goal_acceleration",
+        "the goal acceleration of each joint (default 0)",
+    ),
+];
+const FEEDBACK_FIELDS: &[FieldSpec] = &[
+    field("kp", "the position gain, one or one per joint"),
+    field("kv", "the velocity gain, one or one per joint"),
+];
+const LEARNING_FIELDS: &[FieldSpec] = &[
+    field("law", "`sign_d`, `d`, `p` or `pd`"),
+    field(
+        "proportional",
+        "the P part of a `pd` law, one or one per joint",
+    ),
+];
+const DIVERGENCE_FIELDS: &[FieldSpec] = &[
+    field("max_position", "the largest |q_i| of a sane trial"),
+    field("max_velocity", "the largest |qd_i| of a sane trial"),
+];
+const PSO_FIELDS: &[FieldSpec] = &[
+    field("particles", "the swarm size, a whole number >= 1"),
+    field("iterations", "the swarm's iterations per trial"),
+    field("inertia", "the inertia weight w"),
+    field("c1", "the cognitive coefficient"),
+    field("c2", "the social coefficient"),
+    field("topology", "`gbest` or `lbest`"),
+    field("lower", "the lower bound of each learning gain"),
+    field("upper", "the upper bound of each learning gain"),
+    field("w_u", "the weight of the input change in the cost"),
+    field("w_e", "the weight of the error in the cost"),
+    field("w_max", "the weight of the max-norm error in the cost"),
+];
+const CASE_FIELDS: &[FieldSpec] = &[
+    field("name", "a name for the case, e.g. `pso`"),
+    field("schedule", "`pso` or `constant`"),
+    field("gains", "the constant learning gains, one or one per joint"),
+];
+
+/// Reads experiment `text` from the file `source`, with `overrides` applied.
+pub(super) fn read_experiment(
+    text: &str,
+    source: &Path,
+    default_name: &str,
+    overrides: &[String],
+    robots: &[AvailableRobot<'_>],
+) -> Result<Experiment, Vec<Diagnostic>> {
+    let mut reader = Reader {
+        source,
+        diags: Diagnostics::with_overrides(source, overrides),
+    };
+    let mut root = match parse_yaml(text) {
+        Ok(mut documents) if documents.len() <= 1 => documents
+            .pop()
+            .unwrap_or_else(|| Node::null(Default::default(), Source::Document)),
+        Ok(documents) => {
+            let message = format!(
+                "file holds {} yaml documents, an experiment file holds one",
+                documents.len()
+            );
+            reader.diags.error(documents[1].mark(), "", message);
+            return Err(reader.diags.into_vec());
+        }
+        Err(problem) => {
+            let d = reader.diags.diagnostic(problem.pos, "", problem.message);
+            reader.diags.push(match problem.help {
+                Some(help) => d.with_help(help),
+                None => d,
+            });
+            return Err(reader.diags.into_vec());
+        }
+    };
+    for (index, argument) in overrides.iter().enumerate() {
+        let source = Source::Override(index);
+        if let Err(message) = apply_override(&mut root, argument, source) {
+            reader.diags.error(
+                Mark {
+                    source,
+                    pos: Default::default(),
+                },
+                "",
+                message,
+            );
+        }
+    }
+    let experiment = reader.experiment(&root, default_name, robots);
+    match experiment {
+        Some(e) if reader.diags.is_empty() => Ok(e),
+        _ => {
+            let mut diagnostics = reader.diags.into_vec();
+            // top to bottom: the file, then each override in order
+            diagnostics.sort_by_key(|d| match &d.origin {
+                Origin::File { line, column } => (0, line.unwrap_or(0), column.unwrap_or(0)),
+                Origin::Override { argument } => {
+                    let index = overrides.iter().position(|o| o == argument);
+                    (1 + index.unwrap_or(0), 0, 0)
+                }
+            });
+            Err(diagnostics)
+        }
+    }
+}
+
+struct Reader<'s> {
+    source: &'s Path,
+    diags: Diagnostics,
+}
+
+fn join(names: &[&str]) -> String {
+    names
+        .iter()
+        .map(|n| format!("`{n}`"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The number a node holds, if it is a finite core-schema number.
+fn finite_number(node: &Node) -> Option<f64> {
+    match &node.kind {
+        NodeKind::Scalar(Scalar {
+            value: ScalarValue::Number(x),
+            ..
+        }) => Some(*x).filter(|x| x.is_finite()),
+        _ => None,
+    }
+}
+
+/// The whole number a node holds: a core-schema integer (`12`, `0x1F`, `0o17`), read
+/// exactly from its text.
+fn whole_number(node: &Node) -> Option<u64> {
+    let NodeKind::Scalar(Scalar {
+        text,
+        value: ScalarValue::Number(_),
+    }) = &node.kind
+    else {
+        return None;
+    };
+    let digits = text.strip_prefix('+').unwrap_or(text);
+    if let Some(hex) = digits.strip_prefix("0x") {
+        return u64::from_str_radix(hex, 16).ok();
+    }
+    if let Some(octal) = digits.strip_prefix("0o") {
+        return u64::from_str_radix(octal, 8).ok();
+    }
+    digits
+        .bytes()
+        .all(|b| b.is_ascii_digit())
+        .then(|| digits.parse::<u64>().ok())
+        .flatten()
+}
+
+impl<'s> Reader<'s> {
+    fn error(&mut self, mark: Mark, field: &str, message: impl Into<String>) {
+        self.diags.error(mark, field, message);
+    }
+
+    fn open<'n>(
+        &mut self,
+        node: &'n Node,
+        path: &str,
+        what: &str,
+        specs: &'static [FieldSpec],
+    ) -> Option<Fields<'n>> {
+        Fields::open(node, path, what, specs, &mut self.diags)
+    }
+
+    fn finish(&mut self, fields: Fields<'_>) {
+        fields.finish(&mut self.diags);
+    }
+
+    fn required<'n>(&mut self, fields: &mut Fields<'n>, key: &str) -> Option<&'n Node> {
+        fields.required_given(key, &mut self.diags)
+    }
+
+    fn number_node(&mut self, node: &Node, path: &str, what: &str) -> Option<f64> {
+        let parsed = finite_number(node);
+        if parsed.is_none() {
+            let message = format!("expected {what}, found {}", describe(node));
+            self.error(node.mark(), path, message);
+        }
+        parsed
+    }
+
+    /// A number satisfying `check` (described by `what`), or `default` if absent.
+    fn number(
+        &mut self,
+        fields: &mut Fields<'_>,
+        key: &str,
+        default: f64,
+        what: &str,
+        check: impl Fn(f64) -> bool,
+    ) -> Option<f64> {
+        let Some(node) = fields.given(key) else {
+            return Some(default);
+        };
+        let path = fields.path_of(key);
+        let value = self.number_node(node, &path, what)?;
+        if !check(value) {
+            self.error(
+                node.mark(),
+                &path,
+                format!("expected {what}, found {value}"),
+            );
+            return None;
+        }
+        Some(value)
+    }
+
+    fn integer(
+        &mut self,
+        fields: &mut Fields<'_>,
+        key: &str,
+        default: u64,
+        min: u64,
+    ) -> Option<u64> {
+        let Some(node) = fields.given(key) else {
+            return Some(default);
+        };
+        match whole_number(node) {
+            Some(v) if v >= min => Some(v),
+            _ => {
+                let message = format!("expected a whole number >= {min}, found {}", describe(node));
+                self.error(node.mark(), &fields.path_of(key), message);
+                None
+            }
+        }
+    }
+
+    fn text(&mut self, node: &Node, path: &str, what: &str) -> Option<String> {
+        match &node.kind {
+            NodeKind::Scalar(Scalar { text, value }) if *value != ScalarValue::Null => {
+                Some(text.clone())
+            }
+            _ => {
+                self.error(
+                    node.mark(),
+                    path,
+                    format!("expected {what}, found {}", describe(node)),
+                );
+                None
+            }
+        }
+    }
+
+    fn choice(
+        &mut self,
+        fields: &mut Fields<'_>,
+        key: &str,
+        default: &'static str,
+        options: &[&'static str],
+    ) -> Option<&'static str> {
+        let Some(node) = fields.given(key) else {
+            return Some(default);
+        };
+        let path = fields.path_of(key);
+        let text = self.text(node, &path, &format!("one of {}", join(options)))?;
+        let found = options.iter().find(|o| **o == text).copied();
+        if found.is_none() {
+            let message = format!("unknown value `{text}`, expected one of {}", join(options));
+            self.error(node.mark(), &path, message);
+        }
+        found
+    }
+
+    /// A field that only applies to another variant: an error when it is given.
+    fn unused(&mut self, fields: &mut Fields<'_>, key: &str, message: &str) {
+        if let Some(node) = fields.given(key) {
+            let path = fields.path_of(key);
+            self.error(node.mark(), &path, message);
+        }
+    }
+
+    /// One number per joint, or a single number for every joint.
+    fn vector(
+        &mut self,
+        fields: &mut Fields<'_>,
+        key: &str,
+        dof: usize,
+        default: Option<f64>,
+        what: &str,
+        check: impl Fn(f64) -> bool,
+    ) -> Option<Vec<f64>> {
+        let path = fields.path_of(key);
+        let node = match (fields.given(key), default) {
+            (Some(node), _) => node,
+            (None, Some(d)) => return Some(vec![d; dof]),
+            // the length is unknown without a robot, which is reported already
+            (None, None) if dof == 0 => return None,
+            (None, None) => {
+                fields.missing(key, &mut self.diags);
+                return None;
+            }
+        };
+        match &node.kind {
+            NodeKind::Seq(items) => {
+                if dof != 0 && items.len() != dof {
+                    let message = format!(
+                        "expected {dof} numbers (one per joint), found {}",
+                        items.len()
+                    );
+                    self.error(node.mark(), &path, message);
+                    return None;
+                }
+                let mut values = Vec::with_capacity(dof);
+                let mut ok = true;
+                for (i, item) in items.iter().enumerate() {
+                    let item_path = format!("{path}.{i}");
+                    match self.number_node(item, &item_path, what) {
+                        Some(v) if check(v) => values.push(v),
+                        Some(v) => {
+                            self.error(
+                                item.mark(),
+                                &item_path,
+                                format!("expected {what}, found {v}"),
+                            );
+                            ok = false;
+                        }
+                        None => ok = false,
+                    }
+                }
+                ok.then_some(values)
+            }
+            NodeKind::Scalar(_) => {
+                let what_all = format!("{what}, or a list of {dof} (one per joint)");
+                let v = self.number_node(node, &path, &what_all)?;
+                if !check(v) {
+                    self.error(node.mark(), &path, format!("expected {what}, found {v}"));
+                    return None;
+                }
+                Some(vec![v; dof])
+            }
+            NodeKind::Map(_) => {
+                let message = format!("expected {dof} numbers (one per joint), found a mapping");
+                self.error(node.mark(), &path, message);
+                None
+            }
+        }
+    }
+
+    fn experiment(
+        &mut self,
+        root: &Node,
+        default_name: &str,
+        robots: &[AvailableRobot<'_>],
+    ) -> Option<Experiment> {
+        let mut top = self.open(root, "", "an experiment", TOP_FIELDS)?;
+        let name = match top.given("name") {
+            Some(node) => self.text(node, "name", "a case-folder name"),
+            None => Some(default_name.to_string()),
+        };
+        let robot = self.robot(&mut top, robots);
+        // without a known robot (dof 0) lists of any length pass; everything else is still checked
+        let dof = robot.map_or(0, |r| r.dof);
+        let output = match top.given("output") {
+            Some(node) => self
+                .text(node, "output", "a folder path")
+                .map(PathBuf::from),
+            None => name.as_ref().map(|n| PathBuf::from("results").join(n)),
+        };
+        let seed = self.integer(&mut top, "seed", 1, 0);
+        let trials = self.integer(&mut top, "trials", 50, 0);
+        let (duration, dt, intervals) = self.sampling(&mut top);
+        let integrator = self.integrator(&mut top);
+        let uncertainty = self.uncertainty(&mut top, dof);
+        let trajectory = self.trajectory(&mut top, dof);
+        let (kp, kv) = self.feedback(&mut top, dof);
+        let learning = self.learning(&mut top, dof);
+        let pso = self.pso(&mut top, dof);
+        let cases = self.cases(&mut top, dof);
+        let error_bound = self.number(
+            &mut top,
+            "error_bound",
+            0.008,
+            "a positive error bound in rad (or m)",
+            |x| x > 0.0,
+        );
+        let divergence = self.divergence(&mut top);
+        self.finish(top);
+        Some(Experiment {
+            source: self.source.display().to_string(),
+            name: name?,
+            robot: robot?.name.to_string(),
+            dof,
+            output: output?,
+            seed: seed?,
+            trials: trials? as usize,
+            duration: duration?,
+            dt: dt?,
+            intervals: intervals?,
+            integrator: integrator?,
+            uncertainty: uncertainty?,
+            trajectory: trajectory?,
+            kp: kp?,
+            kv: kv?,
+            learning: learning?,
+            error_bound: error_bound?,
+            divergence: divergence?,
+            pso: pso?,
+            cases: cases?,
+        })
+    }
+
+    /// `duration`, `dt` and the number of sample intervals `N = T / dt`.
+    fn sampling(&mut self, top: &mut Fields<'_>) -> (Option<f64>, Option<f64>, Option<usize>) {
+        let positive = |x: f64| x > 0.0 && x.is_finite();
+        let duration = self.number(
+            top,
+            "duration",
+            5.0,
+            "a positive duration in seconds",
+            positive,
+        );
+        let dt = self.number(
+            top,
+            "dt",
+            0.001,
+            "a positive sample time in seconds",
+            positive,
+        );
+        let intervals = match (duration, dt) {
+            (Some(t), Some(dt)) => {
+                let n = (t / dt).round();
+                if n < 1.0 || (n * dt - t).abs() > 1e-9 * t {
+                    let mark = top.given("dt").map_or(top.mark(), Node::mark);
+                    let message = format!("duration {t} s is not a whole number of samples of {dt} s; pick a dt that divides it");
+                    self.error(mark, "dt", message);
+                    None
+                } else {
+                    Some(n as usize)
+                }
+            }
+            _ => None,
+        };
+        (duration, dt, intervals)
+    }
+
+    fn robot<'r>(
+        &mut self,
+        top: &mut Fields<'_>,
+        robots: &[AvailableRobot<'r>],
+    ) -> Option<AvailableRobot<'r>> {
+        let node = self.required(top, "robot")?;
+        let name = self.text(node, "robot", "a robot name")?;
+        let found = robots.iter().find(|r| r.name == name).copied();
+        if found.is_none() {
+            let names: Vec<&str> = robots.iter().map(|r| r.name).collect();
+            let available = if names.is_empty() {
+                "none".to_string()
+            } else {
+                join(&names)
+            };
+            let message = format!("unknown robot `{name}`; available robots: {available} (add a robot file to robots/ for another)");
+            self.error(node.mark(), "robot", message);
+        }
+        found
+    }
+
+    fn integrator(&mut self, top: &mut Fields<'_>) -> Option<IntegrationMethod> {
+        let Some(node) = top.given("integrator") else {
+            return Some(IntegrationMethod::Rk4 { substeps: 1 });
+        };
+        let mut fields = self.open(node, "integrator", "the integrator", INTEGRATOR_FIELDS)?;
+        let method = self.choice(&mut fields, "method", "rk4", &["rk4", "dopri5"]);
+        let result = match method? {
+            "rk4" => {
+                let only_dopri5 = "only used with `method: dopri5`; remove it or switch method";
+                for key in [
+                    "relative_tolerance",
+                    "absolute_tolerance",
+                    "max_steps_per_interval",
+                ] {
+                    self.unused(&mut fields, key, only_dopri5);
+                }
+                let substeps = self.integer(&mut fields, "substeps", 1, 1);
+                substeps.map(|s| IntegrationMethod::Rk4 {
+                    substeps: s as usize,
+                })
+            }
+            _ => {
+                let only_rk4 = "only used with `method: rk4`; remove it or switch method";
+                self.unused(&mut fields, "substeps", only_rk4);
+                self.dormand_prince(&mut fields)
+            }
+        };
+        self.finish(fields);
+        result
+    }
+
+    fn dormand_prince(&mut self, fields: &mut Fields<'_>) -> Option<IntegrationMethod> {
+        let d = DormandPrinceSettings::default();
+        let positive = |x: f64| x > 0.0 && x.is_finite();
+        let tolerance = "a positive tolerance";
+        let rtol = self.number(
+            fields,
+            "relative_tolerance",
+            d.relative_tolerance,
+            tolerance,
+            positive,
+        );
+        let atol = self.number(
+            fields,
+            "absolute_tolerance",
+            d.absolute_tolerance,
+            tolerance,
+            positive,
+        );
+        let steps = self.integer(
+            fields,
+            "max_steps_per_interval",
+            d.max_steps_per_interval as u64,
+            1,
+        );
+        Some(IntegrationMethod::DormandPrince(DormandPrinceSettings {
+            relative_tolerance: rtol?,
+            absolute_tolerance: atol?,
+            max_steps_per_interval: steps? as usize,
+        }))
+    }
+
+    fn uncertainty(&mut self, top: &mut Fields<'_>, dof: usize) -> Option<Uncertainty> {
+        let Some(node) = top.given("uncertainty") else {
+            return Some(Uncertainty {
+                mass_scale: vec![1.0; dof],
+                payload: None,
+            });
+        };
+        let mut fields = self.open(node, "uncertainty", "the uncertainty", UNCERTAINTY_FIELDS)?;
+        let positive = |x: f64| x > 0.0 && x.is_finite();
+        let mass_scale = self.vector(
+            &mut fields,
+            "mass_scale",
+            dof,
+            Some(1.0),
+            "a positive mass factor",
+            positive,
+        );
+        let payload = match fields.given("payload") {
+            None => Some(None),
+            Some(node) => self.payload(node),
+        };
+        self.finish(fields);
+        Some(Uncertainty {
+            mass_scale: mass_scale?,
+            payload: payload?,
+        })
+    }
+
+    fn payload(&mut self, node: &Node) -> Option<Option<Payload>> {
+        let mut p = self.open(node, "uncertainty.payload", "the payload", PAYLOAD_FIELDS)?;
+        let mass = self.number(&mut p, "mass", 0.0, "a payload mass >= 0 in kg", |x| {
+            x >= 0.0 && x.is_finite()
+        });
+        let position = self.vector(
+            &mut p,
+            "position",
+            3,
+            None,
+            "a coordinate in m",
+            f64::is_finite,
+        );
+        self.finish(p);
+        Some(Some(Payload {
+            mass: mass?,
+            position: position?.try_into().ok()?,
+        }))
+    }
+
+    fn trajectory(&mut self, top: &mut Fields<'_>, dof: usize) -> Option<TrajectorySpec> {
+        let node = self.required(top, "trajectory")?;
+        let mut fields = self.open(node, "trajectory", "the trajectory", TRAJECTORY_FIELDS)?;
+        let finite = f64::is_finite;
+        let mut joint_values = |reader: &mut Self, key: &str, default: Option<f64>, what: &str| {
+            reader.vector(&mut fields, key, dof, default, what, finite)
+        };
+        let start = joint_values(self, "start", Some(0.0), "a joint position");
+        let goal = joint_values(self, "goal", None, "a joint position");
+        let v0 = joint_values(self, "start_velocity", Some(0.0), "a joint velocity");
+        let vf = joint_values(self, "goal_velocity", Some(0.0), "a joint velocity");
+        let a0 = joint_values(
+            self,
+            "start_acceleration",
+            Some(0.0),
+            "a joint acceleration",
+        );
+        let af = joint_values(self, "goal_acceleration", Some(0.0), "a joint acceleration");
+        self.finish(fields);
+        Some(TrajectorySpec {
+            start: start?,
+            goal: goal?,
+            start_velocity: v0?,
+            goal_velocity: vf?,
+            start_acceleration: a0?,
+            goal_acceleration: af?,
+        })
+    }
+
+    fn feedback(
+        &mut self,
+        top: &mut Fields<'_>,
+        dof: usize,
+    ) -> (Option<Vec<f64>>, Option<Vec<f64>>) {
+        let gain = |x: f64| x >= 0.0 && x.is_finite();
+        let Some(node) = top.given("feedback") else {
+            return (Some(vec![10.0; dof]), Some(vec![6.3; dof]));
+        };
+        let Some(mut fields) = self.open(node, "feedback", "the feedback gains", FEEDBACK_FIELDS)
+        else {
+            return (None, None);
+        };
+        let kp = self.vector(&mut fields, "kp", dof, Some(10.0), "a gain >= 0", gain);
+        let kv = self.vector(&mut fields, "kv", dof, Some(6.3), "a gain >= 0", gain);
+        self.finish(fields);
+        (kp, kv)
+    }
+
+    fn learning(&mut self, top: &mut Fields<'_>, dof: usize) -> Option<LearningLaw> {
+        let Some(node) = top.given("learning") else {
+            return Some(LearningLaw::SignD);
+        };
+        let mut fields = self.open(node, "learning", "the learning law", LEARNING_FIELDS)?;
+        let law = self.choice(&mut fields, "law", "sign_d", &["sign_d", "d", "p", "pd"]);
+        if law.is_some_and(|law| law != "pd") {
+            let only_pd = "only used with `law: pd`; remove it or switch law";
+            self.unused(&mut fields, "proportional", only_pd);
+        }
+        let gain = |x: f64| x >= 0.0 && x.is_finite();
+        let result = match law? {
+            "sign_d" => Some(LearningLaw::SignD),
+            "d" => Some(LearningLaw::DType),
+            "p" => Some(LearningLaw::PType),
+            _ => self
+                .vector(&mut fields, "proportional", dof, None, "a gain >= 0", gain)
+                .map(|proportional| LearningLaw::PdType { proportional }),
+        };
+        self.finish(fields);
+        result
+    }
+
+    fn divergence(&mut self, top: &mut Fields<'_>) -> Option<DivergenceLimits> {
+        let (p, v) = (100.0, 1000.0);
+        let Some(node) = top.given("divergence") else {
+            return Some(DivergenceLimits {
+                max_position: p,
+                max_velocity: v,
+            });
+        };
+        let mut fields = self.open(
+            node,
+            "divergence",
+            "the divergence limits",
+            DIVERGENCE_FIELDS,
+        )?;
+        let positive = |x: f64| x > 0.0;
+        let max_position =
+            self.number(&mut fields, "max_position", p, "a positive limit", positive);
+        let max_velocity =
+            self.number(&mut fields, "max_velocity", v, "a positive limit", positive);
+        self.finish(fields);
+        Some(DivergenceLimits {
+            max_position: max_position?,
+            max_velocity: max_velocity?,
+        })
+    }
+
+    fn pso(&mut self, top: &mut Fields<'_>, dof: usize) -> Option<PsoSpec> {
+        let empty = Node {
+            kind: NodeKind::Map(Vec::new()),
+            pos: top.mark().pos,
+            source: top.mark().source,
+        };
+        let node = top.given("pso").unwrap_or(&empty);
+        let mut fields = self.open(node, "pso", "the swarm settings", PSO_FIELDS)?;
+        let swarm = self.swarm(&mut fields);
+        let (lower, upper) = self.gain_box(&mut fields, dof);
+        let weight = |x: f64| x >= 0.0 && x.is_finite();
+        let w_u = self.number(&mut fields, "w_u", 0.001, "a weight >= 0", weight);
+        let w_e = self.number(&mut fields, "w_e", 1.0, "a weight >= 0", weight);
+        let w_max = self.number(&mut fields, "w_max", 0.0, "a weight >= 0", weight);
+        self.finish(fields);
+        Some(PsoSpec {
+            swarm: swarm?,
+            lower: lower?,
+            upper: upper?,
+            weights: CostWeights {
+                input_change: w_u?,
+                error: w_e?,
+                max_error: w_max?,
+            },
+        })
+    }
+
+    fn swarm(&mut self, fields: &mut Fields<'_>) -> Option<SwarmSettings> {
+        let d = SwarmSettings::default();
+        let particles = self.integer(fields, "particles", d.particles as u64, 1);
+        let iterations = self.integer(fields, "iterations", d.iterations as u64, 0);
+        let finite = |x: f64| x.is_finite();
+        let inertia = self.number(
+            fields,
+            "inertia",
+            d.inertia,
+            "a finite inertia weight",
+            finite,
+        );
+        let coefficient = "a finite acceleration coefficient";
+        let c1 = self.number(fields, "c1", d.cognitive, coefficient, finite);
+        let c2 = self.number(fields, "c2", d.social, coefficient, finite);
+        let topology = self.choice(fields, "topology", "gbest", &["gbest", "lbest"]);
+        Some(SwarmSettings {
+            particles: particles? as usize,
+            iterations: iterations? as usize,
+            inertia: inertia?,
+            cognitive: c1?,
+            social: c2?,
+            topology: if topology? == "gbest" {
+                Topology::Global
+            } else {
+                Topology::Ring
+            },
+        })
+    }
+
+    /// The swarm's box of learning gains, `lower` and `upper` (the paper's box is the
+    /// default for three joints).
+    fn gain_box(
+        &mut self,
+        fields: &mut Fields<'_>,
+        dof: usize,
+    ) -> (Option<Vec<f64>>, Option<Vec<f64>>) {
+        let paper_upper = [1.0, 0.5, 0.3];
+        let gain = |x: f64| x >= 0.0 && x.is_finite();
+        let lower = self.vector(fields, "lower", dof, Some(0.0), "a gain bound >= 0", gain);
+        let upper = match fields.given("upper") {
+            None if dof == 3 => Some(paper_upper.to_vec()),
+            _ => self.vector(fields, "upper", dof, None, "a gain bound >= 0", gain),
+        };
+        if let (Some(l), Some(u)) = (&lower, &upper) {
+            for i in 0..dof {
+                if l[i] > u[i] {
+                    let mark = fields.given("upper").map_or(fields.mark(), Node::mark);
+                    let message = format!("upper bound {} is below the lower bound {}", u[i], l[i]);
+                    self.error(mark, &format!("pso.upper.{i}"), message);
+                }
+            }
+        }
+        (lower, upper)
+    }
+
+    fn cases(&mut self, top: &mut Fields<'_>, dof: usize) -> Option<Vec<CaseSpec>> {
+        let node = self.required(top, "cases")?;
+        let NodeKind::Seq(items) = &node.kind else {
+            let message = format!("expected a list of cases, found {}", describe(node));
+            self.error(node.mark(), "cases", message);
+            return None;
+        };
+        if items.is_empty() {
+            self.error(node.mark(), "cases", "expected at least one case");
+            return None;
+        }
+        let mut cases = Vec::new();
+        let mut ok = true;
+        for (index, item) in items.iter().enumerate() {
+            match self.case(item, index, dof) {
+                Some(case) => {
+                    if cases.iter().any(|c: &CaseSpec| c.name == case.name) {
+                        let message = format!(
+                            "duplicate case name `{}`; case names must differ",
+                            case.name
+                        );
+                        self.error(item.mark(), &format!("cases.{index}.name"), message);
+                        ok = false;
+                    }
+                    cases.push(case);
+                }
+                None => ok = false,
+            }
+        }
+        ok.then_some(cases)
+    }
+
+    fn case(&mut self, node: &Node, index: usize, dof: usize) -> Option<CaseSpec> {
+        let path = format!("cases.{index}");
+        let mut fields = self.open(node, &path, "a case", CASE_FIELDS)?;
+        let name = self.required(&mut fields, "name");
+        let name = name.and_then(|n| self.text(n, &format!("{path}.name"), "a case name"));
+        if let Some(n) = &name {
+            let valid = |c: char| c.is_ascii_alphanumeric() || c == '_' || c == '-';
+            if n.is_empty() || !n.chars().all(valid) {
+                let mark = fields.given("name").map_or(fields.mark(), Node::mark);
+                let message =
+                    format!("`{n}` must be letters, digits, `_` or `-` (it names output files)");
+                self.error(mark, &format!("{path}.name"), message);
+            }
+        }
+        let schedule = self
+            .required(&mut fields, "schedule")
+            .and_then(|_| self.choice(&mut fields, "schedule", "pso", &["pso", "constant"]));
+        let schedule = match schedule {
+            Some("constant") => {
+                let gain = |x: f64| x >= 0.0 && x.is_finite();
+                self.vector(
+                    &mut fields,
+                    "gains",
+                    dof,
+                    None,
+                    "a learning gain >= 0",
+                    gain,
+                )
+                .map(|gains| GainSchedule::Constant { gains })
+            }
+            Some(_) => {
+                let only_constant =
+                    "only used with `schedule: constant` (the swarm picks the gains)";
+                self.unused(&mut fields, "gains", only_constant);
+                Some(GainSchedule::Pso)
+            }
+            None => None,
+        };
+        self.finish(fields);
+        Some(CaseSpec {
+            name: name?,
+            schedule: schedule?,
+        })
+    }
+}

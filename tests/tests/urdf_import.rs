@@ -1,0 +1,429 @@
+//! URDF import verified against Newton–Euler computed directly on the URDF's
+//! own frames (issue 5): for every valid fixture, on random states, the mass
+//! matrix, velocity terms, gravity force and inverse dynamics of the imported
+//! robot agree with the URDF's to 1e-9.
+
+mod urdf_reference;
+
+use model_gen::derive::{derive, DeriveOptions};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use robot::model::{JointKind, Robot};
+use robot::urdf::{import_urdf_file, ImportOptions, ImportedRobot};
+use urdf_reference::{assert_close, fixture, max_relative_difference, Tree};
+
+const TOLERANCE: f64 = 1e-9;
+const STATES: usize = 25;
+
+struct Case {
+    file: &'static str,
+    base: Option<&'static str>,
+    tip: Option<&'static str>,
+    /// The URDF base link the reference starts from.
+    reference_base: &'static str,
+    chain: &'static [&'static str],
+    /// rotor_inertia * gear_ratio^2 as written in the fixture's transmissions.
+    armature: &'static [(&'static str, f64)],
+}
+
+const CASES: &[Case] = &[
+    Case {
+        file: "serial_rpy.urdf",
+        base: None,
+        tip: None,
+        reference_base: "world",
+        chain: &["shoulder_yaw", "shoulder_pitch", "elbow"],
+        armature: &[],
+    },
+    Case {
+        file: "gantry_fixed_links.urdf",
+        base: None,
+        tip: None,
+        reference_base: "base_link",
+        chain: &["rail", "turret", "extend", "wrist"],
+        armature: &[("turret", 0.02 * 5.0 * 5.0), ("rail", 0.3)],
+    },
+    Case {
+        file: "branching_tree.urdf",
+        base: None,
+        tip: Some("left_fore"),
+        reference_base: "base",
+        chain: &["torso_yaw", "left_shoulder", "left_elbow"],
+        armature: &[],
+    },
+    Case {
+        file: "branching_tree.urdf",
+        base: None,
+        tip: Some("right_fore"),
+        reference_base: "base",
+        chain: &["torso_yaw", "right_shoulder", "right_slide"],
+        armature: &[],
+    },
+    Case {
+        file: "branching_tree.urdf",
+        base: Some("torso"),
+        tip: Some("left_tool"),
+        reference_base: "torso",
+        chain: &["left_shoulder", "left_elbow"],
+        armature: &[],
+    },
+];
+
+fn import(case: &Case) -> ImportedRobot {
+    let options = ImportOptions {
+        base: case.base.map(str::to_string),
+        tip: case.tip.map(str::to_string),
+        ..ImportOptions::default()
+    };
+    import_urdf_file(&fixture(case.file), &options).unwrap_or_else(|e| panic!("{}: {e}", case.file))
+}
+
+fn reference(case: &Case) -> Tree {
+    let urdf = urdf_rs::read_file(fixture(case.file)).unwrap();
+    Tree::from_urdf(&urdf, case.reference_base, case.chain, case.armature)
+}
+
+/// Random states, revolute angles over a full turn, prismatic within +-0.5 m.
+fn random_states(robot: &Robot, seed: u64) -> Vec<(Vec<f64>, Vec<f64>, Vec<f64>)> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    (0..STATES)
+        .map(|_| {
+            let q = robot
+                .links
+                .iter()
+                .map(|l| match l.joint.kind {
+                    JointKind::Revolute => {
+                        rng.random_range(-std::f64::consts::PI..std::f64::consts::PI)
+                    }
+                    JointKind::Prismatic => rng.random_range(-0.5..0.5),
+                })
+                .collect();
+            let qd = (0..robot.dof())
+                .map(|_| rng.random_range(-2.0..2.0))
+                .collect();
+            let qdd = (0..robot.dof())
+                .map(|_| rng.random_range(-3.0..3.0))
+                .collect();
+            (q, qd, qdd)
+        })
+        .collect()
+}
+
+/// The imported model, evaluated by model-gen's derivation (the Rodrigues
+/// approach, interpreted), against Newton–Euler on the URDF's own frames.
+#[test]
+fn imported_dynamics_match_newton_euler_on_the_urdf_frames() {
+    for (c, case) in CASES.iter().enumerate() {
+        let imported = import(case);
+        assert_eq!(imported.joint_names, case.chain, "{}", case.file);
+        let urdf = reference(case);
+        let derivation = derive(&imported.robot, &DeriveOptions::default());
+        let params = imported.robot.nominal_params();
+        let mut worst = 0.0f64;
+        for (q, qd, qdd) in random_states(&imported.robot, 100 + c as u64) {
+            let what =
+                |name: &str| format!("{} (tip {:?}) {name} at q = {q:?}", case.file, case.tip);
+            let e = derivation.evaluate(&params, &q, &qd, &qdd, &[]);
+            let m_ref = urdf.mass_matrix(&q);
+            let m: Vec<f64> = (0..q.len())
+                .flat_map(|col| e.mass_matrix.iter().map(move |row| row[col]))
+                .collect();
+            assert_close(&what("a(q)"), &m, m_ref.as_slice(), TOLERANCE);
+            let k_ref = urdf.coriolis_centrifugal(&q, &qd);
+            let k_from_christoffel: Vec<f64> = (0..q.len())
+                .map(|c| {
+                    let mut sum = 0.0;
+                    for a in 0..q.len() {
+                        for b in 0..q.len() {
+                            sum += e.christoffel[a][b][c] * qd[a] * qd[b];
+                        }
+                    }
+                    sum
+                })
+                .collect();
+            assert_close(
+                &what("K"),
+                &e.coriolis_centrifugal,
+                k_ref.as_slice(),
+                TOLERANCE,
+            );
+            assert_close(
+                &what("sum Gamma qd qd"),
+                &k_from_christoffel,
+                k_ref.as_slice(),
+                TOLERANCE,
+            );
+            let g_ref = urdf.gravity_force(&q);
+            assert_close(&what("Qg"), &e.gravity, g_ref.as_slice(), TOLERANCE);
+            let tau_ref = urdf.inverse_dynamics(&q, &qd, &qdd, true);
+            assert_close(
+                &what("Qu"),
+                &e.inverse_dynamics,
+                tau_ref.as_slice(),
+                TOLERANCE,
+            );
+            let t_ref = urdf.kinetic_energy(&q, &qd);
+            assert_close(&what("T"), &[e.kinetic_energy], &[t_ref], TOLERANCE);
+            worst = worst
+                .max(max_relative_difference(&m, m_ref.as_slice()))
+                .max(max_relative_difference(
+                    &e.coriolis_centrifugal,
+                    k_ref.as_slice(),
+                ))
+                .max(max_relative_difference(
+                    &k_from_christoffel,
+                    k_ref.as_slice(),
+                ))
+                .max(max_relative_difference(&e.gravity, g_ref.as_slice()))
+                .max(max_relative_difference(
+                    &e.inverse_dynamics,
+                    tau_ref.as_slice(),
+                ));
+        }
+        eprintln!(
+            "{} tip {:?}: model-gen vs URDF Newton-Euler, worst relative difference {worst:e}",
+            case.file, case.tip
+        );
+    }
+}
+
+/// The same comparison with the imported model evaluated by Newton–Euler over
+/// its own world-aligned frames (independent of model-gen's derivation).
+#[test]
+fn imported_frames_match_newton_euler_on_the_urdf_frames() {
+    for (c, case) in CASES.iter().enumerate() {
+        let imported = import(case);
+        let urdf = reference(case);
+        let model = Tree::from_robot(&imported.robot);
+        let mut worst = 0.0f64;
+        for (q, qd, qdd) in random_states(&imported.robot, 100 + c as u64) {
+            let what =
+                |name: &str| format!("{} (tip {:?}) {name} at q = {q:?}", case.file, case.tip);
+            let m_ref = urdf.mass_matrix(&q);
+            let m = model.mass_matrix(&q);
+            assert_close(
+                &what("mass matrix"),
+                m.as_slice(),
+                m_ref.as_slice(),
+                TOLERANCE,
+            );
+            let k_ref = urdf.coriolis_centrifugal(&q, &qd);
+            let k = model.coriolis_centrifugal(&q, &qd);
+            assert_close(&what("K"), k.as_slice(), k_ref.as_slice(), TOLERANCE);
+            let g_ref = urdf.gravity_force(&q);
+            let g = model.gravity_force(&q);
+            assert_close(&what("Qg"), g.as_slice(), g_ref.as_slice(), TOLERANCE);
+            let tau_ref = urdf.inverse_dynamics(&q, &qd, &qdd, true);
+            let tau = model.inverse_dynamics(&q, &qd, &qdd, true);
+            assert_close(&what("Qu"), tau.as_slice(), tau_ref.as_slice(), TOLERANCE);
+            worst = worst
+                .max(max_relative_difference(m.as_slice(), m_ref.as_slice()))
+                .max(max_relative_difference(k.as_slice(), k_ref.as_slice()))
+                .max(max_relative_difference(g.as_slice(), g_ref.as_slice()))
+                .max(max_relative_difference(tau.as_slice(), tau_ref.as_slice()));
+        }
+        eprintln!(
+            "{} tip {:?}: converted frames vs URDF frames, worst relative difference {worst:e}",
+            case.file, case.tip
+        );
+    }
+}
+
+/// The reference itself obeys mechanics: `qd^T a qd = 2 T` from link
+/// velocities, `Qg = -dV/dq`, and `K = (da/dt) qd - 1/2 d(qd^T a qd)/dq`
+/// (central differences), on the URDF trees.
+#[test]
+fn the_reference_obeys_energy_identities() {
+    let h = 1e-5;
+    for (c, case) in CASES.iter().enumerate() {
+        let imported = import(case);
+        let tree = reference(case);
+        let n = tree.dof;
+        for (q, qd, _) in random_states(&imported.robot, 200 + c as u64)
+            .into_iter()
+            .take(5)
+        {
+            let m = tree.mass_matrix(&q);
+            let qd_vec = nalgebra::DVector::from_vec(qd.clone());
+            let two_t = (qd_vec.transpose() * &m * &qd_vec)[0];
+            let t = tree.kinetic_energy(&q, &qd);
+            assert!(
+                (two_t - 2.0 * t).abs() < 1e-11 * t.abs().max(1.0),
+                "{}: {two_t} vs 2 T = {}",
+                case.file,
+                2.0 * t
+            );
+            assert!((&m - m.transpose()).abs().max() < 1e-12);
+
+            let shifted = |k: usize, d: f64| {
+                let mut p = q.clone();
+                p[k] += d;
+                p
+            };
+            let g = tree.gravity_force(&q);
+            let k_terms = tree.coriolis_centrifugal(&q, &qd);
+            for k in 0..n {
+                let dv = (tree.potential_energy(&shifted(k, h))
+                    - tree.potential_energy(&shifted(k, -h)))
+                    / (2.0 * h);
+                assert!(
+                    (g[k] + dv).abs() < 1e-6 * dv.abs().max(1.0),
+                    "{}: Qg[{k}] = {} vs -dV/dq = {}",
+                    case.file,
+                    g[k],
+                    -dv
+                );
+            }
+            // (da/dt) qd along qd, and the gradient of qd^T a qd.
+            let q_plus: Vec<f64> = q.iter().zip(&qd).map(|(a, b)| a + h * b).collect();
+            let q_minus: Vec<f64> = q.iter().zip(&qd).map(|(a, b)| a - h * b).collect();
+            let m_dot = (tree.mass_matrix(&q_plus) - tree.mass_matrix(&q_minus)) / (2.0 * h);
+            let first = &m_dot * &qd_vec;
+            for k in 0..n {
+                let quad = |p: &[f64]| {
+                    let mm = tree.mass_matrix(p);
+                    (qd_vec.transpose() * mm * &qd_vec)[0]
+                };
+                let grad = (quad(&shifted(k, h)) - quad(&shifted(k, -h))) / (2.0 * h);
+                let expected = first[k] - 0.5 * grad;
+                assert!(
+                    (k_terms[k] - expected).abs() < 1e-6 * expected.abs().max(1.0),
+                    "{}: K[{k}] = {} vs {expected}",
+                    case.file,
+                    k_terms[k]
+                );
+            }
+        }
+    }
+}
+
+fn rotation(xyz: [f64; 3], rpy: [f64; 3]) -> nalgebra::Matrix4<f64> {
+    urdf_reference::urdf_origin(xyz, rpy)
+}
+
+#[test]
+fn serial_fixture_converts_frames_into_base_axes() {
+    let imported = import(&CASES[0]);
+    let robot = &imported.robot;
+    assert_eq!(robot.name, "serial_rpy_arm");
+    assert_eq!(imported.base, "world");
+    assert_eq!(imported.tip, "forearm");
+    assert_eq!(robot.gravity, [0.0, 0.0, -9.81]);
+    let names: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
+    assert_eq!(names, ["shoulder", "upper_arm", "forearm"]);
+    // The fixed base (7.5 kg base_link) is dropped; the moving masses are kept.
+    let masses: Vec<f64> = robot.links.iter().map(|l| l.body.mass).collect();
+    assert_eq!(masses, [3.2, 2.4, 1.3]);
+    // O_1 is the shoulder frame's origin, shifted by the fixed world_to_base joint.
+    let t_base = rotation([0.1, -0.2, 0.3], [0.1, 0.2, -0.3]);
+    let t1 = t_base * rotation([0.0, 0.0, 0.12], [0.0, 0.0, 0.7]);
+    let t2 = t1 * rotation([0.05, 0.0, 0.2], [std::f64::consts::FRAC_PI_2, 0.3, 0.0]);
+    let o1 = t1.fixed_view::<3, 1>(0, 3).into_owned();
+    let o2 = t2.fixed_view::<3, 1>(0, 3).into_owned();
+    assert_close("rho_11", &robot.links[0].joint.origin, o1.as_slice(), 1e-15);
+    assert_close(
+        "rho_22",
+        &robot.links[1].joint.origin,
+        (o2 - o1).as_slice(),
+        1e-15,
+    );
+    // e_2: (0, 0.6, 0.8) in the upper_arm frame, rotated into base axes.
+    let e2 = t2.fixed_view::<3, 3>(0, 0) * nalgebra::Vector3::new(0.0, 0.6, 0.8);
+    assert_close("e_2", &robot.links[1].joint.axis, e2.as_slice(), 1e-15);
+    // Non-unit axis (1, 1, 0) is normalised.
+    let e3 = robot.links[2].joint.axis;
+    assert!((e3.iter().map(|x| x * x).sum::<f64>() - 1.0).abs() < 1e-15);
+    // Limits are kept as written.
+    let limits = &robot.links[1].joint.limits;
+    assert_eq!(
+        (limits.lower, limits.upper, limits.velocity, limits.effort),
+        (Some(-1.9), Some(1.7), Some(2.4), Some(60.0))
+    );
+    // The inertia tensor is rotated, not just copied: rotating back recovers the URDF's.
+    let r = t1.fixed_view::<3, 3>(0, 0)
+        * *nalgebra::Rotation3::from_euler_angles(0.3, -0.2, 0.5).matrix();
+    let j = robot.links[0].body.inertia;
+    let j_world = nalgebra::Matrix3::from_fn(|a, b| j[a][b]);
+    let local = r.transpose() * j_world * r;
+    let expected =
+        nalgebra::Matrix3::new(0.05, 0.004, -0.003, 0.004, 0.06, 0.002, -0.003, 0.002, 0.04);
+    assert!((local - expected).abs().max() < 1e-15, "{local}");
+}
+
+#[test]
+fn fixed_links_merge_and_armature_and_limits_are_read() {
+    let imported = import(&CASES[1]);
+    let robot = &imported.robot;
+    assert_eq!(imported.tip, "wrist_link");
+    let names: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
+    assert_eq!(names, ["carriage", "turret_link", "boom", "wrist_link"]);
+    let kinds: Vec<JointKind> = robot.links.iter().map(|l| l.joint.kind).collect();
+    assert_eq!(
+        kinds,
+        [
+            JointKind::Prismatic,
+            JointKind::Revolute,
+            JointKind::Prismatic,
+            JointKind::Revolute
+        ]
+    );
+    // carriage + column; turret_link + massless bracket + boom_mount.
+    let masses: Vec<f64> = robot.links.iter().map(|l| l.body.mass).collect();
+    assert_close("masses", &masses, &[6.0 + 2.5, 1.8 + 0.5, 0.9, 0.4], 1e-15);
+    let armature: Vec<f64> = robot.links.iter().map(|l| l.armature).collect();
+    assert_eq!(armature, [0.3, 0.5, 0.0, 0.0]);
+    // Continuous: no position limits, velocity and effort kept.
+    let turret = &robot.links[1].joint.limits;
+    assert_eq!(
+        (turret.lower, turret.upper, turret.velocity, turret.effort),
+        (None, None, Some(3.0), Some(30.0))
+    );
+    let extend = &robot.links[2].joint.limits;
+    assert_eq!(
+        (extend.lower, extend.upper, extend.velocity, extend.effort),
+        (Some(0.0), Some(0.4), Some(0.5), Some(50.0))
+    );
+    // The merged centre of mass is the mass-weighted mean of the parts, in base axes.
+    let t_carriage = rotation([0.2, 0.0, 0.1], [0.0, 0.0, 0.4]);
+    let c_carriage = t_carriage * nalgebra::Vector4::new(0.02, -0.01, 0.03, 1.0);
+    let t_column = t_carriage * rotation([0.0, 0.05, 0.1], [0.2, 0.0, 0.0]);
+    let c_column = t_column * nalgebra::Vector4::new(0.0, 0.0, 0.2, 1.0);
+    let com = (6.0 * c_carriage + 2.5 * c_column) / 8.5;
+    let o1 = t_carriage.fixed_view::<3, 1>(0, 3).into_owned();
+    let rho1 = com.fixed_rows::<3>(0).into_owned() - o1;
+    assert_close("rho_1", &robot.links[0].body.com, rho1.as_slice(), 1e-15);
+}
+
+#[test]
+fn off_chain_branches_are_held_and_reported() {
+    let imported = import(&CASES[2]);
+    let robot = &imported.robot;
+    // torso + head + the whole right arm (held at q = 0); left_fore + left_tool.
+    let masses: Vec<f64> = robot.links.iter().map(|l| l.body.mass).collect();
+    assert_close(
+        "masses",
+        &masses,
+        &[10.0 + 1.5 + 2.0 + 0.8, 2.2, 1.1 + 0.3],
+        1e-15,
+    );
+    let notes = imported.notes.join("\n");
+    assert!(
+        notes.contains("joint `right_shoulder` is not on the chain from `base` to `left_fore`: it is held at its zero position and link `right_upper` is merged into the body of `torso`"),
+        "{notes}"
+    );
+    assert!(
+        notes.contains("joint `right_slide` is not on the chain"),
+        "{notes}"
+    );
+    // With --base torso, the torso and everything on it is fixed base.
+    let from_torso = import(&CASES[4]);
+    assert_eq!(from_torso.robot.dof(), 2);
+    assert!(
+        from_torso
+            .notes
+            .iter()
+            .any(|n| n.contains("`torso`") && n.contains("fixed base")),
+        "{:?}",
+        from_torso.notes
+    );
+}
