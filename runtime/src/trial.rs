@@ -293,9 +293,7 @@ impl<R: RobotModel<N>, S: Lanes, const N: usize> BatchSimulator<R, S, N> {
         active[..used].fill(true);
         let mut diverged_at: [Option<usize>; MAX_LANES] = [None; MAX_LANES];
         let mut any_frozen = false;
-        let mut sum_du2 = [S::zero(); N];
-        let mut sum_e2 = [S::zero(); N];
-        let mut max_e = [S::zero(); N];
+        let mut cost = CostSums::<S, N>::new();
 
         for (j, input) in inputs.samples.iter().enumerate() {
             let q_desired = input.q_desired.map(S::from_f64);
@@ -319,12 +317,7 @@ impl<R: RobotModel<N>, S: Lanes, const N: usize> BatchSimulator<R, S, N> {
             // sin/cos of q_j, shared by the controller and the plant's first stage
             let trig = R::joint_trig(&q);
             let torque = feedback_linearisation::<R, S, N>(&self.nominal, &trig, &q, &qd, &u);
-            for i in 0..N {
-                let du = u[i] - S::from_f64(input.u_previous[i]);
-                sum_du2[i] += du * du;
-                sum_e2[i] += e[i] * e[i];
-                max_e[i] = Lanes::max(max_e[i], Lanes::abs(e[i]));
-            }
+            cost.add_sample(&u, &input.u_previous, &e);
             if Rec::ACTIVE {
                 let lane0_diverged = !active[0];
                 let masked = |x: &[S; N]| {
@@ -392,14 +385,55 @@ impl<R: RobotModel<N>, S: Lanes, const N: usize> BatchSimulator<R, S, N> {
             }
         }
 
-        let du2 = sum_du2.map(S::to_lanes);
-        let e2 = sum_e2.map(S::to_lanes);
-        let emax = max_e.map(S::to_lanes);
+        cost.outcomes(&diverged_at[..used], settings)
+    }
+}
+
+/// The running sums of the cost `J`, per joint and lane, over the samples
+/// simulated so far: `sum_j (u_ij - u_ij^{k-1})^2`, `sum_j e_ij^2` and
+/// `max_j |e_ij|`.
+struct CostSums<S, const N: usize> {
+    input_change: [S; N],
+    squared_error: [S; N],
+    max_abs_error: [S; N],
+}
+
+impl<S: Lanes, const N: usize> CostSums<S, N> {
+    fn new() -> Self {
+        CostSums {
+            input_change: [S::zero(); N],
+            squared_error: [S::zero(); N],
+            max_abs_error: [S::zero(); N],
+        }
+    }
+
+    /// Adds one sample: its input `u`, the previous trial's input at the same
+    /// sample and its tracking error `e`.
+    #[inline(always)]
+    fn add_sample(&mut self, u: &[S; N], u_previous: &[f64; N], e: &[S; N]) {
+        for i in 0..N {
+            let du = u[i] - S::from_f64(u_previous[i]);
+            self.input_change[i] += du * du;
+            self.squared_error[i] += e[i] * e[i];
+            self.max_abs_error[i] = Lanes::max(self.max_abs_error[i], Lanes::abs(e[i]));
+        }
+    }
+
+    /// The outcome of each lane in `diverged_at` (where that lane diverged, if
+    /// it did): `J = dt (w_u sum_u + w_e sum_e) + w_max max |e|`, or `+inf` for
+    /// a diverged lane, and the error statistics over the samples it counted.
+    fn outcomes(
+        &self,
+        diverged_at: &[Option<usize>],
+        settings: &TrialSettings<N>,
+    ) -> [LaneOutcome<N>; MAX_LANES] {
+        let du2 = self.input_change.map(S::to_lanes);
+        let e2 = self.squared_error.map(S::to_lanes);
+        let emax = self.max_abs_error.map(S::to_lanes);
         let w = &settings.weights;
         let mut out = [LaneOutcome::default(); MAX_LANES];
-        for lane in 0..used {
-            let counted = diverged_at[lane].unwrap_or(settings.samples());
-            let o = &mut out[lane];
+        for (lane, (o, &diverged_at)) in out.iter_mut().zip(diverged_at).enumerate() {
+            let counted = diverged_at.unwrap_or(settings.samples());
             let (mut sum_u, mut sum_e, mut worst) = (0.0, 0.0, 0.0f64);
             for i in 0..N {
                 sum_u += du2[i][lane];
@@ -408,12 +442,12 @@ impl<R: RobotModel<N>, S: Lanes, const N: usize> BatchSimulator<R, S, N> {
                 o.max_abs_error[i] = emax[i][lane];
                 o.rms_error[i] = (e2[i][lane] / counted as f64).sqrt();
             }
-            o.diverged = diverged_at[lane].is_some();
-            o.diverged_at = diverged_at[lane];
+            o.diverged = diverged_at.is_some();
+            o.diverged_at = diverged_at;
             o.cost = if o.diverged {
                 f64::INFINITY
             } else {
-                dt * (w.input_change * sum_u + w.error * sum_e) + w.max_error * worst
+                settings.dt() * (w.input_change * sum_u + w.error * sum_e) + w.max_error * worst
             };
         }
         out
