@@ -289,25 +289,13 @@ impl<R: RobotModel<N>, S: Lanes, const N: usize> BatchSimulator<R, S, N> {
         let mut qd = inputs.initial_qd.map(S::from_f64);
         let mut integrator = ZeroOrderHoldIntegrator::new(settings.method, dt);
 
-        let mut active = [false; MAX_LANES];
-        active[..used].fill(true);
-        let mut diverged_at: [Option<usize>; MAX_LANES] = [None; MAX_LANES];
-        let mut any_frozen = false;
+        let mut divergence = LaneDivergence::new(used);
         let mut cost = CostSums::<S, N>::new();
 
         for (j, input) in inputs.samples.iter().enumerate() {
             let q_desired = input.q_desired.map(S::from_f64);
             let qd_desired = input.qd_desired.map(S::from_f64);
-            if any_frozen {
-                freeze_diverged_lanes(
-                    &mut q,
-                    &mut qd,
-                    &input.q_desired,
-                    &input.qd_desired,
-                    &active,
-                    used,
-                );
-            }
+            divergence.freeze_diverged_lanes(&mut q, &mut qd, input);
             let e: [S; N] = std::array::from_fn(|i| q_desired[i] - q[i]);
             let ed: [S; N] = std::array::from_fn(|i| qd_desired[i] - qd[i]);
             let uff: [S; N] = std::array::from_fn(|i| {
@@ -319,7 +307,7 @@ impl<R: RobotModel<N>, S: Lanes, const N: usize> BatchSimulator<R, S, N> {
             let torque = feedback_linearisation::<R, S, N>(&self.nominal, &trig, &q, &qd, &u);
             cost.add_sample(&u, &input.u_previous, &e);
             if Rec::ACTIVE {
-                let lane0_diverged = !active[0];
+                let lane0_diverged = divergence.has_diverged(0);
                 let masked = |x: &[S; N]| {
                     if lane0_diverged {
                         [f64::NAN; N]
@@ -347,45 +335,56 @@ impl<R: RobotModel<N>, S: Lanes, const N: usize> BatchSimulator<R, S, N> {
                 break;
             }
             let failed = integrator
-                .advance_with_trig::<R, S, N>(&self.plant, &trig, &mut q, &mut qd, &torque, &active)
+                .advance_with_trig::<R, S, N>(
+                    &self.plant,
+                    &trig,
+                    &mut q,
+                    &mut qd,
+                    &torque,
+                    divergence.active(),
+                )
                 .is_err();
-            let newly = out_of_bounds(&q, &qd, &settings.limits, failed);
-            for lane in 0..used {
-                if active[lane] && newly[lane] {
-                    active[lane] = false;
-                    diverged_at[lane] = Some(j + 1);
-                    any_frozen = true;
-                }
-            }
-            if any_frozen && !active[..used].iter().any(|&a| a) {
-                // record the remaining samples as diverged
+            divergence.mark(&out_of_bounds(&q, &qd, &settings.limits, failed), j + 1);
+            if divergence.all_diverged() {
                 if Rec::ACTIVE {
-                    for (rest, input) in inputs.samples.iter().enumerate().skip(j + 1) {
-                        let uff = std::array::from_fn(|i| {
-                            input.uff_base[i] + gains[0][i] * input.direction[i]
-                        });
-                        recorder.record(
-                            rest,
-                            &RecordedSample {
-                                t: settings.time(rest),
-                                q_desired: input.q_desired,
-                                qd_desired: input.qd_desired,
-                                q: [f64::NAN; N],
-                                qd: [f64::NAN; N],
-                                e: [f64::NAN; N],
-                                ed: [f64::NAN; N],
-                                u: uff,
-                                u_ff: uff,
-                                torque: [f64::NAN; N],
-                            },
-                        );
-                    }
+                    record_diverged_tail(recorder, settings, &inputs.samples, j + 1, &gains[0]);
                 }
                 break;
             }
         }
 
-        cost.outcomes(&diverged_at[..used], settings)
+        cost.outcomes(divergence.diverged_at(), settings)
+    }
+}
+
+/// Records samples `first..` of a trial that stopped early because every lane
+/// had diverged: lane 0 has no state, errors or torque from then on (NaN), and
+/// its input is the feed-forward `uff = base + M direction` alone.
+#[cold]
+fn record_diverged_tail<Rec: Recorder<N>, const N: usize>(
+    recorder: &mut Rec,
+    settings: &TrialSettings<N>,
+    samples: &[SampleInput<N>],
+    first: usize,
+    gain: &[f64; N],
+) {
+    for (j, input) in samples.iter().enumerate().skip(first) {
+        let uff = std::array::from_fn(|i| input.uff_base[i] + gain[i] * input.direction[i]);
+        recorder.record(
+            j,
+            &RecordedSample {
+                t: settings.time(j),
+                q_desired: input.q_desired,
+                qd_desired: input.qd_desired,
+                q: [f64::NAN; N],
+                qd: [f64::NAN; N],
+                e: [f64::NAN; N],
+                ed: [f64::NAN; N],
+                u: uff,
+                u_ff: uff,
+                torque: [f64::NAN; N],
+            },
+        );
     }
 }
 
@@ -483,28 +482,93 @@ fn out_of_bounds<S: Lanes, const N: usize>(
     bad
 }
 
-/// Puts the desired state into every diverged lane, so its (ignored) values
-/// stay finite and its errors are zero from then on.
-#[cold]
-fn freeze_diverged_lanes<S: Lanes, const N: usize>(
-    q: &mut [S; N],
-    qd: &mut [S; N],
-    q_desired: &[f64; N],
-    qd_desired: &[f64; N],
-    active: &[bool; MAX_LANES],
+/// Which lanes of a batch are still running, and the sample at which each of
+/// the others diverged. From its divergence on, a lane is held at the desired
+/// state (its ignored values stay finite, its errors zero) and costs `+inf`.
+struct LaneDivergence {
+    /// Lanes `0..used` carry a gain; the padding lanes after them repeat lane 0.
     used: usize,
-) {
-    for i in 0..N {
-        let (mut position, mut velocity) = (q[i].to_lanes(), qd[i].to_lanes());
-        for lane in 0..S::LANES {
-            // padding lanes (>= used) copy lane 0's gain; freeze them with it
-            let source = if lane < used { lane } else { 0 };
-            if !active[source] {
-                position[lane] = q_desired[i];
-                velocity[lane] = qd_desired[i];
+    active: [bool; MAX_LANES],
+    diverged_at: [Option<usize>; MAX_LANES],
+    any_diverged: bool,
+}
+
+impl LaneDivergence {
+    fn new(used: usize) -> Self {
+        let mut active = [false; MAX_LANES];
+        active[..used].fill(true);
+        LaneDivergence {
+            used,
+            active,
+            diverged_at: [None; MAX_LANES],
+            any_diverged: false,
+        }
+    }
+
+    /// Per lane, whether it is still simulated (false for the padding lanes).
+    fn active(&self) -> &[bool; MAX_LANES] {
+        &self.active
+    }
+
+    fn has_diverged(&self, lane: usize) -> bool {
+        !self.active[lane]
+    }
+
+    /// Where each of lanes `0..used` diverged, if it did.
+    fn diverged_at(&self) -> &[Option<usize>] {
+        &self.diverged_at[..self.used]
+    }
+
+    /// Stops every running lane that `out_of_bounds` flags, as diverged at sample `j`.
+    #[inline]
+    fn mark(&mut self, out_of_bounds: &[bool; MAX_LANES], j: usize) {
+        for lane in 0..self.used {
+            if self.active[lane] && out_of_bounds[lane] {
+                self.active[lane] = false;
+                self.diverged_at[lane] = Some(j);
+                self.any_diverged = true;
             }
         }
-        q[i] = S::from_lanes(&position);
-        qd[i] = S::from_lanes(&velocity);
+    }
+
+    /// Whether no lane is running any more (the trial can stop).
+    #[inline]
+    fn all_diverged(&self) -> bool {
+        self.any_diverged && !self.active[..self.used].iter().any(|&a| a)
+    }
+
+    /// Puts `input`'s desired state into every diverged lane.
+    #[inline(always)]
+    fn freeze_diverged_lanes<S: Lanes, const N: usize>(
+        &self,
+        q: &mut [S; N],
+        qd: &mut [S; N],
+        input: &SampleInput<N>,
+    ) {
+        if self.any_diverged {
+            self.put_desired_state(q, qd, input);
+        }
+    }
+
+    #[cold]
+    fn put_desired_state<S: Lanes, const N: usize>(
+        &self,
+        q: &mut [S; N],
+        qd: &mut [S; N],
+        input: &SampleInput<N>,
+    ) {
+        for i in 0..N {
+            let (mut position, mut velocity) = (q[i].to_lanes(), qd[i].to_lanes());
+            for lane in 0..S::LANES {
+                // padding lanes copy lane 0's gain; freeze them with it
+                let source = if lane < self.used { lane } else { 0 };
+                if !self.active[source] {
+                    position[lane] = input.q_desired[i];
+                    velocity[lane] = input.qd_desired[i];
+                }
+            }
+            q[i] = S::from_lanes(&position);
+            qd[i] = S::from_lanes(&velocity);
+        }
     }
 }
