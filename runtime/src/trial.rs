@@ -21,7 +21,7 @@ use crate::integrator::{IntegrationMethod, ZeroOrderHoldIntegrator};
 use crate::lanes::{Lanes, MAX_LANES};
 use crate::observer::TrialSeries;
 use crate::trajectory::JointTrajectory;
-use generated::{Params, RobotModel};
+use generated::{JointTrig, Params, RobotModel};
 use std::marker::PhantomData;
 
 /// Weights of the learning cost `J` (SPEC §3; `w_max` is the optional max-norm term).
@@ -230,11 +230,6 @@ pub struct BatchSimulator<R, S, const N: usize> {
     robot: PhantomData<R>,
 }
 
-#[inline(always)]
-fn lane0<S: Lanes, const N: usize>(x: &[S; N]) -> [f64; N] {
-    std::array::from_fn(|i| x[i].to_lanes()[0])
-}
-
 impl<R: RobotModel<N>, S: Lanes, const N: usize> BatchSimulator<R, S, N> {
     /// `nominal` is what the controller knows, `plant` the real robot.
     pub fn new(
@@ -263,8 +258,7 @@ impl<R: RobotModel<N>, S: Lanes, const N: usize> BatchSimulator<R, S, N> {
         gains: &[[f64; N]],
         recorder: &mut Rec,
     ) -> [LaneOutcome<N>; MAX_LANES] {
-        let width = S::LANES;
-        let used = gains.len();
+        let (width, used) = (S::LANES, gains.len());
         assert!(
             used >= 1 && used <= width,
             "batch of {used} gains for {width} lanes"
@@ -275,74 +269,30 @@ impl<R: RobotModel<N>, S: Lanes, const N: usize> BatchSimulator<R, S, N> {
             "inputs have the wrong number of samples"
         );
         let settings = &self.settings;
-        let dt = settings.dt();
-        let gain: [S; N] = std::array::from_fn(|i| {
-            let mut lanes = [0.0; MAX_LANES];
-            for (lane, value) in lanes.iter_mut().enumerate().take(width) {
-                *value = gains[if lane < used { lane } else { 0 }][i];
-            }
-            S::from_lanes(&lanes)
-        });
-        let kp = settings.kp.map(S::from_f64);
-        let kv = settings.kv.map(S::from_f64);
+        let controller = LaneController::<S, N>::new(gains, settings);
         let mut q = inputs.initial_q.map(S::from_f64);
         let mut qd = inputs.initial_qd.map(S::from_f64);
-        let mut integrator = ZeroOrderHoldIntegrator::new(settings.method, dt);
-
+        let mut integrator = ZeroOrderHoldIntegrator::new(settings.method, settings.dt());
         let mut divergence = LaneDivergence::new(used);
         let mut cost = CostSums::<S, N>::new();
 
         for (j, input) in inputs.samples.iter().enumerate() {
-            let q_desired = input.q_desired.map(S::from_f64);
-            let qd_desired = input.qd_desired.map(S::from_f64);
             divergence.freeze_diverged_lanes(&mut q, &mut qd, input);
-            let e: [S; N] = std::array::from_fn(|i| q_desired[i] - q[i]);
-            let ed: [S; N] = std::array::from_fn(|i| qd_desired[i] - qd[i]);
-            let uff: [S; N] = std::array::from_fn(|i| {
-                S::from_f64(input.uff_base[i]) + gain[i] * S::from_f64(input.direction[i])
-            });
-            let u = pd_command(&uff, &kp, &kv, &e, &ed);
             // sin/cos of q_j, shared by the controller and the plant's first stage
             let trig = R::joint_trig(&q);
-            let torque = feedback_linearisation::<R, S, N>(&self.nominal, &trig, &q, &qd, &u);
-            cost.add_sample(&u, &input.u_previous, &e);
+            let control = controller.command::<R>(&self.nominal, &trig, input, &q, &qd);
+            cost.add_sample(&control.u, &input.u_previous, &control.e);
             if Rec::ACTIVE {
                 let lane0_diverged = divergence.has_diverged(0);
-                let masked = |x: &[S; N]| {
-                    if lane0_diverged {
-                        [f64::NAN; N]
-                    } else {
-                        lane0(x)
-                    }
-                };
-                recorder.record(
-                    j,
-                    &RecordedSample {
-                        t: settings.time(j),
-                        q_desired: input.q_desired,
-                        qd_desired: input.qd_desired,
-                        q: masked(&q),
-                        qd: masked(&qd),
-                        e: masked(&e),
-                        ed: masked(&ed),
-                        u: lane0(&u),
-                        u_ff: lane0(&uff),
-                        torque: masked(&torque),
-                    },
-                );
+                let sample = control.lane0_sample(settings.time(j), input, &q, &qd, lane0_diverged);
+                recorder.record(j, &sample);
             }
             if j == settings.intervals {
                 break;
             }
+            let (torque, active) = (&control.torque, divergence.active());
             let failed = integrator
-                .advance_with_trig::<R, S, N>(
-                    &self.plant,
-                    &trig,
-                    &mut q,
-                    &mut qd,
-                    &torque,
-                    divergence.active(),
-                )
+                .advance_with_trig::<R, S, N>(&self.plant, &trig, &mut q, &mut qd, torque, active)
                 .is_err();
             divergence.mark(&out_of_bounds(&q, &qd, &settings.limits, failed), j + 1);
             if divergence.all_diverged() {
@@ -355,6 +305,108 @@ impl<R: RobotModel<N>, S: Lanes, const N: usize> BatchSimulator<R, S, N> {
 
         cost.outcomes(divergence.diverged_at(), settings)
     }
+}
+
+/// The controller of one trial in every lane: each lane's learning gain `M`
+/// and the PD gains.
+struct LaneController<S, const N: usize> {
+    gain: [S; N],
+    kp: [S; N],
+    kv: [S; N],
+}
+
+/// What the controller computes at one sample, in every lane.
+struct ControlSignals<S, const N: usize> {
+    e: [S; N],
+    ed: [S; N],
+    uff: [S; N],
+    u: [S; N],
+    torque: [S; N],
+}
+
+impl<S: Lanes, const N: usize> LaneController<S, N> {
+    /// Lane `l` gets `gains[l]`; the padding lanes after `gains.len()` repeat `gains[0]`.
+    fn new(gains: &[[f64; N]], settings: &TrialSettings<N>) -> Self {
+        let gain = std::array::from_fn(|i| {
+            let mut lanes = [0.0; MAX_LANES];
+            for (lane, value) in lanes.iter_mut().enumerate().take(S::LANES) {
+                *value = gains[if lane < gains.len() { lane } else { 0 }][i];
+            }
+            S::from_lanes(&lanes)
+        });
+        LaneController {
+            gain,
+            kp: settings.kp.map(S::from_f64),
+            kv: settings.kv.map(S::from_f64),
+        }
+    }
+
+    /// At state `q`, `qd` (with `trig` its sines and cosines): the errors, the
+    /// learned feed-forward `uff = base + M direction`, the PD command `u` and
+    /// the torque that feedback linearisation through the `nominal` model gives.
+    #[inline(always)]
+    fn command<R: RobotModel<N>>(
+        &self,
+        nominal: &Params<S, N>,
+        trig: &JointTrig<S, N>,
+        input: &SampleInput<N>,
+        q: &[S; N],
+        qd: &[S; N],
+    ) -> ControlSignals<S, N> {
+        let e = std::array::from_fn(|i| S::from_f64(input.q_desired[i]) - q[i]);
+        let ed = std::array::from_fn(|i| S::from_f64(input.qd_desired[i]) - qd[i]);
+        let uff = std::array::from_fn(|i| {
+            S::from_f64(input.uff_base[i]) + self.gain[i] * S::from_f64(input.direction[i])
+        });
+        let u = pd_command(&uff, &self.kp, &self.kv, &e, &ed);
+        let torque = feedback_linearisation::<R, S, N>(nominal, trig, q, qd, &u);
+        ControlSignals {
+            e,
+            ed,
+            uff,
+            u,
+            torque,
+        }
+    }
+}
+
+impl<S: Lanes, const N: usize> ControlSignals<S, N> {
+    /// Lane 0's values at time `t` and state `q`, `qd`. A diverged lane 0 has
+    /// no state, errors or torque (NaN); its inputs are still recorded.
+    #[inline]
+    fn lane0_sample(
+        &self,
+        t: f64,
+        input: &SampleInput<N>,
+        q: &[S; N],
+        qd: &[S; N],
+        lane0_diverged: bool,
+    ) -> RecordedSample<N> {
+        let masked = |x: &[S; N]| {
+            if lane0_diverged {
+                [f64::NAN; N]
+            } else {
+                lane0(x)
+            }
+        };
+        RecordedSample {
+            t,
+            q_desired: input.q_desired,
+            qd_desired: input.qd_desired,
+            q: masked(q),
+            qd: masked(qd),
+            e: masked(&self.e),
+            ed: masked(&self.ed),
+            u: lane0(&self.u),
+            u_ff: lane0(&self.uff),
+            torque: masked(&self.torque),
+        }
+    }
+}
+
+#[inline(always)]
+fn lane0<S: Lanes, const N: usize>(x: &[S; N]) -> [f64; N] {
+    std::array::from_fn(|i| x[i].to_lanes()[0])
 }
 
 /// Records samples `first..` of a trial that stopped early because every lane
