@@ -15,6 +15,17 @@
 //! runs. A lane whose state stops being finite or leaves the divergence limits
 //! is frozen at the desired state, flagged, and costs `+inf`; the trial ends as
 //! soon as every lane has diverged.
+//!
+//! [`BatchSimulator::simulate`] is the per-sample loop. Its pieces, in the
+//! order the loop uses them:
+//! - `LaneController` forms every lane's errors, feed-forward, PD command and
+//!   torque (`ControlSignals`), from which lane 0's [`RecordedSample`] is taken;
+//! - `CostSums` accumulates the sums and the maximum that make up `J`, and turns
+//!   them into each lane's [`LaneOutcome`];
+//! - `out_of_bounds` finds the lanes that left the [`DivergenceLimits`];
+//!   `LaneDivergence` stops them, holds them at the desired state and remembers
+//!   where they diverged; `record_diverged_tail` records the samples left when
+//!   every lane has diverged and the trial stops early.
 
 use crate::control::{feedback_linearisation, pd_command, LearningLaw};
 use crate::integrator::{IntegrationMethod, ZeroOrderHoldIntegrator};
@@ -409,37 +420,6 @@ fn lane0<S: Lanes, const N: usize>(x: &[S; N]) -> [f64; N] {
     std::array::from_fn(|i| x[i].to_lanes()[0])
 }
 
-/// Records samples `first..` of a trial that stopped early because every lane
-/// had diverged: lane 0 has no state, errors or torque from then on (NaN), and
-/// its input is the feed-forward `uff = base + M direction` alone.
-#[cold]
-fn record_diverged_tail<Rec: Recorder<N>, const N: usize>(
-    recorder: &mut Rec,
-    settings: &TrialSettings<N>,
-    samples: &[SampleInput<N>],
-    first: usize,
-    gain: &[f64; N],
-) {
-    for (j, input) in samples.iter().enumerate().skip(first) {
-        let uff = std::array::from_fn(|i| input.uff_base[i] + gain[i] * input.direction[i]);
-        recorder.record(
-            j,
-            &RecordedSample {
-                t: settings.time(j),
-                q_desired: input.q_desired,
-                qd_desired: input.qd_desired,
-                q: [f64::NAN; N],
-                qd: [f64::NAN; N],
-                e: [f64::NAN; N],
-                ed: [f64::NAN; N],
-                u: uff,
-                u_ff: uff,
-                torque: [f64::NAN; N],
-            },
-        );
-    }
-}
-
 /// The running sums of the cost `J`, per joint and lane, over the samples
 /// simulated so far: `sum_j (u_ij - u_ij^{k-1})^2`, `sum_j e_ij^2` and
 /// `max_j |e_ij|`.
@@ -622,5 +602,36 @@ impl LaneDivergence {
             q[i] = S::from_lanes(&position);
             qd[i] = S::from_lanes(&velocity);
         }
+    }
+}
+
+/// Records samples `first..` of a trial that stopped early because every lane
+/// had diverged: lane 0 has no state, errors or torque from then on (NaN), and
+/// its input is the feed-forward `uff = base + M direction` alone.
+#[cold]
+fn record_diverged_tail<Rec: Recorder<N>, const N: usize>(
+    recorder: &mut Rec,
+    settings: &TrialSettings<N>,
+    samples: &[SampleInput<N>],
+    first: usize,
+    gain: &[f64; N],
+) {
+    for (j, input) in samples.iter().enumerate().skip(first) {
+        let uff = std::array::from_fn(|i| input.uff_base[i] + gain[i] * input.direction[i]);
+        recorder.record(
+            j,
+            &RecordedSample {
+                t: settings.time(j),
+                q_desired: input.q_desired,
+                qd_desired: input.qd_desired,
+                q: [f64::NAN; N],
+                qd: [f64::NAN; N],
+                e: [f64::NAN; N],
+                ed: [f64::NAN; N],
+                u: uff,
+                u_ff: uff,
+                torque: [f64::NAN; N],
+            },
+        );
     }
 }
