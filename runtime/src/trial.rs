@@ -15,13 +15,24 @@
 //! runs. A lane whose state stops being finite or leaves the divergence limits
 //! is frozen at the desired state, flagged, and costs `+inf`; the trial ends as
 //! soon as every lane has diverged.
+//!
+//! [`BatchSimulator::simulate`] is the per-sample loop. Its pieces, in the
+//! order the loop uses them:
+//! - `LaneController` forms every lane's errors, feed-forward, PD command and
+//!   torque (`ControlSignals`), from which lane 0's [`RecordedSample`] is taken;
+//! - `CostSums` accumulates the sums and the maximum that make up `J`, and turns
+//!   them into each lane's [`LaneOutcome`];
+//! - `out_of_bounds` finds the lanes that left the [`DivergenceLimits`];
+//!   `LaneDivergence` stops them, holds them at the desired state and remembers
+//!   where they diverged; `record_diverged_tail` records the samples left when
+//!   every lane has diverged and the trial stops early.
 
 use crate::control::{feedback_linearisation, pd_command, LearningLaw};
 use crate::integrator::{IntegrationMethod, ZeroOrderHoldIntegrator};
 use crate::lanes::{Lanes, MAX_LANES};
 use crate::observer::TrialSeries;
 use crate::trajectory::JointTrajectory;
-use generated::{Params, RobotModel};
+use generated::{JointTrig, Params, RobotModel};
 use std::marker::PhantomData;
 
 /// Weights of the learning cost `J` (SPEC §3; `w_max` is the optional max-norm term).
@@ -230,11 +241,6 @@ pub struct BatchSimulator<R, S, const N: usize> {
     robot: PhantomData<R>,
 }
 
-#[inline(always)]
-fn lane0<S: Lanes, const N: usize>(x: &[S; N]) -> [f64; N] {
-    std::array::from_fn(|i| x[i].to_lanes()[0])
-}
-
 impl<R: RobotModel<N>, S: Lanes, const N: usize> BatchSimulator<R, S, N> {
     /// `nominal` is what the controller knows, `plant` the real robot.
     pub fn new(
@@ -263,8 +269,7 @@ impl<R: RobotModel<N>, S: Lanes, const N: usize> BatchSimulator<R, S, N> {
         gains: &[[f64; N]],
         recorder: &mut Rec,
     ) -> [LaneOutcome<N>; MAX_LANES] {
-        let width = S::LANES;
-        let used = gains.len();
+        let (width, used) = (S::LANES, gains.len());
         assert!(
             used >= 1 && used <= width,
             "batch of {used} gains for {width} lanes"
@@ -275,131 +280,191 @@ impl<R: RobotModel<N>, S: Lanes, const N: usize> BatchSimulator<R, S, N> {
             "inputs have the wrong number of samples"
         );
         let settings = &self.settings;
-        let dt = settings.dt();
-        let gain: [S; N] = std::array::from_fn(|i| {
-            let mut lanes = [0.0; MAX_LANES];
-            for (lane, value) in lanes.iter_mut().enumerate().take(width) {
-                *value = gains[if lane < used { lane } else { 0 }][i];
-            }
-            S::from_lanes(&lanes)
-        });
-        let kp = settings.kp.map(S::from_f64);
-        let kv = settings.kv.map(S::from_f64);
+        let controller = LaneController::<S, N>::new(gains, settings);
         let mut q = inputs.initial_q.map(S::from_f64);
         let mut qd = inputs.initial_qd.map(S::from_f64);
-        let mut integrator = ZeroOrderHoldIntegrator::new(settings.method, dt);
-
-        let mut active = [false; MAX_LANES];
-        active[..used].fill(true);
-        let mut diverged_at: [Option<usize>; MAX_LANES] = [None; MAX_LANES];
-        let mut any_frozen = false;
-        let mut sum_du2 = [S::zero(); N];
-        let mut sum_e2 = [S::zero(); N];
-        let mut max_e = [S::zero(); N];
+        let mut integrator = ZeroOrderHoldIntegrator::new(settings.method, settings.dt());
+        let mut divergence = LaneDivergence::new(used);
+        let mut cost = CostSums::<S, N>::new();
 
         for (j, input) in inputs.samples.iter().enumerate() {
-            let q_desired = input.q_desired.map(S::from_f64);
-            let qd_desired = input.qd_desired.map(S::from_f64);
-            if any_frozen {
-                freeze_diverged_lanes(
-                    &mut q,
-                    &mut qd,
-                    &input.q_desired,
-                    &input.qd_desired,
-                    &active,
-                    used,
-                );
-            }
-            let e: [S; N] = std::array::from_fn(|i| q_desired[i] - q[i]);
-            let ed: [S; N] = std::array::from_fn(|i| qd_desired[i] - qd[i]);
-            let uff: [S; N] = std::array::from_fn(|i| {
-                S::from_f64(input.uff_base[i]) + gain[i] * S::from_f64(input.direction[i])
-            });
-            let u = pd_command(&uff, &kp, &kv, &e, &ed);
+            divergence.freeze_diverged_lanes(&mut q, &mut qd, input);
             // sin/cos of q_j, shared by the controller and the plant's first stage
             let trig = R::joint_trig(&q);
-            let torque = feedback_linearisation::<R, S, N>(&self.nominal, &trig, &q, &qd, &u);
-            for i in 0..N {
-                let du = u[i] - S::from_f64(input.u_previous[i]);
-                sum_du2[i] += du * du;
-                sum_e2[i] += e[i] * e[i];
-                max_e[i] = Lanes::max(max_e[i], Lanes::abs(e[i]));
-            }
+            let control = controller.command::<R>(&self.nominal, &trig, input, &q, &qd);
+            cost.add_sample(&control.u, &input.u_previous, &control.e);
             if Rec::ACTIVE {
-                let lane0_diverged = !active[0];
-                let masked = |x: &[S; N]| {
-                    if lane0_diverged {
-                        [f64::NAN; N]
-                    } else {
-                        lane0(x)
-                    }
-                };
-                recorder.record(
-                    j,
-                    &RecordedSample {
-                        t: settings.time(j),
-                        q_desired: input.q_desired,
-                        qd_desired: input.qd_desired,
-                        q: masked(&q),
-                        qd: masked(&qd),
-                        e: masked(&e),
-                        ed: masked(&ed),
-                        u: lane0(&u),
-                        u_ff: lane0(&uff),
-                        torque: masked(&torque),
-                    },
-                );
+                let lane0_diverged = divergence.has_diverged(0);
+                let sample = control.lane0_sample(settings.time(j), input, &q, &qd, lane0_diverged);
+                recorder.record(j, &sample);
             }
             if j == settings.intervals {
                 break;
             }
+            let (torque, active) = (&control.torque, divergence.active());
             let failed = integrator
-                .advance_with_trig::<R, S, N>(&self.plant, &trig, &mut q, &mut qd, &torque, &active)
+                .advance_with_trig::<R, S, N>(&self.plant, &trig, &mut q, &mut qd, torque, active)
                 .is_err();
-            let newly = out_of_bounds(&q, &qd, &settings.limits, failed);
-            for lane in 0..used {
-                if active[lane] && newly[lane] {
-                    active[lane] = false;
-                    diverged_at[lane] = Some(j + 1);
-                    any_frozen = true;
-                }
-            }
-            if any_frozen && !active[..used].iter().any(|&a| a) {
-                // record the remaining samples as diverged
+            divergence.mark(&out_of_bounds(&q, &qd, &settings.limits, failed), j + 1);
+            if divergence.all_diverged() {
                 if Rec::ACTIVE {
-                    for (rest, input) in inputs.samples.iter().enumerate().skip(j + 1) {
-                        let uff = std::array::from_fn(|i| {
-                            input.uff_base[i] + gains[0][i] * input.direction[i]
-                        });
-                        recorder.record(
-                            rest,
-                            &RecordedSample {
-                                t: settings.time(rest),
-                                q_desired: input.q_desired,
-                                qd_desired: input.qd_desired,
-                                q: [f64::NAN; N],
-                                qd: [f64::NAN; N],
-                                e: [f64::NAN; N],
-                                ed: [f64::NAN; N],
-                                u: uff,
-                                u_ff: uff,
-                                torque: [f64::NAN; N],
-                            },
-                        );
-                    }
+                    record_diverged_tail(recorder, settings, &inputs.samples, j + 1, &gains[0]);
                 }
                 break;
             }
         }
 
-        let du2 = sum_du2.map(S::to_lanes);
-        let e2 = sum_e2.map(S::to_lanes);
-        let emax = max_e.map(S::to_lanes);
+        cost.outcomes(divergence.diverged_at(), settings)
+    }
+}
+
+/// The controller of one trial in every lane: each lane's learning gain `M`
+/// and the PD gains.
+struct LaneController<S, const N: usize> {
+    gain: [S; N],
+    kp: [S; N],
+    kv: [S; N],
+}
+
+/// What the controller computes at one sample, in every lane.
+struct ControlSignals<S, const N: usize> {
+    e: [S; N],
+    ed: [S; N],
+    uff: [S; N],
+    u: [S; N],
+    torque: [S; N],
+}
+
+impl<S: Lanes, const N: usize> LaneController<S, N> {
+    /// Lane `l` gets `gains[l]`; the padding lanes after `gains.len()` repeat `gains[0]`.
+    fn new(gains: &[[f64; N]], settings: &TrialSettings<N>) -> Self {
+        let gain = std::array::from_fn(|i| {
+            let mut lanes = [0.0; MAX_LANES];
+            for (lane, value) in lanes.iter_mut().enumerate().take(S::LANES) {
+                *value = gains[if lane < gains.len() { lane } else { 0 }][i];
+            }
+            S::from_lanes(&lanes)
+        });
+        LaneController {
+            gain,
+            kp: settings.kp.map(S::from_f64),
+            kv: settings.kv.map(S::from_f64),
+        }
+    }
+
+    /// At state `q`, `qd` (with `trig` its sines and cosines): the errors, the
+    /// learned feed-forward `uff = base + M direction`, the PD command `u` and
+    /// the torque that feedback linearisation through the `nominal` model gives.
+    #[inline(always)]
+    fn command<R: RobotModel<N>>(
+        &self,
+        nominal: &Params<S, N>,
+        trig: &JointTrig<S, N>,
+        input: &SampleInput<N>,
+        q: &[S; N],
+        qd: &[S; N],
+    ) -> ControlSignals<S, N> {
+        let e = std::array::from_fn(|i| S::from_f64(input.q_desired[i]) - q[i]);
+        let ed = std::array::from_fn(|i| S::from_f64(input.qd_desired[i]) - qd[i]);
+        let uff = std::array::from_fn(|i| {
+            S::from_f64(input.uff_base[i]) + self.gain[i] * S::from_f64(input.direction[i])
+        });
+        let u = pd_command(&uff, &self.kp, &self.kv, &e, &ed);
+        let torque = feedback_linearisation::<R, S, N>(nominal, trig, q, qd, &u);
+        ControlSignals {
+            e,
+            ed,
+            uff,
+            u,
+            torque,
+        }
+    }
+}
+
+impl<S: Lanes, const N: usize> ControlSignals<S, N> {
+    /// Lane 0's values at time `t` and state `q`, `qd`. A diverged lane 0 has
+    /// no state, errors or torque (NaN); its inputs are still recorded.
+    #[inline]
+    fn lane0_sample(
+        &self,
+        t: f64,
+        input: &SampleInput<N>,
+        q: &[S; N],
+        qd: &[S; N],
+        lane0_diverged: bool,
+    ) -> RecordedSample<N> {
+        let masked = |x: &[S; N]| {
+            if lane0_diverged {
+                [f64::NAN; N]
+            } else {
+                lane0(x)
+            }
+        };
+        RecordedSample {
+            t,
+            q_desired: input.q_desired,
+            qd_desired: input.qd_desired,
+            q: masked(q),
+            qd: masked(qd),
+            e: masked(&self.e),
+            ed: masked(&self.ed),
+            u: lane0(&self.u),
+            u_ff: lane0(&self.uff),
+            torque: masked(&self.torque),
+        }
+    }
+}
+
+#[inline(always)]
+fn lane0<S: Lanes, const N: usize>(x: &[S; N]) -> [f64; N] {
+    std::array::from_fn(|i| x[i].to_lanes()[0])
+}
+
+/// The running sums of the cost `J`, per joint and lane, over the samples
+/// simulated so far: `sum_j (u_ij - u_ij^{k-1})^2`, `sum_j e_ij^2` and
+/// `max_j |e_ij|`.
+struct CostSums<S, const N: usize> {
+    input_change: [S; N],
+    squared_error: [S; N],
+    max_abs_error: [S; N],
+}
+
+impl<S: Lanes, const N: usize> CostSums<S, N> {
+    fn new() -> Self {
+        CostSums {
+            input_change: [S::zero(); N],
+            squared_error: [S::zero(); N],
+            max_abs_error: [S::zero(); N],
+        }
+    }
+
+    /// Adds one sample: its input `u`, the previous trial's input at the same
+    /// sample and its tracking error `e`.
+    #[inline(always)]
+    fn add_sample(&mut self, u: &[S; N], u_previous: &[f64; N], e: &[S; N]) {
+        for i in 0..N {
+            let du = u[i] - S::from_f64(u_previous[i]);
+            self.input_change[i] += du * du;
+            self.squared_error[i] += e[i] * e[i];
+            self.max_abs_error[i] = Lanes::max(self.max_abs_error[i], Lanes::abs(e[i]));
+        }
+    }
+
+    /// The outcome of each lane in `diverged_at` (where that lane diverged, if
+    /// it did): `J = dt (w_u sum_u + w_e sum_e) + w_max max |e|`, or `+inf` for
+    /// a diverged lane, and the error statistics over the samples it counted.
+    fn outcomes(
+        &self,
+        diverged_at: &[Option<usize>],
+        settings: &TrialSettings<N>,
+    ) -> [LaneOutcome<N>; MAX_LANES] {
+        let du2 = self.input_change.map(S::to_lanes);
+        let e2 = self.squared_error.map(S::to_lanes);
+        let emax = self.max_abs_error.map(S::to_lanes);
         let w = &settings.weights;
         let mut out = [LaneOutcome::default(); MAX_LANES];
-        for lane in 0..used {
-            let counted = diverged_at[lane].unwrap_or(settings.samples());
-            let o = &mut out[lane];
+        for (lane, (o, &diverged_at)) in out.iter_mut().zip(diverged_at).enumerate() {
+            let counted = diverged_at.unwrap_or(settings.samples());
             let (mut sum_u, mut sum_e, mut worst) = (0.0, 0.0, 0.0f64);
             for i in 0..N {
                 sum_u += du2[i][lane];
@@ -408,12 +473,12 @@ impl<R: RobotModel<N>, S: Lanes, const N: usize> BatchSimulator<R, S, N> {
                 o.max_abs_error[i] = emax[i][lane];
                 o.rms_error[i] = (e2[i][lane] / counted as f64).sqrt();
             }
-            o.diverged = diverged_at[lane].is_some();
-            o.diverged_at = diverged_at[lane];
+            o.diverged = diverged_at.is_some();
+            o.diverged_at = diverged_at;
             o.cost = if o.diverged {
                 f64::INFINITY
             } else {
-                dt * (w.input_change * sum_u + w.error * sum_e) + w.max_error * worst
+                settings.dt() * (w.input_change * sum_u + w.error * sum_e) + w.max_error * worst
             };
         }
         out
@@ -449,28 +514,124 @@ fn out_of_bounds<S: Lanes, const N: usize>(
     bad
 }
 
-/// Puts the desired state into every diverged lane, so its (ignored) values
-/// stay finite and its errors are zero from then on.
-#[cold]
-fn freeze_diverged_lanes<S: Lanes, const N: usize>(
-    q: &mut [S; N],
-    qd: &mut [S; N],
-    q_desired: &[f64; N],
-    qd_desired: &[f64; N],
-    active: &[bool; MAX_LANES],
+/// Which lanes of a batch are still running, and the sample at which each of
+/// the others diverged. From its divergence on, a lane is held at the desired
+/// state (its ignored values stay finite, its errors zero) and costs `+inf`.
+struct LaneDivergence {
+    /// Lanes `0..used` carry a gain; the padding lanes after them repeat lane 0.
     used: usize,
-) {
-    for i in 0..N {
-        let (mut position, mut velocity) = (q[i].to_lanes(), qd[i].to_lanes());
-        for lane in 0..S::LANES {
-            // padding lanes (>= used) copy lane 0's gain; freeze them with it
-            let source = if lane < used { lane } else { 0 };
-            if !active[source] {
-                position[lane] = q_desired[i];
-                velocity[lane] = qd_desired[i];
+    active: [bool; MAX_LANES],
+    diverged_at: [Option<usize>; MAX_LANES],
+    any_diverged: bool,
+}
+
+impl LaneDivergence {
+    fn new(used: usize) -> Self {
+        let mut active = [false; MAX_LANES];
+        active[..used].fill(true);
+        LaneDivergence {
+            used,
+            active,
+            diverged_at: [None; MAX_LANES],
+            any_diverged: false,
+        }
+    }
+
+    /// Per lane, whether it is still simulated (false for the padding lanes).
+    fn active(&self) -> &[bool; MAX_LANES] {
+        &self.active
+    }
+
+    fn has_diverged(&self, lane: usize) -> bool {
+        !self.active[lane]
+    }
+
+    /// Where each of lanes `0..used` diverged, if it did.
+    fn diverged_at(&self) -> &[Option<usize>] {
+        &self.diverged_at[..self.used]
+    }
+
+    /// Stops every running lane that `out_of_bounds` flags, as diverged at sample `j`.
+    #[inline]
+    fn mark(&mut self, out_of_bounds: &[bool; MAX_LANES], j: usize) {
+        for lane in 0..self.used {
+            if self.active[lane] && out_of_bounds[lane] {
+                self.active[lane] = false;
+                self.diverged_at[lane] = Some(j);
+                self.any_diverged = true;
             }
         }
-        q[i] = S::from_lanes(&position);
-        qd[i] = S::from_lanes(&velocity);
+    }
+
+    /// Whether no lane is running any more (the trial can stop).
+    #[inline]
+    fn all_diverged(&self) -> bool {
+        self.any_diverged && !self.active[..self.used].iter().any(|&a| a)
+    }
+
+    /// Puts `input`'s desired state into every diverged lane.
+    #[inline(always)]
+    fn freeze_diverged_lanes<S: Lanes, const N: usize>(
+        &self,
+        q: &mut [S; N],
+        qd: &mut [S; N],
+        input: &SampleInput<N>,
+    ) {
+        if self.any_diverged {
+            self.put_desired_state(q, qd, input);
+        }
+    }
+
+    #[cold]
+    fn put_desired_state<S: Lanes, const N: usize>(
+        &self,
+        q: &mut [S; N],
+        qd: &mut [S; N],
+        input: &SampleInput<N>,
+    ) {
+        for i in 0..N {
+            let (mut position, mut velocity) = (q[i].to_lanes(), qd[i].to_lanes());
+            for lane in 0..S::LANES {
+                // padding lanes copy lane 0's gain; freeze them with it
+                let source = if lane < self.used { lane } else { 0 };
+                if !self.active[source] {
+                    position[lane] = input.q_desired[i];
+                    velocity[lane] = input.qd_desired[i];
+                }
+            }
+            q[i] = S::from_lanes(&position);
+            qd[i] = S::from_lanes(&velocity);
+        }
+    }
+}
+
+/// Records samples `first..` of a trial that stopped early because every lane
+/// had diverged: lane 0 has no state, errors or torque from then on (NaN), and
+/// its input is the feed-forward `uff = base + M direction` alone.
+#[cold]
+fn record_diverged_tail<Rec: Recorder<N>, const N: usize>(
+    recorder: &mut Rec,
+    settings: &TrialSettings<N>,
+    samples: &[SampleInput<N>],
+    first: usize,
+    gain: &[f64; N],
+) {
+    for (j, input) in samples.iter().enumerate().skip(first) {
+        let uff = std::array::from_fn(|i| input.uff_base[i] + gain[i] * input.direction[i]);
+        recorder.record(
+            j,
+            &RecordedSample {
+                t: settings.time(j),
+                q_desired: input.q_desired,
+                qd_desired: input.qd_desired,
+                q: [f64::NAN; N],
+                qd: [f64::NAN; N],
+                e: [f64::NAN; N],
+                ed: [f64::NAN; N],
+                u: uff,
+                u_ff: uff,
+                torque: [f64::NAN; N],
+            },
+        );
     }
 }
