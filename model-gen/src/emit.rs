@@ -16,6 +16,8 @@ use crate::derive::{derive, Derivation, DeriveOptions};
 use crate::expr::{Graph, Id, Node, Var};
 use crate::model::{JointKind, Robot, Shape};
 
+mod kernels;
+
 /// Operation counts of one generated function (SPEC §1 kernels).
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct OpCounts {
@@ -363,275 +365,18 @@ pub fn emit_robot(
 ) -> GeneratedRobot {
     let n = d.dof;
     let nl = index(n);
-    let g = &d.graph;
-    let o = &d.outputs;
     let ty = format_ident!("{}", type_name(&robot.name));
-    let mut functions = Vec::new();
-    let mut items = Vec::new();
-
-    // The angles whose sin/cos `joint_trig` computes: those the controller's
-    // inverse dynamics and the plant's forward dynamics use.
-    let mut shared = angles_used(g, &o.inverse_dynamics);
-    shared.extend(angles_used(g, &o.forward_dynamics));
-
-    let mut kernel = |name: &'static str,
-                      roots: Vec<Id>,
-                      trig: Trig,
-                      signature: TokenStream,
-                      result: TokenStream,
-                      doc: &str| {
-        let start = Instant::now();
-        let b = body(g, &roots, trig);
-        let statements = b.statements;
-        // A kernel that needs exactly the shared angles is its `_with_trig` twin
-        // after `joint_trig` (bit for bit: same sin/cos, same statements), so it
-        // delegates instead of repeating the body.
-        let twin = match name {
-            "inverse_dynamics" => Some(("inverse_dynamics_with_trig", "qdd")),
-            "forward_dynamics" => Some(("forward_dynamics_with_trig", "tau")),
-            _ => None,
-        };
-        let delegate = twin
-            .filter(|_| trig == Trig::Compute && angles_used(g, &roots) == shared)
-            .map(|(twin, last)| {
-                let (twin, last) = (format_ident!("{twin}"), format_ident!("{last}"));
-                quote!(Self::#twin(p, &Self::joint_trig(q), q, qd, #last))
-            });
-        let code = match delegate {
-            Some(call) => call,
-            None => quote!(#(#statements)* #result),
-        };
-        items.push(quote! {
-            #[doc = #doc]
-            #[inline]
-            #signature {
-                #code
-            }
-        });
-        functions.push(FunctionStats {
-            name,
-            ops: b.ops,
-            emit_time: start.elapsed(),
-        });
-    };
-
-    let params = quote!(p: &Params<S, #nl>);
-    let arr = quote!([S; #nl]);
-
-    let roots: Vec<Id> = o.mass_matrix.iter().flatten().copied().collect();
-    kernel(
-        "mass_matrix",
-        roots,
-        Trig::Compute,
-        quote!(fn mass_matrix<S: Scalar>(#params, q: &#arr) -> [[S; #nl]; #nl]),
-        matrix(g, &o.mass_matrix),
-        "Metric tensor `a(q)` (SPEC §1).",
-    );
-    let roots: Vec<Id> = o.christoffel.iter().flatten().flatten().copied().collect();
-    let gamma = {
-        let planes = o.christoffel.iter().map(|m| matrix(g, m));
-        quote!([#(#planes),*])
-    };
-    kernel(
-        "christoffel",
-        roots,
-        Trig::Compute,
-        quote!(fn christoffel<S: Scalar>(#params, q: &#arr) -> [[[S; #nl]; #nl]; #nl]),
-        gamma,
-        "Christoffel symbols of the first kind, `[a][b][c] = Gamma_ab,c` (SPEC §1).",
-    );
-    kernel(
-        "coriolis_centrifugal",
-        o.coriolis_centrifugal.clone(),
-        Trig::Compute,
-        quote!(fn coriolis_centrifugal<S: Scalar>(#params, q: &#arr, qd: &#arr) -> #arr),
-        vector(g, &o.coriolis_centrifugal),
-        "`K_c = sum_ab Gamma_ab,c qd_a qd_b` (SPEC §1).",
-    );
-    kernel(
-        "gravity",
-        o.gravity.clone(),
-        Trig::Compute,
-        quote!(fn gravity<S: Scalar>(#params, q: &#arr) -> #arr),
-        vector(g, &o.gravity),
-        "Generalised gravity force `Qg_c = sum_i m_i g.T_c(i)` (SPEC §1).",
-    );
-    kernel(
-        "inverse_dynamics",
-        o.inverse_dynamics.clone(),
-        Trig::Compute,
-        quote!(fn inverse_dynamics<S: Scalar>(#params, q: &#arr, qd: &#arr, qdd: &#arr) -> #arr),
-        vector(g, &o.inverse_dynamics),
-        "`Qu = a(q) qdd + K(q, qd) - Qg(q)` (SPEC §1).",
-    );
-    kernel(
-        "forward_dynamics",
-        o.forward_dynamics.clone(),
-        Trig::Compute,
-        quote!(fn forward_dynamics<S: Scalar>(#params, q: &#arr, qd: &#arr, tau: &#arr) -> #arr),
-        vector(g, &o.forward_dynamics),
-        "`qdd = a(q)^-1 (Qu - K + Qg)` by `LDL^T` (SPEC §1).",
-    );
-    // The controller's inverse dynamics and the plant's first RK4 stage run at
-    // the same q: these variants take the angles' sin/cos from `joint_trig`.
-    kernel(
-        "inverse_dynamics_with_trig",
-        o.inverse_dynamics.clone(),
-        Trig::Given,
-        quote!(fn inverse_dynamics_with_trig<S: Scalar>(#params, t: &JointTrig<S, #nl>, q: &#arr, qd: &#arr, qdd: &#arr) -> #arr),
-        vector(g, &o.inverse_dynamics),
-        "[`Self::inverse_dynamics`] with the sin/cos of `q` from [`Self::joint_trig`].",
-    );
-    kernel(
-        "forward_dynamics_with_trig",
-        o.forward_dynamics.clone(),
-        Trig::Given,
-        quote!(fn forward_dynamics_with_trig<S: Scalar>(#params, t: &JointTrig<S, #nl>, q: &#arr, qd: &#arr, tau: &#arr) -> #arr),
-        vector(g, &o.forward_dynamics),
-        "[`Self::forward_dynamics`] with the sin/cos of `q` from [`Self::joint_trig`].",
-    );
-    let ke = operand(g, o.kinetic_energy);
-    kernel(
-        "kinetic_energy",
-        vec![o.kinetic_energy],
-        Trig::Compute,
-        quote!(fn kinetic_energy<S: Scalar>(#params, q: &#arr, qd: &#arr) -> S),
-        ke,
-        "Kinetic energy `0.5 qd^T a(q) qd`.",
-    );
-    let pe = operand(g, o.potential_energy);
-    kernel(
-        "potential_energy",
-        vec![o.potential_energy],
-        Trig::Compute,
-        quote!(fn potential_energy<S: Scalar>(#params, q: &#arr) -> S),
-        pe,
-        "Potential energy `V = -sum_i m_i g.r_Ci`.",
-    );
-    let roots: Vec<Id> = o
-        .link_poses
-        .iter()
-        .flat_map(|p| {
-            p.rotation
-                .iter()
-                .flatten()
-                .chain(p.translation.iter())
-                .copied()
-        })
-        .collect();
-    let poses = o.link_poses.iter().map(|p| {
-        let rows: Vec<Vec<Id>> = p.rotation.iter().map(|r| r.to_vec()).collect();
-        let r = matrix(g, &rows);
-        let t = vector(g, &p.translation);
-        quote!(Pose { rotation: #r, translation: #t })
-    });
-    kernel(
-        "link_poses",
-        roots,
-        Trig::Compute,
-        quote!(fn link_poses<S: Scalar>(q: &#arr) -> [Pose<S>; #nl]),
-        quote!([#(#poses),*]),
-        "Pose of every link frame: `A_i` and `r_Oi` (SPEC §1).",
-    );
-
-    {
-        let start = Instant::now();
-        let statement = trig_statement(&shared, Trig::Compute);
-        let entry = |prefix: &str| {
-            let items = (0..n).map(|j| {
-                if shared.contains(&(j as u16)) {
-                    let x = format_ident!("{}{}", prefix, j);
-                    quote!(#x)
-                } else {
-                    quote!(S::zero())
-                }
-            });
-            quote!([#(#items),*])
-        };
-        let (sin, cos) = (entry("s"), entry("c"));
-        items.push(quote! {
-            #[doc = "Sine and cosine of the angles [`Self::inverse_dynamics_with_trig`] and [`Self::forward_dynamics_with_trig`] use (zero for the others)."]
-            #[inline]
-            fn joint_trig<S: Scalar>(q: &#arr) -> JointTrig<S, #nl> {
-                #statement
-                JointTrig { sin: #sin, cos: #cos }
-            }
-        });
-        functions.push(FunctionStats {
-            name: "joint_trig",
-            ops: OpCounts {
-                trig: shared.len(),
-                ..OpCounts::default()
-            },
-            emit_time: start.elapsed(),
-        });
-    }
-
-    // ---- constants
-    let name = &robot.name;
-    let link_names = robot.links.iter().map(|l| &l.name);
-    let joints = robot.links.iter().map(|l| {
-        let kind = joint_kind(l.joint.kind);
-        let axis = l.joint.axis.map(float);
-        let origin = l.joint.origin.map(float);
-        let lim = &l.joint.limits;
-        let (lo, up, ve, ef) = (
-            option_f64(lim.lower),
-            option_f64(lim.upper),
-            option_f64(lim.velocity),
-            option_f64(lim.effort),
-        );
-        quote!(JointInfo {
-            kind: #kind, axis: [#(#axis),*], origin: [#(#origin),*],
-            lower: #lo, upper: #up, velocity: #ve, effort: #ef,
-        })
-    });
-    let shapes = robot.links.iter().map(|l| match &l.shape {
-        Some(Shape::Frustum {
-            direction,
-            length,
-            base_radius,
-            tip_radius,
-        }) => {
-            let dir = direction.map(float);
-            let (len, rb, rt) = (float(*length), float(*base_radius), float(*tip_radius));
-            quote!(LinkShape::Frustum { direction: [#(#dir),*], length: #len, base_radius: #rb, tip_radius: #rt })
-        }
-        None => quote!(LinkShape::None),
-    });
-    let gravity = robot.gravity.map(float);
-    let nominal = robot.nominal_params().into_iter().map(|p| {
-        let mass = float(p.mass);
-        let com = p.com.map(float);
-        let inertia = p.inertia.map(float);
-        let arm = float(p.armature);
-        quote!(LinkParams { mass: #mass, com: [#(#com),*], inertia: [#(#inertia),*], armature: #arm })
-    });
-    let doc = format!(
-        "The robot `{name}` ({n} DOF) of `{source}`.\n\nStructural zeros (parameters zero in the file, never read): {}.",
-        if d.structural_zeros.is_empty() {
-            "none".to_string()
-        } else {
-            d.structural_zeros
-                .iter()
-                .map(|v| format!("`{v}`"))
-                .collect::<Vec<_>>()
-                .join(", ")
-        }
-    );
+    let (items, functions) = kernels::emit_kernels(&d.graph, &d.outputs, n);
+    let doc = robot_doc(robot, d, source);
+    let constants = robot_constants(robot, source, yaml, &nl);
+    let nominal = nominal_link_params(robot);
     let tokens = quote! {
         #[doc = #doc]
         #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
         pub struct #ty;
 
         impl RobotModel<#nl> for #ty {
-            const NAME: &'static str = #name;
-            const SOURCE: &'static str = #source;
-            const YAML: &'static str = #yaml;
-            const GRAVITY: [f64; 3] = [#(#gravity),*];
-            const LINK_NAMES: [&'static str; #nl] = [#(#link_names),*];
-            const JOINTS: [JointInfo; #nl] = [#(#joints),*];
-            const SHAPES: [LinkShape; #nl] = [#(#shapes),*];
+            #constants
 
             fn nominal_params() -> Params<f64, #nl> {
                 Params { links: [#(#nominal),*] }
@@ -647,6 +392,102 @@ pub fn emit_robot(
         derive_time,
         dof: n,
     }
+}
+
+/// The doc of the robot's struct: name, DOF, source and structural zeros.
+fn robot_doc(robot: &Robot, d: &Derivation, source: &str) -> String {
+    let name = &robot.name;
+    let n = d.dof;
+    format!(
+        "The robot `{name}` ({n} DOF) of `{source}`.\n\nStructural zeros (parameters zero in the file, never read): {}.",
+        if d.structural_zeros.is_empty() {
+            "none".to_string()
+        } else {
+            d.structural_zeros
+                .iter()
+                .map(|v| format!("`{v}`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        }
+    )
+}
+
+/// The associated constants of `RobotModel`.
+fn robot_constants(robot: &Robot, source: &str, yaml: &str, n: &Literal) -> TokenStream {
+    let name = &robot.name;
+    let gravity = robot.gravity.map(float);
+    let link_names = robot.links.iter().map(|l| &l.name);
+    let joints = joint_infos(robot);
+    let shapes = link_shapes(robot);
+    quote! {
+        const NAME: &'static str = #name;
+        const SOURCE: &'static str = #source;
+        const YAML: &'static str = #yaml;
+        const GRAVITY: [f64; 3] = [#(#gravity),*];
+        const LINK_NAMES: [&'static str; #n] = [#(#link_names),*];
+        const JOINTS: [JointInfo; #n] = [#(#joints),*];
+        const SHAPES: [LinkShape; #n] = [#(#shapes),*];
+    }
+}
+
+/// A `JointInfo` per link.
+fn joint_infos(robot: &Robot) -> Vec<TokenStream> {
+    robot
+        .links
+        .iter()
+        .map(|l| {
+            let kind = joint_kind(l.joint.kind);
+            let axis = l.joint.axis.map(float);
+            let origin = l.joint.origin.map(float);
+            let lim = &l.joint.limits;
+            let (lo, up, ve, ef) = (
+                option_f64(lim.lower),
+                option_f64(lim.upper),
+                option_f64(lim.velocity),
+                option_f64(lim.effort),
+            );
+            quote!(JointInfo {
+                kind: #kind, axis: [#(#axis),*], origin: [#(#origin),*],
+                lower: #lo, upper: #up, velocity: #ve, effort: #ef,
+            })
+        })
+        .collect()
+}
+
+/// A `LinkShape` per link.
+fn link_shapes(robot: &Robot) -> Vec<TokenStream> {
+    robot
+        .links
+        .iter()
+        .map(|l| match &l.shape {
+            Some(Shape::Frustum {
+                direction,
+                length,
+                base_radius,
+                tip_radius,
+            }) => {
+                let dir = direction.map(float);
+                let (len, rb, rt) = (float(*length), float(*base_radius), float(*tip_radius));
+                quote!(LinkShape::Frustum { direction: [#(#dir),*], length: #len, base_radius: #rb, tip_radius: #rt })
+            }
+            None => quote!(LinkShape::None),
+        })
+        .collect()
+}
+
+/// The `LinkParams` of the robot file, per link.
+fn nominal_link_params(robot: &Robot) -> Vec<TokenStream> {
+    robot
+        .nominal_params()
+        .into_iter()
+        .map(|p| {
+            let mass = float(p.mass);
+            let com = p.com.map(float);
+            let inertia = p.inertia.map(float);
+            let arm = float(p.armature);
+            quote!(LinkParams { mass: #mass, com: [#(#com),*], inertia: [#(#inertia),*], armature: #arm })
+        })
+        .collect()
 }
 
 /// One robot to put into the generated file.
