@@ -127,8 +127,7 @@ fn var_tokens(var: Var) -> TokenStream {
     }
 }
 
-/// Emits the statements computing `roots`; returns them, the operand tokens
-/// of each root, and the op counts.
+/// The statements computing a kernel's roots and their op counts.
 struct Body {
     statements: Vec<TokenStream>,
     ops: OpCounts,
@@ -205,6 +204,7 @@ fn trig_statement(angles: &BTreeSet<u16>, trig: Trig) -> Option<TokenStream> {
     })
 }
 
+/// Emits the statements computing `roots`, in arena order.
 fn body(g: &Graph, roots: &[Id], trig: Trig) -> Body {
     let reach = g.reachable(roots.iter().copied());
     let mut statements = Vec::new();
@@ -217,7 +217,24 @@ fn body(g: &Graph, roots: &[Id], trig: Trig) -> Body {
             ops.trig += angles.len();
         }
     }
-    // a product used once, by a sum, is fused into it
+    let fused = fused_products(g, &reach, roots);
+    for (i, node) in g.nodes().iter().enumerate() {
+        if !reach[i] || fused[i] {
+            continue;
+        }
+        let name = format_ident!("x{}", i);
+        let Some(expr) = node_expression(g, *node, &fused, &mut ops) else {
+            continue;
+        };
+        ops.temporaries += 1;
+        statements.push(quote!(let #name = #expr;));
+    }
+    Body { statements, ops }
+}
+
+/// Marks the products fused into the sum that uses them: a product used once,
+/// by a sum, becomes its `mul_add` / `mul_sub` / `neg_mul_add`.
+fn fused_products(g: &Graph, reach: &[bool], roots: &[Id]) -> Vec<bool> {
     let mut uses = vec![0u32; g.len()];
     for (i, node) in g.nodes().iter().enumerate() {
         if reach[i] {
@@ -243,80 +260,92 @@ fn body(g: &Graph, roots: &[Id], trig: Trig) -> Body {
             }
         }
     }
+    fused
+}
+
+/// The expression bound to an operation node's `let`, counted in `ops`; `None`
+/// for the nodes used inline (constants, inputs, the joint angles' sin/cos).
+fn node_expression(
+    g: &Graph,
+    node: Node,
+    fused: &[bool],
+    ops: &mut OpCounts,
+) -> Option<TokenStream> {
+    Some(match node {
+        Node::Const(_) | Node::Var(_) => return None,
+        Node::Sin(a) | Node::Cos(a) if matches!(g.node(a), Node::Var(Var::Q(_))) => return None,
+        Node::Sin(a) => {
+            ops.trig += 1;
+            let a = operand(g, a);
+            quote!(#a.sin_cos().0)
+        }
+        Node::Cos(a) => {
+            ops.trig += 1;
+            let a = operand(g, a);
+            quote!(#a.sin_cos().1)
+        }
+        Node::Add(a, b) => sum_expression(g, a, b, true, fused, ops),
+        Node::Sub(a, b) => sum_expression(g, a, b, false, fused, ops),
+        Node::Mul(a, b) => {
+            ops.muls += 1;
+            let (a, b) = (operand(g, a), operand(g, b));
+            quote!(#a * #b)
+        }
+        Node::Div(a, b) => {
+            ops.divs += 1;
+            let (a, b) = (operand(g, a), operand(g, b));
+            quote!(#a / #b)
+        }
+        Node::Neg(a) => {
+            ops.negs += 1;
+            let a = operand(g, a);
+            quote!(-#a)
+        }
+    })
+}
+
+/// `a + b` or `a - b`, with a fused product operand as a multiply-add.
+fn sum_expression(
+    g: &Graph,
+    a: Id,
+    b: Id,
+    is_add: bool,
+    fused: &[bool],
+    ops: &mut OpCounts,
+) -> TokenStream {
     let factors = |id: Id| match g.node(id) {
         Node::Mul(x, y) => (operand(g, x), operand(g, y)),
         _ => unreachable!("only products are fused"),
     };
-    for (i, node) in g.nodes().iter().enumerate() {
-        if !reach[i] || fused[i] {
-            continue;
+    ops.adds += 1;
+    if fused[a.index()] {
+        ops.muls += 1;
+        ops.fused += 1;
+        let (x, y) = factors(a);
+        let c = operand(g, b);
+        if is_add {
+            quote!(#x.mul_add(#y, #c))
+        } else {
+            quote!(#x.mul_sub(#y, #c))
         }
-        let name = format_ident!("x{}", i);
-        let expr = match *node {
-            Node::Const(_) | Node::Var(_) => continue,
-            Node::Sin(a) | Node::Cos(a) if matches!(g.node(a), Node::Var(Var::Q(_))) => continue,
-            Node::Sin(a) => {
-                ops.trig += 1;
-                let a = operand(g, a);
-                quote!(#a.sin_cos().0)
-            }
-            Node::Cos(a) => {
-                ops.trig += 1;
-                let a = operand(g, a);
-                quote!(#a.sin_cos().1)
-            }
-            Node::Add(a, b) | Node::Sub(a, b) => {
-                ops.adds += 1;
-                let is_add = matches!(node, Node::Add(..));
-                if fused[a.index()] {
-                    ops.muls += 1;
-                    ops.fused += 1;
-                    let (x, y) = factors(a);
-                    let c = operand(g, b);
-                    if is_add {
-                        quote!(#x.mul_add(#y, #c))
-                    } else {
-                        quote!(#x.mul_sub(#y, #c))
-                    }
-                } else if fused[b.index()] {
-                    ops.muls += 1;
-                    ops.fused += 1;
-                    let (x, y) = factors(b);
-                    let c = operand(g, a);
-                    if is_add {
-                        quote!(#x.mul_add(#y, #c))
-                    } else {
-                        quote!(#x.neg_mul_add(#y, #c))
-                    }
-                } else {
-                    let (a, b) = (operand(g, a), operand(g, b));
-                    if is_add {
-                        quote!(#a + #b)
-                    } else {
-                        quote!(#a - #b)
-                    }
-                }
-            }
-            Node::Mul(a, b) => {
-                ops.muls += 1;
-                let (a, b) = (operand(g, a), operand(g, b));
-                quote!(#a * #b)
-            }
-            Node::Div(a, b) => {
-                ops.divs += 1;
-                let (a, b) = (operand(g, a), operand(g, b));
-                quote!(#a / #b)
-            }
-            Node::Neg(a) => {
-                ops.negs += 1;
-                let a = operand(g, a);
-                quote!(-#a)
-            }
-        };
-        ops.temporaries += 1;
-        statements.push(quote!(let #name = #expr;));
+    } else if fused[b.index()] {
+        ops.muls += 1;
+        ops.fused += 1;
+        let (x, y) = factors(b);
+        let c = operand(g, a);
+        if is_add {
+            quote!(#x.mul_add(#y, #c))
+        } else {
+            quote!(#x.neg_mul_add(#y, #c))
+        }
+    } else {
+        let (a, b) = (operand(g, a), operand(g, b));
+        if is_add {
+            quote!(#a + #b)
+        } else {
+            quote!(#a - #b)
+        }
     }
-    Body { statements, ops }
 }
 
 fn vector(g: &Graph, ids: &[Id]) -> TokenStream {
