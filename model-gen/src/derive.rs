@@ -117,6 +117,36 @@ struct Builder<'r> {
     structural_zeros: Vec<Var>,
 }
 
+impl<'r> Builder<'r> {
+    fn new(robot: &'r Robot, simplify: bool) -> Self {
+        Builder {
+            g: Graph::new(simplify),
+            robot,
+            nominal: robot.nominal_params(),
+            structural_zeros: Vec::new(),
+        }
+    }
+
+    /// The symbolic parameters of link `i`: variables, or structural zeros.
+    fn link_symbols(&mut self, i: usize) -> LinkSymbols {
+        let p = self.nominal[i];
+        let li = i as u16;
+        let mass = self.param(Var::Mass(li), p.mass);
+        let com = [0u8, 1, 2].map(|k| self.param(Var::Com(li, k), p.com[k as usize]));
+        let j: Vec<Id> = (0u8..6)
+            .map(|k| self.param(Var::Inertia(li, k), p.inertia[k as usize]))
+            .collect();
+        let inertia = [[j[0], j[3], j[4]], [j[3], j[1], j[5]], [j[4], j[5], j[2]]];
+        let armature = self.param(Var::Armature(li), p.armature);
+        LinkSymbols {
+            mass,
+            com,
+            inertia,
+            armature,
+        }
+    }
+}
+
 impl Builder<'_> {
     fn c(&mut self, x: f64) -> Id {
         self.g.constant(x)
@@ -255,40 +285,129 @@ fn xi(kind: JointKind) -> bool {
 
 /// Runs the Rodrigues derivation (SPEC §1) of `robot`.
 pub fn derive(robot: &Robot, options: &DeriveOptions) -> Derivation {
-    let n = robot.dof();
-    let mut b = Builder {
-        g: Graph::new(options.simplify),
-        robot,
-        nominal: robot.nominal_params(),
-        structural_zeros: Vec::new(),
+    let mut b = Builder::new(robot, options.simplify);
+    let inputs = Inputs::new(&mut b);
+    let kin = kinematics(&mut b, &inputs);
+    let outputs = if options.link_frames {
+        derive_in_link_frames(&mut b, &inputs, &kin)
+    } else {
+        derive_with_world_frame_sums(&mut b, &inputs, &kin)
     };
-    let q: Vec<Id> = (0..n).map(|i| b.g.var(Var::Q(i as u16))).collect();
-    let qd: Vec<Id> = (0..n).map(|i| b.g.var(Var::Qd(i as u16))).collect();
-    let qdd: Vec<Id> = (0..n).map(|i| b.g.var(Var::Qdd(i as u16))).collect();
-    let tau: Vec<Id> = (0..n).map(|i| b.g.var(Var::Tau(i as u16))).collect();
+    Derivation {
+        dof: robot.dof(),
+        structural_zeros: b.structural_zeros,
+        outputs,
+        graph: b.g,
+    }
+}
 
-    // --- parameters
-    let links: Vec<LinkSymbols> = (0..n)
-        .map(|i| {
-            let p = b.nominal[i];
-            let li = i as u16;
-            let mass = b.param(Var::Mass(li), p.mass);
-            let com = [0u8, 1, 2].map(|k| b.param(Var::Com(li, k), p.com[k as usize]));
-            let j: Vec<Id> = (0u8..6)
-                .map(|k| b.param(Var::Inertia(li, k), p.inertia[k as usize]))
-                .collect();
-            let inertia = [[j[0], j[3], j[4]], [j[3], j[1], j[5]], [j[4], j[5], j[2]]];
-            let armature = b.param(Var::Armature(li), p.armature);
-            LinkSymbols {
-                mass,
-                com,
-                inertia,
-                armature,
-            }
-        })
+/// The literal form of SPEC §1: `a(q)` and `Qg` as sums over the world-frame
+/// quasi-base vectors, `K` and `Qu` by the world-frame projected form.
+fn derive_with_world_frame_sums(b: &mut Builder<'_>, inputs: &Inputs, kin: &Kinematics) -> Outputs {
+    let links = &inputs.links;
+    let quasi = quasi_base_vectors(b, kin);
+    let mass_matrix = quasi_base_metric(b, &quasi, links);
+    let christoffel = christoffel_symbols(b, &mass_matrix, &inputs.q);
+    let gravity_vec = b.v3c(b.robot.gravity);
+    let gravity = world_frame_gravity(b, kin, links, gravity_vec);
+    let potential_energy = potential_energy(b, kin, links, gravity_vec);
+    let kinetic_energy = kinetic_energy(b, &mass_matrix, &inputs.qd);
+    let coriolis_centrifugal = projected_dynamics(b, kin, links, &inputs.qd, None, false);
+    let inverse = projected_dynamics(b, kin, links, &inputs.qd, Some(&inputs.qdd), true);
+    let inverse_dynamics = with_armature(b, links, &inputs.qdd, inverse);
+    // K - Qg
+    let bias: Vec<Id> = coriolis_centrifugal
+        .iter()
+        .zip(&gravity)
+        .map(|(&k, &qg)| b.g.sub(k, qg))
         .collect();
+    let forward_dynamics = forward_dynamics(b, &mass_matrix, &inputs.tau, &bias);
+    Outputs {
+        mass_matrix,
+        christoffel,
+        coriolis_centrifugal,
+        gravity,
+        inverse_dynamics,
+        forward_dynamics,
+        kinetic_energy,
+        potential_energy,
+        link_poses: link_poses(kin),
+    }
+}
 
-    // --- kinematics (SPEC §1, Rotations)
+/// The link-frame form: `a(q)` through composite bodies, `Qg`, `K`, `Qu` and
+/// the forward-dynamics bias `K - Qg` by the link-frame recursion.
+///
+/// It also builds the world-frame quasi-base vectors and gravity sums, which it
+/// does not use: the emitter names every temporary after its node's index in
+/// the arena, and the potential energy shares the `m_i r_Ci` products with the
+/// gravity sums, so without them the generated code is renumbered and
+/// reordered (same values and operation counts, a different text).
+fn derive_in_link_frames(b: &mut Builder<'_>, inputs: &Inputs, kin: &Kinematics) -> Outputs {
+    let links = &inputs.links;
+    let _unused_quasi_base = quasi_base_vectors(b, kin);
+    let frames = LinkFrames::new(b, &inputs.q);
+    let mass_matrix = composite_metric(b, &frames, links);
+    let christoffel = christoffel_symbols(b, &mass_matrix, &inputs.q);
+    let gravity_vec = b.v3c(b.robot.gravity);
+    let _unused_world_frame_gravity = world_frame_gravity(b, kin, links, gravity_vec);
+    let gravity = link_frame_gravity(b, &frames, links);
+    let potential_energy = potential_energy(b, kin, links, gravity_vec);
+    let kinetic_energy = kinetic_energy(b, &mass_matrix, &inputs.qd);
+    let qd = &inputs.qd;
+    let coriolis_centrifugal = link_frame_dynamics(b, &frames, links, qd, None, false);
+    let inverse = link_frame_dynamics(b, &frames, links, qd, Some(&inputs.qdd), true);
+    let inverse_dynamics = with_armature(b, links, &inputs.qdd, inverse);
+    // K - Qg: one recursion with gravity and qdd = 0
+    let bias = link_frame_dynamics(b, &frames, links, qd, None, true);
+    let forward_dynamics = forward_dynamics(b, &mass_matrix, &inputs.tau, &bias);
+    Outputs {
+        mass_matrix,
+        christoffel,
+        coriolis_centrifugal,
+        gravity,
+        inverse_dynamics,
+        forward_dynamics,
+        kinetic_energy,
+        potential_energy,
+        link_poses: link_poses(kin),
+    }
+}
+
+/// The graph's inputs: the state and the symbolic parameters of every link.
+struct Inputs {
+    q: Vec<Id>,
+    qd: Vec<Id>,
+    qdd: Vec<Id>,
+    tau: Vec<Id>,
+    links: Vec<LinkSymbols>,
+}
+
+impl Inputs {
+    fn new(b: &mut Builder<'_>) -> Self {
+        let n = b.robot.dof();
+        let vars = |b: &mut Builder<'_>, var: fn(u16) -> Var| -> Vec<Id> {
+            (0..n).map(|i| b.g.var(var(i as u16))).collect()
+        };
+        let q = vars(b, Var::Q);
+        let qd = vars(b, Var::Qd);
+        let qdd = vars(b, Var::Qdd);
+        let tau = vars(b, Var::Tau);
+        let links = (0..n).map(|i| b.link_symbols(i)).collect();
+        Inputs {
+            q,
+            qd,
+            qdd,
+            tau,
+            links,
+        }
+    }
+}
+
+/// Rotations, current axes, joint points and centres of mass (SPEC §1,
+/// Rotations).
+fn kinematics(b: &mut Builder<'_>, inputs: &Inputs) -> Kinematics {
+    let n = inputs.q.len();
     let mut kin = Kinematics {
         rotation: Vec::with_capacity(n),
         axis: Vec::with_capacity(n),
@@ -300,21 +419,21 @@ pub fn derive(robot: &Robot, options: &DeriveOptions) -> Derivation {
     let zero = b.g.zero();
     let mut prev_point = [zero; 3];
     for i in 0..n {
-        let joint = &robot.links[i].joint;
+        let joint = &b.robot.links[i].joint;
         let axis = b.v3c(joint.axis);
         let world_axis = b.mat_vec(&prev_rotation, axis);
         let mut offset = b.v3c(joint.origin);
         let rotation = if xi(joint.kind) {
-            let slide = b.scale3(q[i], axis);
+            let slide = b.scale3(inputs.q[i], axis);
             offset = b.add3(offset, slide);
             prev_rotation
         } else {
-            let local = b.rodrigues(joint.axis, q[i]);
+            let local = b.rodrigues(joint.axis, inputs.q[i]);
             b.mat_mul(&prev_rotation, &local)
         };
         let world_offset = b.mat_vec(&prev_rotation, offset);
         let point = b.add3(prev_point, world_offset);
-        let com_offset = b.mat_vec(&rotation, links[i].com);
+        let com_offset = b.mat_vec(&rotation, inputs.links[i].com);
         let com = b.add3(point, com_offset);
         kin.rotation.push(rotation);
         kin.axis.push(world_axis);
@@ -324,12 +443,23 @@ pub fn derive(robot: &Robot, options: &DeriveOptions) -> Derivation {
         prev_rotation = rotation;
         prev_point = point;
     }
+    kin
+}
 
-    // --- quasi-base vectors: quasi[a][i] = (T_a(i), Omega_a(i) in link i axes)
+/// Quasi-base vectors in the world frame: `translational[a][i] = T_a(i)` and
+/// `rotational_local[a][i] = Omega_a(i)` in link `i`'s axes (`None` when zero).
+struct QuasiBase {
+    translational: Vec<Vec<V3>>,
+    rotational_local: Vec<Vec<Option<V3>>>,
+}
+
+fn quasi_base_vectors(b: &mut Builder<'_>, kin: &Kinematics) -> QuasiBase {
+    let n = kin.axis.len();
+    let zero = b.g.zero();
     let mut translational: Vec<Vec<V3>> = vec![Vec::new(); n];
     let mut rotational_local: Vec<Vec<Option<V3>>> = vec![Vec::new(); n];
     for a in 0..n {
-        let prismatic = xi(robot.links[a].joint.kind);
+        let prismatic = xi(b.robot.links[a].joint.kind);
         for i in 0..n {
             if a > i {
                 translational[a].push([zero; 3]);
@@ -346,7 +476,7 @@ pub fn derive(robot: &Robot, options: &DeriveOptions) -> Derivation {
                 translational[a].push(t);
                 let local = if a == i {
                     // A_i^T E_i = e_i: the joint axis is fixed by its own rotation
-                    b.v3c(robot.links[i].joint.axis)
+                    b.v3c(b.robot.links[i].joint.axis)
                 } else {
                     b.mat_t_vec(&kin.rotation[i], e)
                 };
@@ -354,14 +484,24 @@ pub fn derive(robot: &Robot, options: &DeriveOptions) -> Derivation {
             }
         }
     }
-
-    // --- metric tensor
-    let mut mass_matrix = vec![vec![zero; n]; n];
-    let frames = LinkFrames::new(&mut b, &q);
-    if options.link_frames {
-        mass_matrix = composite_metric(&mut b, &frames, &links);
+    QuasiBase {
+        translational,
+        rotational_local,
     }
-    for a in (0..n).filter(|_| !options.link_frames) {
+}
+
+/// The metric tensor as the literal sums `a_ab = sum_i m_i T_a(i).T_b(i) +
+/// Omega_a(i).J_i Omega_b(i)`, plus armature on the diagonal.
+fn quasi_base_metric(
+    b: &mut Builder<'_>,
+    quasi: &QuasiBase,
+    links: &[LinkSymbols],
+) -> Vec<Vec<Id>> {
+    let n = links.len();
+    let zero = b.g.zero();
+    let (translational, rotational_local) = (&quasi.translational, &quasi.rotational_local);
+    let mut mass_matrix = vec![vec![zero; n]; n];
+    for a in 0..n {
         for bb in a..n {
             let mut sum = zero;
             for i in bb..n {
@@ -381,9 +521,19 @@ pub fn derive(robot: &Robot, options: &DeriveOptions) -> Derivation {
             mass_matrix[bb][a] = sum;
         }
     }
+    mass_matrix
+}
 
-    // --- Christoffel symbols of the first kind
-    // d[k][a][b] = d a_ab / d q_k
+/// Christoffel symbols of the first kind, `christoffel[a][b][c] = Gamma_ab,c`,
+/// by symbolic differentiation of `a(q)`.
+fn christoffel_symbols(
+    b: &mut Builder<'_>,
+    mass_matrix: &[Vec<Id>],
+    q: &[Id],
+) -> Vec<Vec<Vec<Id>>> {
+    let n = q.len();
+    let zero = b.g.zero();
+    // partial[k][a][b] = d a_ab / d q_k
     let flat: Vec<Id> = (0..n)
         .flat_map(|a| (a..n).map(move |c| (a, c)))
         .map(|(a, c)| mass_matrix[a][c])
@@ -413,11 +563,20 @@ pub fn derive(robot: &Robot, options: &DeriveOptions) -> Derivation {
             }
         }
     }
+    christoffel
+}
 
-    // --- gravity and energies
-    let gravity_vec = b.v3c(robot.gravity);
-    // Qg_c = sum_{i>=c} m_i g.T_c(i) = E_c.((sum_i m_i R_c(i)) x g) for a revolute
-    // joint, (sum_i m_i) E_c.g for a prismatic one: the sums accumulate from the tip
+/// `Qg_c = sum_{i>=c} m_i g.T_c(i) = E_c.((sum_i m_i R_c(i)) x g)` for a
+/// revolute joint, `(sum_i m_i) E_c.g` for a prismatic one, the sums
+/// accumulated from the tip.
+fn world_frame_gravity(
+    b: &mut Builder<'_>,
+    kin: &Kinematics,
+    links: &[LinkSymbols],
+    gravity_vec: V3,
+) -> Vec<Id> {
+    let n = links.len();
+    let zero = b.g.zero();
     let mut gravity = vec![zero; n];
     let mut first_moment = [zero; 3];
     let mut total_mass = zero;
@@ -425,7 +584,7 @@ pub fn derive(robot: &Robot, options: &DeriveOptions) -> Derivation {
         let m_r = b.scale3(links[c].mass, kin.com[c]);
         first_moment = b.add3(first_moment, m_r);
         total_mass = b.g.add(total_mass, links[c].mass);
-        gravity[c] = if xi(robot.links[c].joint.kind) {
+        gravity[c] = if xi(b.robot.links[c].joint.kind) {
             let eg = b.dot(kin.axis[c], gravity_vec);
             b.g.mul(total_mass, eg)
         } else {
@@ -435,80 +594,81 @@ pub fn derive(robot: &Robot, options: &DeriveOptions) -> Derivation {
             b.dot(kin.axis[c], h_x_g)
         };
     }
-    if options.link_frames {
-        // Qg = -(K - Qg) at zero velocity, from the link-frame recursion
-        let still = vec![zero; n];
-        let minus = link_frame_dynamics(&mut b, &frames, &links, &still, None, true);
-        gravity = minus.into_iter().map(|x| b.g.neg(x)).collect();
-    }
-    let mut potential = zero;
-    for i in 0..n {
-        let d = b.dot(gravity_vec, kin.com[i]);
-        let md = b.g.mul(links[i].mass, d);
+    gravity
+}
+
+/// `Qg = -(K - Qg)` at zero velocity, from the link-frame recursion.
+fn link_frame_gravity(b: &mut Builder<'_>, frames: &LinkFrames, links: &[LinkSymbols]) -> Vec<Id> {
+    let zero = b.g.zero();
+    let still = vec![zero; links.len()];
+    let minus = link_frame_dynamics(b, frames, links, &still, None, true);
+    minus.into_iter().map(|x| b.g.neg(x)).collect()
+}
+
+/// `V = -sum_i m_i g.r_Ci`.
+fn potential_energy(
+    b: &mut Builder<'_>,
+    kin: &Kinematics,
+    links: &[LinkSymbols],
+    gravity_vec: V3,
+) -> Id {
+    let mut potential = b.g.zero();
+    for (link, com) in links.iter().zip(&kin.com) {
+        let d = b.dot(gravity_vec, *com);
+        let md = b.g.mul(link.mass, d);
         potential = b.g.sub(potential, md);
     }
-    let mut kinetic2 = zero;
-    for a in 0..n {
-        for c in 0..n {
+    potential
+}
+
+/// `0.5 qd^T a qd`.
+fn kinetic_energy(b: &mut Builder<'_>, mass_matrix: &[Vec<Id>], qd: &[Id]) -> Id {
+    let mut kinetic2 = b.g.zero();
+    for a in 0..qd.len() {
+        for c in 0..qd.len() {
             let p = b.g.mul(qd[a], qd[c]);
             let t = b.g.mul(mass_matrix[a][c], p);
             kinetic2 = b.g.add(kinetic2, t);
         }
     }
-    let kinetic = b.g.mul(half, kinetic2);
+    let half = b.c(0.5);
+    b.g.mul(half, kinetic2)
+}
 
-    // --- projected Newton–Euler form for K and the inverse dynamics
-    let (coriolis_centrifugal, mut inverse_dynamics) = if options.link_frames {
-        (
-            link_frame_dynamics(&mut b, &frames, &links, &qd, None, false),
-            link_frame_dynamics(&mut b, &frames, &links, &qd, Some(&qdd), true),
-        )
-    } else {
-        (
-            projected_dynamics(&mut b, &kin, &links, &qd, None, false),
-            projected_dynamics(&mut b, &kin, &links, &qd, Some(&qdd), true),
-        )
-    };
-    for c in 0..n {
+/// `Qu_c + armature_c qdd_c`.
+fn with_armature(
+    b: &mut Builder<'_>,
+    links: &[LinkSymbols],
+    qdd: &[Id],
+    mut inverse_dynamics: Vec<Id>,
+) -> Vec<Id> {
+    for c in 0..links.len() {
         let arm = b.g.mul(links[c].armature, qdd[c]);
         inverse_dynamics[c] = b.g.add(inverse_dynamics[c], arm);
     }
+    inverse_dynamics
+}
 
-    // --- forward dynamics: a qdd = tau - K + Qg by LDL^T
-    // tau - K + Qg; in link frames one recursion gives K - Qg (qdd = 0)
-    let bias = if options.link_frames {
-        link_frame_dynamics(&mut b, &frames, &links, &qd, None, true)
-    } else {
-        (0..n)
-            .map(|c| b.g.sub(coriolis_centrifugal[c], gravity[c]))
-            .collect()
-    };
-    let rhs: Vec<Id> = (0..n).map(|c| b.g.sub(tau[c], bias[c])).collect();
-    let forward_dynamics = ldl_solve(&mut b.g, &mass_matrix, &rhs);
+/// `qdd` from `a qdd = tau - (K - Qg)` by `LDL^T`.
+fn forward_dynamics(
+    b: &mut Builder<'_>,
+    mass_matrix: &[Vec<Id>],
+    tau: &[Id],
+    bias: &[Id],
+) -> Vec<Id> {
+    let rhs: Vec<Id> = tau.iter().zip(bias).map(|(&t, &k)| b.g.sub(t, k)).collect();
+    ldl_solve(&mut b.g, mass_matrix, &rhs)
+}
 
-    let link_poses = (0..n)
-        .map(|i| PoseIds {
-            rotation: kin.rotation[i],
-            translation: kin.joint_point[i],
+fn link_poses(kin: &Kinematics) -> Vec<PoseIds> {
+    kin.rotation
+        .iter()
+        .zip(&kin.joint_point)
+        .map(|(&rotation, &translation)| PoseIds {
+            rotation,
+            translation,
         })
-        .collect();
-
-    Derivation {
-        dof: n,
-        structural_zeros: b.structural_zeros,
-        outputs: Outputs {
-            mass_matrix,
-            christoffel,
-            coriolis_centrifugal,
-            gravity,
-            inverse_dynamics,
-            forward_dynamics,
-            kinetic_energy: kinetic,
-            potential_energy: potential,
-            link_poses,
-        },
-        graph: b.g,
-    }
+        .collect()
 }
 
 /// `Qu_c = sum_{i >= c} m_i T_c(i).(a_Ci - g) + Omega_c(i).(J_i^w wd_i + w_i x
