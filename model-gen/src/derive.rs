@@ -830,6 +830,25 @@ impl LinkFrames {
             None => v,
         }
     }
+
+    /// `R_i J R_i^T` for a symmetric `J` (link `i` axes → parent axes).
+    fn inertia_to_parent(&self, b: &mut Builder<'_>, i: usize, j: &M3) -> M3 {
+        match &self.rotation[i] {
+            Some(r) => {
+                let rj = b.mat_mul(r, j);
+                let mut out = rj;
+                for row in 0..3 {
+                    for col in row..3 {
+                        let x = b.dot(rj[row], r[col]);
+                        out[row][col] = x;
+                        out[col][row] = x;
+                    }
+                }
+                out
+            }
+            None => *j,
+        }
+    }
 }
 
 impl Builder<'_> {
@@ -968,81 +987,18 @@ fn composite_metric(
 ) -> Vec<Vec<Id>> {
     let n = links.len();
     let zero = b.g.zero();
-    let mut mass = vec![zero; n];
-    let mut moment = vec![[zero; 3]; n];
-    let mut inertia = vec![[[zero; 3]; 3]; n];
-    for i in (0..n).rev() {
-        let link = &links[i];
-        let mut m = link.mass;
-        let mut h = b.scale3(link.mass, link.com);
-        let mut j = b.inertia_about_joint(link);
-        if i + 1 < n {
-            // child composite, rotated into link i's axes and shifted to O_i
-            let d = frames.offset[i + 1];
-            let mc = mass[i + 1];
-            let hc = frames.to_parent(b, i + 1, moment[i + 1]);
-            let jc = match &frames.rotation[i + 1] {
-                Some(r) => {
-                    let rj = b.mat_mul(r, &inertia[i + 1]);
-                    let mut out = rj;
-                    for row in 0..3 {
-                        for col in row..3 {
-                            let x = b.dot(rj[row], r[col]);
-                            out[row][col] = x;
-                            out[col][row] = x;
-                        }
-                    }
-                    out
-                }
-                None => inertia[i + 1],
-            };
-            // J about O_i = Jc + mc (|d|^2 I - d d^T) + 2 (d.hc) I - hc d^T - d hc^T
-            let dd = b.dot(d, d);
-            let dh = b.dot(d, hc);
-            let two = b.c(2.0);
-            let dh2 = b.g.mul(two, dh);
-            for row in 0..3 {
-                for col in row..3 {
-                    let ddt = b.g.mul(d[row], d[col]);
-                    let mut shift = if row == col {
-                        b.g.sub(dd, ddt)
-                    } else {
-                        b.g.neg(ddt)
-                    };
-                    shift = b.g.mul(mc, shift);
-                    let p1 = b.g.mul(hc[row], d[col]);
-                    let p2 = b.g.mul(d[row], hc[col]);
-                    let cross_terms = b.g.add(p1, p2);
-                    let mut x = b.g.add(jc[row][col], shift);
-                    x = b.g.sub(x, cross_terms);
-                    if row == col {
-                        x = b.g.add(x, dh2);
-                    }
-                    let total = b.g.add(j[row][col], x);
-                    j[row][col] = total;
-                    j[col][row] = total;
-                }
-            }
-            let md = b.scale3(mc, d);
-            let shifted = b.add3(hc, md);
-            h = b.add3(h, shifted);
-            m = b.g.add(m, mc);
-        }
-        mass[i] = m;
-        moment[i] = h;
-        inertia[i] = j;
-    }
+    let bodies = composite_bodies(b, frames, links);
     let mut a = vec![vec![zero; n]; n];
     for col in 0..n {
         let e = frames.axis[col];
         // force and moment (about O_col) for a unit acceleration of joint `col`
         let (mut f, mut nm) = if frames.prismatic[col] {
-            let f = b.scale3(mass[col], e);
-            let nm = b.cross(moment[col], e);
+            let f = b.scale3(bodies.mass[col], e);
+            let nm = b.cross(bodies.moment[col], e);
             (f, nm)
         } else {
-            let f = b.cross(e, moment[col]);
-            let nm = b.mat_vec(&inertia[col], e);
+            let f = b.cross(e, bodies.moment[col]);
+            let nm = b.mat_vec(&bodies.inertia[col], e);
             (f, nm)
         };
         for row in (0..=col).rev() {
@@ -1069,6 +1025,85 @@ fn composite_metric(
         }
     }
     a
+}
+
+/// Per link `i`, the composite body of links `i..n` in link `i`'s axes: its
+/// mass, first moment about `O_i` and inertia about `O_i`.
+struct CompositeBodies {
+    mass: Vec<Id>,
+    moment: Vec<V3>,
+    inertia: Vec<M3>,
+}
+
+/// The composite bodies, accumulated from the tip.
+fn composite_bodies(
+    b: &mut Builder<'_>,
+    frames: &LinkFrames,
+    links: &[LinkSymbols],
+) -> CompositeBodies {
+    let n = links.len();
+    let zero = b.g.zero();
+    let mut mass = vec![zero; n];
+    let mut moment = vec![[zero; 3]; n];
+    let mut inertia = vec![[[zero; 3]; 3]; n];
+    for i in (0..n).rev() {
+        let link = &links[i];
+        let mut m = link.mass;
+        let mut h = b.scale3(link.mass, link.com);
+        let mut j = b.inertia_about_joint(link);
+        if i + 1 < n {
+            // child composite, rotated into link i's axes and shifted to O_i
+            let d = frames.offset[i + 1];
+            let mc = mass[i + 1];
+            let hc = frames.to_parent(b, i + 1, moment[i + 1]);
+            let jc = frames.inertia_to_parent(b, i + 1, &inertia[i + 1]);
+            add_shifted_inertia(b, &mut j, jc, mc, hc, d);
+            let md = b.scale3(mc, d);
+            let shifted = b.add3(hc, md);
+            h = b.add3(h, shifted);
+            m = b.g.add(m, mc);
+        }
+        mass[i] = m;
+        moment[i] = h;
+        inertia[i] = j;
+    }
+    CompositeBodies {
+        mass,
+        moment,
+        inertia,
+    }
+}
+
+/// `j += J about O_i` of a body with mass `mc`, first moment `hc` and inertia
+/// `jc` about its own origin `O_c = O_i + d` (all in link i's axes):
+/// `Jc + mc (|d|^2 I - d d^T) + 2 (d.hc) I - hc d^T - d hc^T`.
+fn add_shifted_inertia(b: &mut Builder<'_>, j: &mut M3, jc: M3, mc: Id, hc: V3, d: V3) {
+    let dd = b.dot(d, d);
+    let dh = b.dot(d, hc);
+    let two = b.c(2.0);
+    let dh2 = b.g.mul(two, dh);
+    for row in 0..3 {
+        for col in row..3 {
+            let ddt = b.g.mul(d[row], d[col]);
+            let mut shift = if row == col {
+                b.g.sub(dd, ddt)
+            } else {
+                b.g.neg(ddt)
+            };
+            shift = b.g.mul(mc, shift);
+            let p1 = b.g.mul(hc[row], d[col]);
+            let p2 = b.g.mul(d[row], hc[col]);
+            let cross_terms = b.g.add(p1, p2);
+            let mut x = b.g.add(jc[row][col], shift);
+            x = b.g.sub(x, cross_terms);
+            if row == col {
+                x = b.g.add(x, dh2);
+            }
+            let total = b.g.add(j[row][col], x);
+            j[row][col] = total;
+            j[col][row] = total;
+        }
+    }
 }
 
 /// Solves `a x = rhs` symbolically through `a = L D L^T` (unit lower `L`).
