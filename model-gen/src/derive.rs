@@ -29,6 +29,12 @@
 use crate::expr::{Graph, Id, Var};
 use robot::model::{InertialParams, JointKind, Robot};
 
+mod link_frames;
+mod world_frame;
+
+use link_frames::{composite_metric, link_frame_dynamics, link_frame_gravity, LinkFrames};
+use world_frame::{projected_dynamics, quasi_base_metric, quasi_base_vectors, world_frame_gravity};
+
 type V3 = [Id; 3];
 type M3 = [[Id; 3]; 3];
 
@@ -115,6 +121,36 @@ struct Builder<'r> {
     robot: &'r Robot,
     nominal: Vec<InertialParams>,
     structural_zeros: Vec<Var>,
+}
+
+impl<'r> Builder<'r> {
+    fn new(robot: &'r Robot, simplify: bool) -> Self {
+        Builder {
+            g: Graph::new(simplify),
+            robot,
+            nominal: robot.nominal_params(),
+            structural_zeros: Vec::new(),
+        }
+    }
+
+    /// The symbolic parameters of link `i`: variables, or structural zeros.
+    fn link_symbols(&mut self, i: usize) -> LinkSymbols {
+        let p = self.nominal[i];
+        let li = i as u16;
+        let mass = self.param(Var::Mass(li), p.mass);
+        let com = [0u8, 1, 2].map(|k| self.param(Var::Com(li, k), p.com[k as usize]));
+        let j: Vec<Id> = (0u8..6)
+            .map(|k| self.param(Var::Inertia(li, k), p.inertia[k as usize]))
+            .collect();
+        let inertia = [[j[0], j[3], j[4]], [j[3], j[1], j[5]], [j[4], j[5], j[2]]];
+        let armature = self.param(Var::Armature(li), p.armature);
+        LinkSymbols {
+            mass,
+            com,
+            inertia,
+            armature,
+        }
+    }
 }
 
 impl Builder<'_> {
@@ -255,40 +291,129 @@ fn xi(kind: JointKind) -> bool {
 
 /// Runs the Rodrigues derivation (SPEC §1) of `robot`.
 pub fn derive(robot: &Robot, options: &DeriveOptions) -> Derivation {
-    let n = robot.dof();
-    let mut b = Builder {
-        g: Graph::new(options.simplify),
-        robot,
-        nominal: robot.nominal_params(),
-        structural_zeros: Vec::new(),
+    let mut b = Builder::new(robot, options.simplify);
+    let inputs = Inputs::new(&mut b);
+    let kin = kinematics(&mut b, &inputs);
+    let outputs = if options.link_frames {
+        derive_in_link_frames(&mut b, &inputs, &kin)
+    } else {
+        derive_with_world_frame_sums(&mut b, &inputs, &kin)
     };
-    let q: Vec<Id> = (0..n).map(|i| b.g.var(Var::Q(i as u16))).collect();
-    let qd: Vec<Id> = (0..n).map(|i| b.g.var(Var::Qd(i as u16))).collect();
-    let qdd: Vec<Id> = (0..n).map(|i| b.g.var(Var::Qdd(i as u16))).collect();
-    let tau: Vec<Id> = (0..n).map(|i| b.g.var(Var::Tau(i as u16))).collect();
+    Derivation {
+        dof: robot.dof(),
+        structural_zeros: b.structural_zeros,
+        outputs,
+        graph: b.g,
+    }
+}
 
-    // --- parameters
-    let links: Vec<LinkSymbols> = (0..n)
-        .map(|i| {
-            let p = b.nominal[i];
-            let li = i as u16;
-            let mass = b.param(Var::Mass(li), p.mass);
-            let com = [0u8, 1, 2].map(|k| b.param(Var::Com(li, k), p.com[k as usize]));
-            let j: Vec<Id> = (0u8..6)
-                .map(|k| b.param(Var::Inertia(li, k), p.inertia[k as usize]))
-                .collect();
-            let inertia = [[j[0], j[3], j[4]], [j[3], j[1], j[5]], [j[4], j[5], j[2]]];
-            let armature = b.param(Var::Armature(li), p.armature);
-            LinkSymbols {
-                mass,
-                com,
-                inertia,
-                armature,
-            }
-        })
+/// The literal form of SPEC §1: `a(q)` and `Qg` as sums over the world-frame
+/// quasi-base vectors, `K` and `Qu` by the world-frame projected form.
+fn derive_with_world_frame_sums(b: &mut Builder<'_>, inputs: &Inputs, kin: &Kinematics) -> Outputs {
+    let links = &inputs.links;
+    let quasi = quasi_base_vectors(b, kin);
+    let mass_matrix = quasi_base_metric(b, &quasi, links);
+    let christoffel = christoffel_symbols(b, &mass_matrix, &inputs.q);
+    let gravity_vec = b.v3c(b.robot.gravity);
+    let gravity = world_frame_gravity(b, kin, links, gravity_vec);
+    let potential_energy = potential_energy(b, kin, links, gravity_vec);
+    let kinetic_energy = kinetic_energy(b, &mass_matrix, &inputs.qd);
+    let coriolis_centrifugal = projected_dynamics(b, kin, links, &inputs.qd, None, false);
+    let inverse = projected_dynamics(b, kin, links, &inputs.qd, Some(&inputs.qdd), true);
+    let inverse_dynamics = with_armature(b, links, &inputs.qdd, inverse);
+    // K - Qg
+    let bias: Vec<Id> = coriolis_centrifugal
+        .iter()
+        .zip(&gravity)
+        .map(|(&k, &qg)| b.g.sub(k, qg))
         .collect();
+    let forward_dynamics = forward_dynamics(b, &mass_matrix, &inputs.tau, &bias);
+    Outputs {
+        mass_matrix,
+        christoffel,
+        coriolis_centrifugal,
+        gravity,
+        inverse_dynamics,
+        forward_dynamics,
+        kinetic_energy,
+        potential_energy,
+        link_poses: link_poses(kin),
+    }
+}
 
-    // --- kinematics (SPEC §1, Rotations)
+/// The link-frame form: `a(q)` through composite bodies, `Qg`, `K`, `Qu` and
+/// the forward-dynamics bias `K - Qg` by the link-frame recursion.
+///
+/// It also builds the world-frame quasi-base vectors and gravity sums, which it
+/// does not use: the emitter names every temporary after its node's index in
+/// the arena, and the potential energy shares the `m_i r_Ci` products with the
+/// gravity sums, so without them the generated code is renumbered and
+/// reordered (same values and operation counts, a different text).
+fn derive_in_link_frames(b: &mut Builder<'_>, inputs: &Inputs, kin: &Kinematics) -> Outputs {
+    let links = &inputs.links;
+    let _unused_quasi_base = quasi_base_vectors(b, kin);
+    let frames = LinkFrames::new(b, &inputs.q);
+    let mass_matrix = composite_metric(b, &frames, links);
+    let christoffel = christoffel_symbols(b, &mass_matrix, &inputs.q);
+    let gravity_vec = b.v3c(b.robot.gravity);
+    let _unused_world_frame_gravity = world_frame_gravity(b, kin, links, gravity_vec);
+    let gravity = link_frame_gravity(b, &frames, links);
+    let potential_energy = potential_energy(b, kin, links, gravity_vec);
+    let kinetic_energy = kinetic_energy(b, &mass_matrix, &inputs.qd);
+    let qd = &inputs.qd;
+    let coriolis_centrifugal = link_frame_dynamics(b, &frames, links, qd, None, false);
+    let inverse = link_frame_dynamics(b, &frames, links, qd, Some(&inputs.qdd), true);
+    let inverse_dynamics = with_armature(b, links, &inputs.qdd, inverse);
+    // K - Qg: one recursion with gravity and qdd = 0
+    let bias = link_frame_dynamics(b, &frames, links, qd, None, true);
+    let forward_dynamics = forward_dynamics(b, &mass_matrix, &inputs.tau, &bias);
+    Outputs {
+        mass_matrix,
+        christoffel,
+        coriolis_centrifugal,
+        gravity,
+        inverse_dynamics,
+        forward_dynamics,
+        kinetic_energy,
+        potential_energy,
+        link_poses: link_poses(kin),
+    }
+}
+
+/// The graph's inputs: the state and the symbolic parameters of every link.
+struct Inputs {
+    q: Vec<Id>,
+    qd: Vec<Id>,
+    qdd: Vec<Id>,
+    tau: Vec<Id>,
+    links: Vec<LinkSymbols>,
+}
+
+impl Inputs {
+    fn new(b: &mut Builder<'_>) -> Self {
+        let n = b.robot.dof();
+        let vars = |b: &mut Builder<'_>, var: fn(u16) -> Var| -> Vec<Id> {
+            (0..n).map(|i| b.g.var(var(i as u16))).collect()
+        };
+        let q = vars(b, Var::Q);
+        let qd = vars(b, Var::Qd);
+        let qdd = vars(b, Var::Qdd);
+        let tau = vars(b, Var::Tau);
+        let links = (0..n).map(|i| b.link_symbols(i)).collect();
+        Inputs {
+            q,
+            qd,
+            qdd,
+            tau,
+            links,
+        }
+    }
+}
+
+/// Rotations, current axes, joint points and centres of mass (SPEC §1,
+/// Rotations).
+fn kinematics(b: &mut Builder<'_>, inputs: &Inputs) -> Kinematics {
+    let n = inputs.q.len();
     let mut kin = Kinematics {
         rotation: Vec::with_capacity(n),
         axis: Vec::with_capacity(n),
@@ -300,21 +425,21 @@ pub fn derive(robot: &Robot, options: &DeriveOptions) -> Derivation {
     let zero = b.g.zero();
     let mut prev_point = [zero; 3];
     for i in 0..n {
-        let joint = &robot.links[i].joint;
+        let joint = &b.robot.links[i].joint;
         let axis = b.v3c(joint.axis);
         let world_axis = b.mat_vec(&prev_rotation, axis);
         let mut offset = b.v3c(joint.origin);
         let rotation = if xi(joint.kind) {
-            let slide = b.scale3(q[i], axis);
+            let slide = b.scale3(inputs.q[i], axis);
             offset = b.add3(offset, slide);
             prev_rotation
         } else {
-            let local = b.rodrigues(joint.axis, q[i]);
+            let local = b.rodrigues(joint.axis, inputs.q[i]);
             b.mat_mul(&prev_rotation, &local)
         };
         let world_offset = b.mat_vec(&prev_rotation, offset);
         let point = b.add3(prev_point, world_offset);
-        let com_offset = b.mat_vec(&rotation, links[i].com);
+        let com_offset = b.mat_vec(&rotation, inputs.links[i].com);
         let com = b.add3(point, com_offset);
         kin.rotation.push(rotation);
         kin.axis.push(world_axis);
@@ -324,66 +449,19 @@ pub fn derive(robot: &Robot, options: &DeriveOptions) -> Derivation {
         prev_rotation = rotation;
         prev_point = point;
     }
+    kin
+}
 
-    // --- quasi-base vectors: quasi[a][i] = (T_a(i), Omega_a(i) in link i axes)
-    let mut translational: Vec<Vec<V3>> = vec![Vec::new(); n];
-    let mut rotational_local: Vec<Vec<Option<V3>>> = vec![Vec::new(); n];
-    for a in 0..n {
-        let prismatic = xi(robot.links[a].joint.kind);
-        for i in 0..n {
-            if a > i {
-                translational[a].push([zero; 3]);
-                rotational_local[a].push(None);
-                continue;
-            }
-            let e = kin.axis[a];
-            if prismatic {
-                translational[a].push(e);
-                rotational_local[a].push(None);
-            } else {
-                let r = b.sub3(kin.com[i], kin.joint_point[a]);
-                let t = b.cross(e, r);
-                translational[a].push(t);
-                let local = if a == i {
-                    // A_i^T E_i = e_i: the joint axis is fixed by its own rotation
-                    b.v3c(robot.links[i].joint.axis)
-                } else {
-                    b.mat_t_vec(&kin.rotation[i], e)
-                };
-                rotational_local[a].push(Some(local));
-            }
-        }
-    }
-
-    // --- metric tensor
-    let mut mass_matrix = vec![vec![zero; n]; n];
-    let frames = LinkFrames::new(&mut b, &q);
-    if options.link_frames {
-        mass_matrix = composite_metric(&mut b, &frames, &links);
-    }
-    for a in (0..n).filter(|_| !options.link_frames) {
-        for bb in a..n {
-            let mut sum = zero;
-            for i in bb..n {
-                let tt = b.dot(translational[a][i], translational[bb][i]);
-                let mt = b.g.mul(links[i].mass, tt);
-                sum = b.g.add(sum, mt);
-                if let (Some(wa), Some(wb)) = (rotational_local[a][i], rotational_local[bb][i]) {
-                    let jw = b.mat_vec(&links[i].inertia, wb);
-                    let r = b.dot(wa, jw);
-                    sum = b.g.add(sum, r);
-                }
-            }
-            if a == bb {
-                sum = b.g.add(sum, links[a].armature);
-            }
-            mass_matrix[a][bb] = sum;
-            mass_matrix[bb][a] = sum;
-        }
-    }
-
-    // --- Christoffel symbols of the first kind
-    // d[k][a][b] = d a_ab / d q_k
+/// Christoffel symbols of the first kind, `christoffel[a][b][c] = Gamma_ab,c`,
+/// by symbolic differentiation of `a(q)`.
+fn christoffel_symbols(
+    b: &mut Builder<'_>,
+    mass_matrix: &[Vec<Id>],
+    q: &[Id],
+) -> Vec<Vec<Vec<Id>>> {
+    let n = q.len();
+    let zero = b.g.zero();
+    // partial[k][a][b] = d a_ab / d q_k
     let flat: Vec<Id> = (0..n)
         .flat_map(|a| (a..n).map(move |c| (a, c)))
         .map(|(a, c)| mass_matrix[a][c])
@@ -413,502 +491,73 @@ pub fn derive(robot: &Robot, options: &DeriveOptions) -> Derivation {
             }
         }
     }
+    christoffel
+}
 
-    // --- gravity and energies
-    let gravity_vec = b.v3c(robot.gravity);
-    // Qg_c = sum_{i>=c} m_i g.T_c(i) = E_c.((sum_i m_i R_c(i)) x g) for a revolute
-    // joint, (sum_i m_i) E_c.g for a prismatic one: the sums accumulate from the tip
-    let mut gravity = vec![zero; n];
-    let mut first_moment = [zero; 3];
-    let mut total_mass = zero;
-    for c in (0..n).rev() {
-        let m_r = b.scale3(links[c].mass, kin.com[c]);
-        first_moment = b.add3(first_moment, m_r);
-        total_mass = b.g.add(total_mass, links[c].mass);
-        gravity[c] = if xi(robot.links[c].joint.kind) {
-            let eg = b.dot(kin.axis[c], gravity_vec);
-            b.g.mul(total_mass, eg)
-        } else {
-            let m_o = b.scale3(total_mass, kin.joint_point[c]);
-            let h = b.sub3(first_moment, m_o);
-            let h_x_g = b.cross(h, gravity_vec);
-            b.dot(kin.axis[c], h_x_g)
-        };
-    }
-    if options.link_frames {
-        // Qg = -(K - Qg) at zero velocity, from the link-frame recursion
-        let still = vec![zero; n];
-        let minus = link_frame_dynamics(&mut b, &frames, &links, &still, None, true);
-        gravity = minus.into_iter().map(|x| b.g.neg(x)).collect();
-    }
-    let mut potential = zero;
-    for i in 0..n {
-        let d = b.dot(gravity_vec, kin.com[i]);
-        let md = b.g.mul(links[i].mass, d);
+/// `V = -sum_i m_i g.r_Ci`.
+fn potential_energy(
+    b: &mut Builder<'_>,
+    kin: &Kinematics,
+    links: &[LinkSymbols],
+    gravity_vec: V3,
+) -> Id {
+    let mut potential = b.g.zero();
+    for (link, com) in links.iter().zip(&kin.com) {
+        let d = b.dot(gravity_vec, *com);
+        let md = b.g.mul(link.mass, d);
         potential = b.g.sub(potential, md);
     }
-    let mut kinetic2 = zero;
-    for a in 0..n {
-        for c in 0..n {
+    potential
+}
+
+/// `0.5 qd^T a qd`.
+fn kinetic_energy(b: &mut Builder<'_>, mass_matrix: &[Vec<Id>], qd: &[Id]) -> Id {
+    let mut kinetic2 = b.g.zero();
+    for a in 0..qd.len() {
+        for c in 0..qd.len() {
             let p = b.g.mul(qd[a], qd[c]);
             let t = b.g.mul(mass_matrix[a][c], p);
             kinetic2 = b.g.add(kinetic2, t);
         }
     }
-    let kinetic = b.g.mul(half, kinetic2);
+    let half = b.c(0.5);
+    b.g.mul(half, kinetic2)
+}
 
-    // --- projected Newton–Euler form for K and the inverse dynamics
-    let (coriolis_centrifugal, mut inverse_dynamics) = if options.link_frames {
-        (
-            link_frame_dynamics(&mut b, &frames, &links, &qd, None, false),
-            link_frame_dynamics(&mut b, &frames, &links, &qd, Some(&qdd), true),
-        )
-    } else {
-        (
-            projected_dynamics(&mut b, &kin, &links, &qd, None, false),
-            projected_dynamics(&mut b, &kin, &links, &qd, Some(&qdd), true),
-        )
-    };
-    for c in 0..n {
+/// `Qu_c + armature_c qdd_c`.
+fn with_armature(
+    b: &mut Builder<'_>,
+    links: &[LinkSymbols],
+    qdd: &[Id],
+    mut inverse_dynamics: Vec<Id>,
+) -> Vec<Id> {
+    for c in 0..links.len() {
         let arm = b.g.mul(links[c].armature, qdd[c]);
         inverse_dynamics[c] = b.g.add(inverse_dynamics[c], arm);
     }
+    inverse_dynamics
+}
 
-    // --- forward dynamics: a qdd = tau - K + Qg by LDL^T
-    // tau - K + Qg; in link frames one recursion gives K - Qg (qdd = 0)
-    let bias = if options.link_frames {
-        link_frame_dynamics(&mut b, &frames, &links, &qd, None, true)
-    } else {
-        (0..n)
-            .map(|c| b.g.sub(coriolis_centrifugal[c], gravity[c]))
-            .collect()
-    };
-    let rhs: Vec<Id> = (0..n).map(|c| b.g.sub(tau[c], bias[c])).collect();
-    let forward_dynamics = ldl_solve(&mut b.g, &mass_matrix, &rhs);
+/// `qdd` from `a qdd = tau - (K - Qg)` by `LDL^T`.
+fn forward_dynamics(
+    b: &mut Builder<'_>,
+    mass_matrix: &[Vec<Id>],
+    tau: &[Id],
+    bias: &[Id],
+) -> Vec<Id> {
+    let rhs: Vec<Id> = tau.iter().zip(bias).map(|(&t, &k)| b.g.sub(t, k)).collect();
+    ldl_solve(&mut b.g, mass_matrix, &rhs)
+}
 
-    let link_poses = (0..n)
-        .map(|i| PoseIds {
-            rotation: kin.rotation[i],
-            translation: kin.joint_point[i],
+fn link_poses(kin: &Kinematics) -> Vec<PoseIds> {
+    kin.rotation
+        .iter()
+        .zip(&kin.joint_point)
+        .map(|(&rotation, &translation)| PoseIds {
+            rotation,
+            translation,
         })
-        .collect();
-
-    Derivation {
-        dof: n,
-        structural_zeros: b.structural_zeros,
-        outputs: Outputs {
-            mass_matrix,
-            christoffel,
-            coriolis_centrifugal,
-            gravity,
-            inverse_dynamics,
-            forward_dynamics,
-            kinetic_energy: kinetic,
-            potential_energy: potential,
-            link_poses,
-        },
-        graph: b.g,
-    }
-}
-
-/// `Qu_c = sum_{i >= c} m_i T_c(i).(a_Ci - g) + Omega_c(i).(J_i^w wd_i + w_i x
-/// J_i^w w_i)` accumulated from the tip as the force `f_c` and moment `n_c`
-/// (about `O_c`) of links `c..n`; `Qu_c = E_c.n_c` (revolute) or `E_c.f_c`
-/// (prismatic). Without `qdd` and gravity this is `K(q, qd)`.
-fn projected_dynamics(
-    b: &mut Builder<'_>,
-    kin: &Kinematics,
-    links: &[LinkSymbols],
-    qd: &[Id],
-    qdd: Option<&[Id]>,
-    with_gravity: bool,
-) -> Vec<Id> {
-    let n = qd.len();
-    let zero = b.g.zero();
-    let kinds: Vec<JointKind> = b.robot.links.iter().map(|l| l.joint.kind).collect();
-    // forward: angular velocity/acceleration, acceleration of O_i and C_i
-    let mut omega = [zero; 3];
-    let mut omega_dot = [zero; 3];
-    let mut acc_point = if with_gravity {
-        // a fictitious upward acceleration of the base carries gravity
-        let g = b.v3c(b.robot.gravity);
-        g.map(|x| b.g.neg(x))
-    } else {
-        [zero; 3]
-    };
-    let mut prev_point = [zero; 3];
-    let mut forces: Vec<V3> = Vec::with_capacity(n);
-    let mut moments: Vec<V3> = Vec::with_capacity(n);
-    for i in 0..n {
-        let e = kin.axis[i];
-        // O_{i-1} -> O_i, moving with link i-1 (plus the slide of a prismatic joint)
-        let d = b.sub3(kin.joint_point[i], prev_point);
-        let wd_x_d = b.cross(omega_dot, d);
-        let w_x_d = b.cross(omega, d);
-        let w_w_d = b.cross(omega, w_x_d);
-        let mut acc = b.add3(acc_point, wd_x_d);
-        acc = b.add3(acc, w_w_d);
-        let e_qd = b.scale3(qd[i], e);
-        if xi(kinds[i]) {
-            let w_x_e = b.cross(omega, e_qd);
-            let two = b.c(2.0);
-            let cor = b.scale3(two, w_x_e);
-            acc = b.add3(acc, cor);
-            if let Some(qdd) = qdd {
-                let lin = b.scale3(qdd[i], e);
-                acc = b.add3(acc, lin);
-            }
-        } else {
-            let w_x_e = b.cross(omega, e_qd);
-            omega_dot = b.add3(omega_dot, w_x_e);
-            if let Some(qdd) = qdd {
-                let ang = b.scale3(qdd[i], e);
-                omega_dot = b.add3(omega_dot, ang);
-            }
-            omega = b.add3(omega, e_qd);
-        }
-        // centre of mass
-        let p = kin.com_offset[i];
-        let wd_x_p = b.cross(omega_dot, p);
-        let w_x_p = b.cross(omega, p);
-        let w_w_p = b.cross(omega, w_x_p);
-        let acc_com0 = b.add3(acc, wd_x_p);
-        let acc_com = b.add3(acc_com0, w_w_p);
-        let force = b.scale3(links[i].mass, acc_com);
-        // rotational part in link axes: J (A^T wd) + (A^T w) x J (A^T w)
-        let rot = &kin.rotation[i];
-        let w_local = b.mat_t_vec(rot, omega);
-        let wd_local = b.mat_t_vec(rot, omega_dot);
-        let j_wd = b.mat_vec(&links[i].inertia, wd_local);
-        let j_w = b.mat_vec(&links[i].inertia, w_local);
-        let gyro = b.cross(w_local, j_w);
-        let local = b.add3(j_wd, gyro);
-        let moment_c = b.mat_vec(rot, local);
-        // moment about O_i
-        let p_x_f = b.cross(p, force);
-        let moment = b.add3(moment_c, p_x_f);
-        forces.push(force);
-        moments.push(moment);
-        acc_point = acc;
-        prev_point = kin.joint_point[i];
-    }
-    // backward: accumulate from the tip
-    let mut out = vec![zero; n];
-    let mut f_next = [zero; 3];
-    let mut n_next = [zero; 3];
-    for i in (0..n).rev() {
-        let f = b.add3(forces[i], f_next);
-        let mut m = b.add3(moments[i], n_next);
-        if i + 1 < n {
-            let d = b.sub3(kin.joint_point[i + 1], kin.joint_point[i]);
-            let d_x_f = b.cross(d, f_next);
-            m = b.add3(m, d_x_f);
-        }
-        out[i] = if xi(kinds[i]) {
-            b.dot(kin.axis[i], f)
-        } else {
-            b.dot(kin.axis[i], m)
-        };
-        f_next = f;
-        n_next = m;
-    }
-    out
-}
-
-/// Link-frame geometry: `R_i = A_{i-1}^T A_i` (Rodrigues' formula, the identity
-/// for a prismatic joint) and `d_i = rho_ii + xi_i q_i e_i`, the joint point
-/// `O_i` relative to `O_{i-1}` in link `i-1`'s axes. At the reference
-/// configuration every link frame is parallel to the inertial one, so `e_i`,
-/// `rho_ii`, `rho_i` and `J_i` are link-frame constants.
-struct LinkFrames {
-    rotation: Vec<Option<M3>>,
-    offset: Vec<V3>,
-    axis: Vec<V3>,
-    prismatic: Vec<bool>,
-}
-
-impl LinkFrames {
-    fn new(b: &mut Builder<'_>, q: &[Id]) -> Self {
-        let mut f = LinkFrames {
-            rotation: Vec::new(),
-            offset: Vec::new(),
-            axis: Vec::new(),
-            prismatic: Vec::new(),
-        };
-        for (i, link) in b.robot.links.iter().enumerate() {
-            let joint = &link.joint;
-            let axis = joint.axis.map(|x| b.g.constant(x));
-            let mut offset = joint.origin.map(|x| b.g.constant(x));
-            let prismatic = xi(joint.kind);
-            let rotation = if prismatic {
-                let slide = [0, 1, 2].map(|k| b.g.mul(q[i], axis[k]));
-                offset = [0, 1, 2].map(|k| b.g.add(offset[k], slide[k]));
-                None
-            } else {
-                Some(b.rodrigues(joint.axis, q[i]))
-            };
-            f.rotation.push(rotation);
-            f.offset.push(offset);
-            f.axis.push(axis);
-            f.prismatic.push(prismatic);
-        }
-        f
-    }
-
-    /// `R_i^T v` (parent axes → link `i` axes).
-    fn to_link(&self, b: &mut Builder<'_>, i: usize, v: V3) -> V3 {
-        match &self.rotation[i] {
-            Some(r) => b.mat_t_vec(r, v),
-            None => v,
-        }
-    }
-
-    /// `R_i v` (link `i` axes → parent axes).
-    fn to_parent(&self, b: &mut Builder<'_>, i: usize, v: V3) -> V3 {
-        match &self.rotation[i] {
-            Some(r) => b.mat_vec(r, v),
-            None => v,
-        }
-    }
-}
-
-impl Builder<'_> {
-    /// `J_O = J_C + m (|c|^2 I - c c^T)`: inertia about the joint point.
-    fn inertia_about_joint(&mut self, link: &LinkSymbols) -> M3 {
-        let c = link.com;
-        let mut out = link.inertia;
-        let cc = [0, 1, 2].map(|k| self.g.mul(c[k], c[k]));
-        for r in 0..3 {
-            for col in r..3 {
-                let shift = if r == col {
-                    let (u, v) = ((r + 1) % 3, (r + 2) % 3);
-                    self.g.add(cc[u], cc[v])
-                } else {
-                    let p = self.g.mul(c[r], c[col]);
-                    self.g.neg(p)
-                };
-                let ms = self.g.mul(link.mass, shift);
-                out[r][col] = self.g.add(link.inertia[r][col], ms);
-                out[col][r] = out[r][col];
-            }
-        }
-        out
-    }
-}
-
-/// Link-frame Newton–Euler recursion (the projected form of SPEC §1 in link
-/// axes): forward velocities and accelerations, backward forces and moments
-/// about the joint points, `Qu_i = e_i.n_i` (revolute) or `e_i.f_i`
-/// (prismatic). Uses the first moment `h = m rho` and `J_O`, so the centre of
-/// mass acceleration is never formed.
-fn link_frame_dynamics(
-    b: &mut Builder<'_>,
-    frames: &LinkFrames,
-    links: &[LinkSymbols],
-    qd: &[Id],
-    qdd: Option<&[Id]>,
-    with_gravity: bool,
-) -> Vec<Id> {
-    let n = qd.len();
-    let zero = b.g.zero();
-    let mut omega = [zero; 3];
-    let mut omega_dot = [zero; 3];
-    let mut acc = if with_gravity {
-        let g = b.v3c(b.robot.gravity);
-        g.map(|x| b.g.neg(x))
-    } else {
-        [zero; 3]
-    };
-    let mut forces = Vec::with_capacity(n);
-    let mut moments = Vec::with_capacity(n);
-    for i in 0..n {
-        let e = frames.axis[i];
-        let d = frames.offset[i];
-        let wd_x_d = b.cross(omega_dot, d);
-        let w_x_d = b.cross(omega, d);
-        let w_w_d = b.cross(omega, w_x_d);
-        let a0 = b.add3(acc, wd_x_d);
-        let a_parent = b.add3(a0, w_w_d);
-        let e_qd = b.scale3(qd[i], e);
-        if frames.prismatic[i] {
-            let w_x_e = b.cross(omega, e_qd);
-            let two = b.c(2.0);
-            let cor = b.scale3(two, w_x_e);
-            acc = b.add3(a_parent, cor);
-            if let Some(qdd) = qdd {
-                let lin = b.scale3(qdd[i], e);
-                acc = b.add3(acc, lin);
-            }
-        } else {
-            let w = frames.to_link(b, i, omega);
-            let wd = frames.to_link(b, i, omega_dot);
-            let w_x_e = b.cross(w, e_qd);
-            omega_dot = b.add3(wd, w_x_e);
-            if let Some(qdd) = qdd {
-                let ang = b.scale3(qdd[i], e);
-                omega_dot = b.add3(omega_dot, ang);
-            }
-            omega = b.add3(w, e_qd);
-            acc = frames.to_link(b, i, a_parent);
-        }
-        let link = &links[i];
-        let h = b.scale3(link.mass, link.com);
-        let j_o = b.inertia_about_joint(link);
-        // F = m a_O + wd x h + w x (w x h)
-        let m_a = b.scale3(link.mass, acc);
-        let wd_x_h = b.cross(omega_dot, h);
-        let w_x_h = b.cross(omega, h);
-        let w_w_h = b.cross(omega, w_x_h);
-        let f0 = b.add3(m_a, wd_x_h);
-        let force = b.add3(f0, w_w_h);
-        // N_O = J_O wd + w x J_O w + h x a_O
-        let j_wd = b.mat_vec(&j_o, omega_dot);
-        let j_w = b.mat_vec(&j_o, omega);
-        let gyro = b.cross(omega, j_w);
-        let h_x_a = b.cross(h, acc);
-        let n0 = b.add3(j_wd, gyro);
-        let moment = b.add3(n0, h_x_a);
-        forces.push(force);
-        moments.push(moment);
-    }
-    let mut out = vec![zero; n];
-    let mut f_child = [zero; 3];
-    let mut n_child = [zero; 3];
-    for i in (0..n).rev() {
-        let mut f = forces[i];
-        let mut m = moments[i];
-        if i + 1 < n {
-            let fc = frames.to_parent(b, i + 1, f_child);
-            let nc = frames.to_parent(b, i + 1, n_child);
-            let d_x_f = b.cross(frames.offset[i + 1], fc);
-            f = b.add3(f, fc);
-            m = b.add3(m, nc);
-            m = b.add3(m, d_x_f);
-        }
-        out[i] = if frames.prismatic[i] {
-            b.dot(frames.axis[i], f)
-        } else {
-            b.dot(frames.axis[i], m)
-        };
-        f_child = f;
-        n_child = m;
-    }
-    out
-}
-
-/// The metric tensor through composite bodies in link frames: the sums
-/// `sum_{i>=b} m_i T_a(i).T_b(i) + Omega_a(i).J_i Omega_b(i)` of SPEC §1 grouped
-/// by the composite body of links `b..n` (mass, first moment and inertia about
-/// `O_b`); column `b` is the force and moment that body needs for a unit
-/// acceleration of joint `b`, carried down to each joint `a <= b`.
-fn composite_metric(
-    b: &mut Builder<'_>,
-    frames: &LinkFrames,
-    links: &[LinkSymbols],
-) -> Vec<Vec<Id>> {
-    let n = links.len();
-    let zero = b.g.zero();
-    let mut mass = vec![zero; n];
-    let mut moment = vec![[zero; 3]; n];
-    let mut inertia = vec![[[zero; 3]; 3]; n];
-    for i in (0..n).rev() {
-        let link = &links[i];
-        let mut m = link.mass;
-        let mut h = b.scale3(link.mass, link.com);
-        let mut j = b.inertia_about_joint(link);
-        if i + 1 < n {
-            // child composite, rotated into link i's axes and shifted to O_i
-            let d = frames.offset[i + 1];
-            let mc = mass[i + 1];
-            let hc = frames.to_parent(b, i + 1, moment[i + 1]);
-            let jc = match &frames.rotation[i + 1] {
-                Some(r) => {
-                    let rj = b.mat_mul(r, &inertia[i + 1]);
-                    let mut out = rj;
-                    for row in 0..3 {
-                        for col in row..3 {
-                            let x = b.dot(rj[row], r[col]);
-                            out[row][col] = x;
-                            out[col][row] = x;
-                        }
-                    }
-                    out
-                }
-                None => inertia[i + 1],
-            };
-            // J about O_i = Jc + mc (|d|^2 I - d d^T) + 2 (d.hc) I - hc d^T - d hc^T
-            let dd = b.dot(d, d);
-            let dh = b.dot(d, hc);
-            let two = b.c(2.0);
-            let dh2 = b.g.mul(two, dh);
-            for row in 0..3 {
-                for col in row..3 {
-                    let ddt = b.g.mul(d[row], d[col]);
-                    let mut shift = if row == col {
-                        b.g.sub(dd, ddt)
-                    } else {
-                        b.g.neg(ddt)
-                    };
-                    shift = b.g.mul(mc, shift);
-                    let p1 = b.g.mul(hc[row], d[col]);
-                    let p2 = b.g.mul(d[row], hc[col]);
-                    let cross_terms = b.g.add(p1, p2);
-                    let mut x = b.g.add(jc[row][col], shift);
-                    x = b.g.sub(x, cross_terms);
-                    if row == col {
-                        x = b.g.add(x, dh2);
-                    }
-                    let total = b.g.add(j[row][col], x);
-                    j[row][col] = total;
-                    j[col][row] = total;
-                }
-            }
-            let md = b.scale3(mc, d);
-            let shifted = b.add3(hc, md);
-            h = b.add3(h, shifted);
-            m = b.g.add(m, mc);
-        }
-        mass[i] = m;
-        moment[i] = h;
-        inertia[i] = j;
-    }
-    let mut a = vec![vec![zero; n]; n];
-    for col in 0..n {
-        let e = frames.axis[col];
-        // force and moment (about O_col) for a unit acceleration of joint `col`
-        let (mut f, mut nm) = if frames.prismatic[col] {
-            let f = b.scale3(mass[col], e);
-            let nm = b.cross(moment[col], e);
-            (f, nm)
-        } else {
-            let f = b.cross(e, moment[col]);
-            let nm = b.mat_vec(&inertia[col], e);
-            (f, nm)
-        };
-        for row in (0..=col).rev() {
-            if row < col {
-                // carry from frame row+1 down to frame row
-                let fp = frames.to_parent(b, row + 1, f);
-                let np = frames.to_parent(b, row + 1, nm);
-                let d_x_f = b.cross(frames.offset[row + 1], fp);
-                f = fp;
-                nm = b.add3(np, d_x_f);
-            }
-            let x = if frames.prismatic[row] {
-                b.dot(frames.axis[row], f)
-            } else {
-                b.dot(frames.axis[row], nm)
-            };
-            let x = if row == col {
-                b.g.add(x, links[col].armature)
-            } else {
-                x
-            };
-            a[row][col] = x;
-            a[col][row] = x;
-        }
-    }
-    a
+        .collect()
 }
 
 /// Solves `a x = rhs` symbolically through `a = L D L^T` (unit lower `L`).
