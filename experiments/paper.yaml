@@ -1,4 +1,4 @@
-# The paper's experiment (SPEC §2–§5): PSO-tuned sign-D ILC with PD feedback on the
+# The paper's experiment (docs/method.md §2–§5): PSO-tuned sign-D ILC with PD feedback on the
 # 3-DOF arm whose real links are 15 % heavier than the model, against the constant
 # learning gain baseline. Run with `cargo run --release` (or `rodilc run experiments/paper.yaml`).
 name: paper

@@ -1,9 +1,9 @@
-# The paper's 3-DOF arm (SPEC §2): three revolute joints, links are homogeneous solid
+# The paper's 3-DOF arm (docs/method.md §2): three revolute joints, links are homogeneous solid
 # truncated cones (frustums) laid from each joint point. All vectors in inertial axes in
-# the reference configuration q = 0 (SPEC §1); SI units.
+# the reference configuration q = 0 (docs/method.md §1); SI units.
 #
 # Armature 1.0 kg m^2 per joint: reflected rotor inertia (rotor inertia × gear ratio²),
-# added to a_ii; see SPEC §2 "why the armature". The same arm without armature is
+# added to a_ii; see docs/method.md §2.4, why the armature. The same arm without armature is
 # paper_arm_no_armature.yaml.
 name: paper_arm
 gravity: [0.0, 0.0, -9.81]

@@ -1,4 +1,4 @@
-# The paper's 3-DOF arm (SPEC §2) without armature: the harder case, in which the 15 %
+# The paper's 3-DOF arm (docs/method.md §2) without armature: the harder case, in which the 15 %
 # mass error leaves a large uncompensated gravity acceleration on joints 2 and 3.
 # Identical to paper_arm.yaml except for the name and the missing `armature` fields.
 name: paper_arm_no_armature

@@ -12,7 +12,7 @@
 #   6      0        0        0       0.09    (0, 0, 0.032)               (0.15e-3, 0.15e-3, 0.04e-3) 33e-6      76.686
 #   joint limits (deg): [-160 160], [-45 225], [-225 45], [-110 170], [-100 100], [-266 266]
 #
-# Conversion into the reference-configuration convention of SPEC §1 (every vector in
+# Conversion into the reference-configuration convention of docs/method.md §1 (every vector in
 # inertial axes at q = 0 = theta_DH, joint i turning link i about e_i = z_{i-1} of DH):
 # at q = 0 the DH frames have rotations R1 = R2 = Rx(pi/2), R3 = I, R4 = Rx(pi/2),
 # R5 = R6 = I and origins o0 = o1 = (0,0,0), o2 = (0.4318,0,0),

@@ -1,5 +1,5 @@
 //! Dynamics of every robot described in `robots/*.yaml`, derived symbolically by
-//! `model-gen` (Rodrigues approach, SPEC §1) when this crate is built.
+//! `model-gen` (Rodrigues approach, docs/method.md §1) when this crate is built.
 //!
 //! Each robot becomes a unit struct named after its `name:` in CamelCase
 //! (`paper_arm` → [`PaperArm`], `planar_2link` → `Planar2link`, `puma560` →
@@ -46,7 +46,7 @@ mod scalar;
 pub use registry::{info, Dyn, DynRobot, RobotInfo, RobotVisitor};
 pub use scalar::Scalar;
 
-/// Joint type of a generated robot (SPEC §1: `xi = 1` prismatic, `0` revolute).
+/// Joint type of a generated robot (docs/method.md §1: `xi = 1` prismatic, `0` revolute).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum JointKind {
     Revolute,
@@ -86,7 +86,7 @@ pub struct Params<S, const N: usize> {
 
 impl<const N: usize> Params<f64, N> {
     /// Every link's mass and inertia scaled by `factors[i]` (same geometry, so the
-    /// centre of mass is kept; armature is the motor's and is kept too, SPEC §2).
+    /// centre of mass is kept; armature is the motor's and is kept too, docs/method.md §2).
     pub fn with_mass_scale(&self, factors: &[f64; N]) -> Self {
         let mut out = *self;
         for (link, &f) in out.links.iter_mut().zip(factors) {
@@ -122,7 +122,7 @@ pub struct Pose<S> {
 /// Sine and cosine of the joint angles, computed once by
 /// [`RobotModel::joint_trig`] and shared by the kernels evaluated at the same
 /// configuration: the controller's inverse dynamics and the plant's first RK4
-/// stage both run at the sampled `q_j` (SPEC §3). Entries of prismatic joints, and
+/// stage both run at the sampled `q_j` (docs/method.md §3). Entries of prismatic joints, and
 /// of angles those kernels do not use, are zero.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct JointTrig<S, const N: usize> {
@@ -158,7 +158,7 @@ pub struct JointInfo {
 
 /// The generated dynamics of one robot with `N` joints.
 ///
-/// Notation of SPEC §1: `a(q)` metric tensor (mass matrix), `Gamma_ab,c`
+/// Notation of docs/method.md §1: `a(q)` metric tensor (mass matrix), `Gamma_ab,c`
 /// Christoffel symbols of the first kind, `K_c = sum_ab Gamma_ab,c qd_a qd_b`,
 /// `Qg` generalised gravity force; the equations of motion are
 /// `a(q) qdd + K(q, qd) - Qg(q) = Qu`.

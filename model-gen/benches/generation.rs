@@ -1,5 +1,5 @@
 //! Generation time of model-gen (derive + emit + format) per robot, including a
-//! 7-DOF arm (issue goal: under 1 s).
+//! 7-DOF arm (the aim: under 1 s for a 7-DOF arm).
 
 use std::path::Path;
 

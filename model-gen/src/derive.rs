@@ -1,13 +1,13 @@
 //! The derive stage: a validated [`Robot`] → symbolic dynamics in an expression
-//! [`Graph`], by the Rodrigues approach of SPEC §1.
+//! [`Graph`], by the Rodrigues approach of docs/method.md §1.
 //!
 //! * Rotations by Rodrigues' formula, `A_{i-1,i} = I + xibar_i (sin q_i [e_i]x +
 //!   (1 - cos q_i) [e_i]x^2)`, chained `A_i = A_{i-1} A_{i-1,i}`; current axes
-//!   `E_i = A_{i-1} e_i`; positions `r_Oi`, `r_Ci` by chaining (SPEC §1).
+//!   `E_i = A_{i-1} e_i`; positions `r_Oi`, `r_Ci` by chaining (docs/method.md §1).
 //! * Quasi-base vectors `T_a(i) = xibar_a E_a x R_a(i) + xi_a E_a`, `Omega_a(i) =
 //!   xibar_a E_a`.
 //! * Metric tensor `a_ab = sum_i m_i T_a(i).T_b(i) + Omega_a(i).(A_i J_i A_i^T)
-//!   Omega_b(i)`, plus armature on the diagonal (SPEC §2). The rotational term is
+//!   Omega_b(i)`, plus armature on the diagonal (docs/method.md §2). The rotational term is
 //!   evaluated in link axes, `(A_i^T Omega_a).J_i (A_i^T Omega_b)`.
 //! * Christoffel symbols of the first kind `Gamma_ab,c = 1/2 (d a_bc/dq_a +
 //!   d a_ca/dq_b - d a_ab/dq_c)` by symbolic differentiation of `a(q)`, built for
@@ -59,7 +59,7 @@ impl Default for DeriveOptions {
 }
 
 impl DeriveOptions {
-    /// The literal derivation of SPEC §1: world-frame quasi-base vectors, no
+    /// The literal derivation of docs/method.md §1: world-frame quasi-base vectors, no
     /// simplification, no sharing. Tests interpret it as the reference.
     pub fn literal() -> Self {
         DeriveOptions {
@@ -289,7 +289,7 @@ fn xi(kind: JointKind) -> bool {
     kind == JointKind::Prismatic
 }
 
-/// Runs the Rodrigues derivation (SPEC §1) of `robot`.
+/// Runs the Rodrigues derivation (docs/method.md §1) of `robot`.
 pub fn derive(robot: &Robot, options: &DeriveOptions) -> Derivation {
     let mut b = Builder::new(robot, options.simplify);
     let inputs = Inputs::new(&mut b);
@@ -307,7 +307,7 @@ pub fn derive(robot: &Robot, options: &DeriveOptions) -> Derivation {
     }
 }
 
-/// The literal form of SPEC §1: `a(q)` and `Qg` as sums over the world-frame
+/// The literal form of docs/method.md §1: `a(q)` and `Qg` as sums over the world-frame
 /// quasi-base vectors, `K` and `Qu` by the world-frame projected form.
 fn derive_with_world_frame_sums(b: &mut Builder<'_>, inputs: &Inputs, kin: &Kinematics) -> Outputs {
     let links = &inputs.links;
@@ -410,7 +410,7 @@ impl Inputs {
     }
 }
 
-/// Rotations, current axes, joint points and centres of mass (SPEC §1,
+/// Rotations, current axes, joint points and centres of mass (docs/method.md §1,
 /// Rotations).
 fn kinematics(b: &mut Builder<'_>, inputs: &Inputs) -> Kinematics {
     let n = inputs.q.len();

@@ -19,7 +19,7 @@ use robot::validate::GENERATED_CRATE_ITEMS;
 
 mod kernels;
 
-/// Operation counts of one generated function (SPEC §1 kernels).
+/// Operation counts of one generated function (docs/method.md §1 kernels).
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct OpCounts {
     /// Additions and subtractions.

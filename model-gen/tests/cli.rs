@@ -1,4 +1,4 @@
-//! The `model-gen` command line as a user meets it (issue 2, item 6): `check`,
+//! The `model-gen` command line as a user meets it: `check`,
 //! `emit` and `stats` on good, bad and missing files, run as a real process.
 //!
 //! Expected values come from the robot files themselves (scanned as text here) or
@@ -8,7 +8,7 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-/// The nine kernels every robot gets (issue 2, item 4).
+/// The nine kernels every robot gets.
 const FUNCTIONS: [&str; 12] = [
     "mass_matrix",
     "christoffel",

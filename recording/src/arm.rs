@@ -1,5 +1,5 @@
 //! The arm's geometry for the 3D view: forward kinematics from the generated
-//! code (`RobotModel::link_poses`, SPEC §1 `A_i`, `r_{O_i}`) and triangle meshes
+//! code (`RobotModel::link_poses`, docs/method.md §1 `A_i`, `r_{O_i}`) and triangle meshes
 //! of the links' frustums in their reference-configuration frames.
 
 use generated::{LinkShape, Pose, RobotModel, RobotVisitor};

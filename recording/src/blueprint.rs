@@ -1,4 +1,4 @@
-//! The viewer layout sent with every recording (issue 4, item 3), built with the
+//! The viewer layout sent with every recording, built with the
 //! Rust blueprint API of `re_sdk` 0.36 (`rerun::blueprint`).
 //!
 //! Rerun plots time series against the *active* timeline, one for the whole

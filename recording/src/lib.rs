@@ -26,10 +26,12 @@
 
 pub mod arm;
 pub mod blueprint;
+mod layout;
 mod observer;
 pub mod plot2d;
 #[cfg(feature = "readback")]
 pub mod readback;
+mod sinks;
 mod style;
 
 pub use observer::{

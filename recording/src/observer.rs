@@ -1,16 +1,20 @@
-//! [`RerunObserver`]: streams an experiment run into a Rerun recording (issue 4).
+//! [`RerunObserver`]: streams an experiment run into a Rerun recording. Its
+//! destinations are opened in [`super::sinks`], each case's static layout is logged
+//! by [`super::layout`].
 
-use super::arm::{self, ArmKinematics, RobotDrawing};
+use super::arm::{self, RobotDrawing};
 use super::blueprint::{self, CaseLayout};
+use super::layout::{self, Arm};
+use super::sinks;
+use super::style::{color, to_f32};
 use super::{paths, plot2d, style, SIGNALS, TIME_TIMELINE, TRIAL_SIGNALS, TRIAL_TIMELINE};
-use generated::{LinkShape, Pose};
-use rerun::external::re_uri;
+use generated::Pose;
 use rerun::log::Chunk;
-use rerun::sink::{FileSink, GrpcSink, LogSink};
 use rerun::time::TimeInt;
 use rerun::{
     AsComponents, RecordingStream, RecordingStreamBuilder, TimeColumn, TimePoint, Timeline,
 };
+use runtime::experiment::ScheduleKind;
 use runtime::observer::{CaseInfo, Observer, SwarmSnapshot, TrialRecord, TrialSeries};
 use std::collections::HashSet;
 use std::path::PathBuf;
@@ -121,15 +125,6 @@ struct SwarmBuffer {
     global_best_cost: f64,
 }
 
-struct Arm {
-    /// Distance between the cases' arm bases, and the arm's reach (m).
-    spacing: f64,
-    reach: f64,
-    kinematics: Box<dyn ArmKinematics>,
-    shapes: Vec<LinkShape>,
-    link_names: Vec<String>,
-}
-
 struct CaseState {
     info: CaseInfo,
     index: usize,
@@ -156,38 +151,6 @@ pub struct RerunObserver {
     trial_timeline: Timeline,
     time_timeline: Timeline,
     finalized: Option<RecordingSummary>,
-}
-
-fn viewer_uri(url: &str) -> Result<re_uri::ProxyUri, RecordingError> {
-    let bad = |reason: String| RecordingError::BadUrl {
-        url: url.to_string(),
-        example: super::DEFAULT_VIEWER_URL,
-        reason,
-    };
-    match url.parse::<re_uri::RedapUri>() {
-        Ok(re_uri::RedapUri::Proxy(uri)) => Ok(uri),
-        Ok(_) => Err(bad(
-            "not a viewer proxy endpoint (it must end in /proxy)".into()
-        )),
-        Err(err) => Err(bad(err.to_string())),
-    }
-}
-
-fn spawn_viewer() -> Result<String, RecordingError> {
-    match rerun::spawn(&rerun::SpawnOptions::default()) {
-        Ok(info) => Ok(format!("rerun+http://127.0.0.1:{}/proxy", info.port)),
-        Err(rerun::SpawnError::ExecutableNotFoundInPath { .. })
-        | Err(rerun::SpawnError::ExecutableNotFound { .. }) => Err(RecordingError::ViewerNotFound),
-        Err(err) => Err(RecordingError::Spawn(err.to_string())),
-    }
-}
-
-fn to_f32(v: [f64; 3]) -> [f32; 3] {
-    [v[0] as f32, v[1] as f32, v[2] as f32]
-}
-
-fn color(c: [u8; 3]) -> rerun::Color {
-    rerun::Color::from_rgb(c[0], c[1], c[2])
 }
 
 /// Rerun's `Mat3x3` is column-major; `Pose::rotation` is row-major.
@@ -220,47 +183,11 @@ impl RerunObserver {
         experiment: ExperimentDocument,
         robot_lookup: RobotLookup,
     ) -> Result<Self, RecordingError> {
-        let mut warnings = Vec::new();
-        let mut sinks: Vec<Box<dyn LogSink>> = Vec::new();
-        if let Some(path) = &config.rrd {
-            if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-                std::fs::create_dir_all(dir).map_err(|err| RecordingError::File {
-                    path: path.clone(),
-                    source: rerun::sink::FileSinkError::CreateFile {
-                        source: err,
-                        path: path.clone(),
-                    },
-                })?;
-            }
-            let sink = FileSink::new(path.clone()).map_err(|source| RecordingError::File {
-                path: path.clone(),
-                source,
-            })?;
-            sinks.push(Box::new(sink));
-        }
-        let mut has_grpc = false;
-        if let Some(url) = &config.connect {
-            sinks.push(Box::new(GrpcSink::new(viewer_uri(url)?)));
-            has_grpc = true;
-        }
-        if config.spawn {
-            match spawn_viewer() {
-                Ok(url) => {
-                    sinks.push(Box::new(GrpcSink::new(viewer_uri(&url)?)));
-                    has_grpc = true;
-                }
-                Err(RecordingError::ViewerNotFound) if !sinks.is_empty() => {
-                    warnings.push(format!(
-                        "{}; recording to the file only",
-                        RecordingError::ViewerNotFound
-                    ));
-                }
-                Err(err) => return Err(err),
-            }
-        }
-        if sinks.is_empty() {
-            return Err(RecordingError::NoDestination);
-        }
+        let sinks::Destinations {
+            sinks,
+            has_grpc,
+            warnings,
+        } = sinks::open(&config)?;
         let rec = RecordingStreamBuilder::new("rodilc")
             .recording_name(config.recording_name.clone())
             .set_sinks(sinks)?;
@@ -348,7 +275,7 @@ impl RerunObserver {
             .iter()
             .map(|c| CaseLayout {
                 name: c.info.name.clone(),
-                has_swarm: c.info.schedule == "pso",
+                has_swarm: c.info.schedule == ScheduleKind::Pso,
             })
             .collect();
         let bound = self
@@ -375,132 +302,19 @@ impl RerunObserver {
                 case.robot
             ));
         }
-        let mut arm_state = None;
-        if let Some(drawing) = robot {
-            if !self.robots_logged.contains(&case.robot) {
-                let doc = format!(
-                    "# robot `{}` ({})\n\n```yaml\n{}\n```\n",
-                    case.robot,
-                    drawing.source,
-                    drawing.yaml.trim_end()
-                );
-                self.rec.log_static(
-                    paths::robot(&case.robot),
-                    &rerun::TextDocument::from_markdown(doc),
-                )?;
-                self.robots_logged.insert(case.robot.clone());
-            }
-            let kinematics = drawing.kinematics;
-            let shapes = kinematics.shapes();
-            let link_names = kinematics.link_names();
-            let mut reference = Vec::new();
-            kinematics.link_poses(&vec![0.0; kinematics.dof()], &mut reference);
-            let reach = arm::reach(&reference, &shapes).max(0.2);
-            let base = [1.6 * reach * index as f64, 0.0, 0.0];
-            let arm_path = paths::arm(&case.name);
-            self.rec.log_static(
-                arm_path.as_str(),
-                &rerun::Transform3D::from_translation(to_f32(base)),
-            )?;
-            self.rec.log_static(
-                format!("{arm_path}/label"),
-                &rerun::Points3D::new([[0.0f32, 0.0, 0.0]])
-                    .with_labels([case.name.clone()])
-                    .with_radii([0.02f32])
-                    .with_colors([color([230, 230, 230])]),
-            )?;
-            for (i, (shape, name)) in shapes.iter().zip(&link_names).enumerate() {
-                if let LinkShape::Frustum {
-                    direction,
-                    length,
-                    base_radius,
-                    tip_radius,
-                } = *shape
-                {
-                    let mesh = arm::frustum_mesh(direction, length, base_radius, tip_radius, 24);
-                    let c = style::LINK_COLORS[i % style::LINK_COLORS.len()];
-                    self.rec.log_static(
-                        paths::link(&case.name, name),
-                        &rerun::Mesh3D::new(mesh.positions)
-                            .with_vertex_normals(mesh.normals)
-                            .with_triangle_indices(mesh.triangles)
-                            .with_albedo_factor(c),
-                    )?;
-                } else {
-                    // A link without a shape: a small sphere at its joint.
-                    self.rec.log_static(
-                        paths::link(&case.name, name),
-                        &rerun::Points3D::new([[0.0f32, 0.0, 0.0]]).with_radii([0.03f32]),
-                    )?;
+        let arm_state = match robot {
+            Some(drawing) => {
+                if self.robots_logged.insert(case.robot.clone()) {
+                    layout::log_robot_file(&self.rec, &case.robot, &drawing)?;
                 }
+                Some(layout::log_arm(&self.rec, case, index, drawing.kinematics)?)
             }
-            arm_state = Some(Arm {
-                spacing: 1.6 * reach,
-                reach,
-                kinematics,
-                shapes,
-                link_names,
-            });
-        }
-
-        // Series styles (static: they hold on every timeline).
-        let dof = case.dof;
-        let joint_series = |prefix: &str, suffix: &str| -> rerun::SeriesLines {
-            rerun::SeriesLines::new()
-                .with_names((0..dof).map(|i| format!("{}: {prefix}{}{suffix}", case.name, i + 1)))
-                .with_colors((0..dof).map(|i| color(style::joint_color(index, i))))
-                .with_widths([2.0f32])
+            None => None,
         };
-        self.rec.log_static(
-            paths::metric(&case.name, "max_abs_error"),
-            &joint_series("max |e", "|"),
-        )?;
-        self.rec.log_static(
-            paths::metric(&case.name, "rms_error"),
-            &joint_series("rms e", ""),
-        )?;
-        self.rec
-            .log_static(paths::metric(&case.name, "gains"), &joint_series("M", ""))?;
-        self.rec.log_static(
-            paths::metric(&case.name, "cost"),
-            &rerun::SeriesLines::new()
-                .with_names([format!("{}: J", case.name)])
-                .with_colors([color(style::joint_color(index, 0))])
-                .with_widths([2.0f32]),
-        )?;
-        // The error bound spans the case's trial range.
-        self.rec.log_static(
-            paths::ERROR_BOUND,
-            &rerun::SeriesLines::new()
-                .with_names(["error bound"])
-                .with_colors([color(style::BOUND_COLOR)])
-                .with_widths([1.5f32]),
-        )?;
-        self.rec.send_columns(
-            paths::ERROR_BOUND,
-            [TimeColumn::new_sequence(
-                TRIAL_TIMELINE,
-                [0i64, case.trials as i64],
-            )],
-            rerun::Scalars::new([case.error_bound, case.error_bound]).columns_of_unit_batches()?,
-        )?;
-
-        let mut summary = format!(
-            "# case `{}`\n\n- schedule: {}\n- robot: {}\n- trials: {}\n- dt: {} s, {} samples per trial\n- error bound: {} rad\n",
-            case.name, case.schedule, case.robot, case.trials, case.dt, case.samples, case.error_bound
-        );
-        if !case.gain_lower.is_empty() {
-            summary.push_str(&format!(
-                "- PSO box: lower {:?}, upper {:?}\n",
-                case.gain_lower, case.gain_upper
-            ));
-        }
-        self.rec.log_static(
-            paths::summary(&case.name),
-            &rerun::TextDocument::from_markdown(summary),
-        )?;
-
-        if case.schedule == "pso" && !case.gain_lower.is_empty() {
+        layout::log_case_series_styles(&self.rec, case, index)?;
+        layout::log_error_bound(&self.rec, case)?;
+        layout::log_case_summary(&self.rec, case)?;
+        if case.schedule == ScheduleKind::Pso && !case.gain_lower.is_empty() {
             self.log_gain_box(case)?;
         }
 

@@ -1,4 +1,4 @@
-//! A small 2D chart of one trial's position errors `e_i(t)` (SPEC §5: "position
+//! A small 2D chart of one trial's position errors `e_i(t)` (docs/method.md §5: "position
 //! errors over time"), drawn with line strips and labels and logged on the
 //! `trial` timeline. Because 2D views show the latest data at the time cursor,
 //! this chart follows the `trial` cursor — scrubbing it shows the errors shrink

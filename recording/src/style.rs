@@ -104,6 +104,16 @@ pub fn cost_colors(costs: &[f64]) -> Vec<[u8; 3]> {
         .collect()
 }
 
+/// Rerun's `f32` position from an `f64` one.
+pub fn to_f32(v: [f64; 3]) -> [f32; 3] {
+    [v[0] as f32, v[1] as f32, v[2] as f32]
+}
+
+/// Rerun's colour from RGB bytes.
+pub fn color(c: [u8; 3]) -> rerun::Color {
+    rerun::Color::from_rgb(c[0], c[1], c[2])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -9,6 +9,7 @@ use recording::{
     decimated_indices, paths, ExperimentDocument, RecordingConfig, RerunObserver, SIGNALS,
     TRIAL_SIGNALS,
 };
+use runtime::experiment::ScheduleKind;
 use runtime::observer::{CaseInfo, Observer, SwarmSnapshot, TrialRecord, TrialSeries};
 
 const L1: f64 = 0.5;
@@ -66,7 +67,11 @@ fn case(name: &str, schedule: &str, trials: usize, samples: usize) -> CaseInfo {
     let pso = schedule == "pso";
     CaseInfo {
         name: name.into(),
-        schedule: schedule.into(),
+        schedule: if pso {
+            ScheduleKind::Pso
+        } else {
+            ScheduleKind::Constant
+        },
         robot: "planar_test".into(),
         dof: 2,
         trials,
@@ -545,12 +550,12 @@ fn missing_destinations_and_bad_urls_are_clear_errors() {
     );
 }
 
-/// The generated paper arm (SPEC §2): the end effector drawn from
+/// The generated paper arm (docs/method.md §2): the end effector drawn from
 /// `link_poses` + `SHAPES` is where the closed-form kinematics of the arm put it
 /// (joint 1 about z at the base, joints 2 and 3 about y at heights 0.5 m, links
 /// 0.4 m and 0.3 m along x).
 #[test]
-#[allow(clippy::approx_constant)] // the paper's rounded targets (SPEC §4)
+#[allow(clippy::approx_constant)] // the paper's rounded targets (docs/method.md §4)
 fn paper_arm_tip_from_the_generated_kinematics_matches_closed_form() {
     let drawing = recording::arm::generated_robot("paper_arm").expect("paper_arm is generated");
     assert!(drawing.yaml.contains("name: paper_arm"));

@@ -1,4 +1,4 @@
-//! Public loader: robot files → validated [`Robot`]s (issue 2, items 1, 2 and 5).
+//! Public loader: robot files → validated [`Robot`]s.
 //!
 //! - [`load_robot_str`]: one robot from text (the path is only used in messages and as
 //!   [`Robot::source`]);

@@ -1,5 +1,5 @@
 //! Validated robot model: the output of the parse + validate stages and the input
-//! of the derivation (SPEC §1).
+//! of the derivation (docs/method.md §1).
 //!
 //! Everything here is expressed in the *reference configuration* (`q = 0`), in
 //! inertial axes, SI units. A `Robot` is only ever built by validation, so every
@@ -8,7 +8,7 @@
 
 use std::path::PathBuf;
 
-/// Joint type: `xi_i = 1` for prismatic, `0` for revolute (SPEC §1).
+/// Joint type: `xi_i = 1` for prismatic, `0` for revolute (docs/method.md §1).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum JointKind {
     Revolute,
@@ -73,7 +73,7 @@ pub enum Shape {
 pub struct Link {
     pub name: String,
     pub joint: Joint,
-    /// Reflected rotor inertia, added to `a_ii` (SPEC §2). Zero when absent.
+    /// Reflected rotor inertia, added to `a_ii` (docs/method.md §2). Zero when absent.
     pub armature: f64,
     pub body: Body,
     pub shape: Option<Shape>,

@@ -1,5 +1,5 @@
-//! Link shapes with closed-form inertial parameters (SPEC §1, "links as truncated
-//! cones"; issue 2, item 1).
+//! Link shapes with closed-form inertial parameters (docs/method.md §1.15, frustum
+//! links).
 //!
 //! A [`Frustum`] is a homogeneous solid truncated cone laid from the joint point
 //! along the unit vector `d`: the base disk (radius `R`) is centred on the joint point,
@@ -397,7 +397,7 @@ mod tests {
 
     #[test]
     fn paper_link_one_by_hand() {
-        // SPEC §2 link 1: L = 0.5, R = 0.05, r = 0.04, m = 4.
+        // docs/method.md §2 link 1: L = 0.5, R = 0.05, r = 0.04, m = 4.
         let f = along_z(0.5, 0.05, 0.04);
         let s2 = 0.05_f64.powi(2) + 0.05 * 0.04 + 0.04_f64.powi(2); // 0.0061
         let sc = 0.5 * (0.0025 + 2.0 * 0.002 + 3.0 * 0.0016) / (4.0 * s2);

@@ -1,5 +1,5 @@
-//! Validate stage: raw robot document → [`Robot`] (issue 2, item 2; SPEC §1 for the
-//! meaning of every quantity, SPEC §1 "links as truncated cones" for frustums).
+//! Validate stage: raw robot document → [`Robot`] (docs/method.md §1 for the
+//! meaning of every quantity, docs/method.md §1.15 for frustums).
 //!
 //! Every check records its problem in [`Diagnostics`] with the position and field
 //! path of the offending value and carries on, so that one run reports all problems of

@@ -1,5 +1,5 @@
 //! Robot writer: [`Robot`] → robot YAML in the format of `robots/README.md`
-//! (used by the URDF importer, issue 5).
+//! (used by the URDF importer).
 //!
 //! The output loads back into the same robot to the bit:
 //! `load_robot_str(&robot_to_yaml(&r), &r.source) == r`. To get there:

@@ -1,5 +1,5 @@
-//! The invalid-file corpus (issue 2, verification: "a corpus of invalid robot files
-//! with the expected message fragment for each").
+//! The invalid-file corpus: invalid robot files, each with the expected message
+//! fragment.
 //!
 //! Every `tests/invalid/*.yaml` starts with one or more lines
 //! `# expect: LINE PATH: FRAGMENT` (`PATH` is `-` for problems without a field path).

@@ -1,5 +1,4 @@
-//! The loader never panics (issue 2: "a property test that arbitrary text never panics
-//! the parser"): arbitrary text, YAML-like token soup, and random byte edits of the
+//! The loader never panics, whatever the text: arbitrary text, YAML-like token soup, and random byte edits of the
 //! shipped robots. Whatever it returns is well formed: a robot that survives the writer
 //! round trip, or diagnostics with 1-based positions.
 

@@ -1,5 +1,5 @@
 //! Every shipped robot (robots/*.yaml) and the 7-DOF bench fixture load, carry the
-//! values their sources give (SPEC §2 for the paper arm), and survive
+//! values their sources give (docs/method.md §2 for the paper arm), and survive
 //! `robot_to_yaml` → `load_robot_str` to the bit.
 
 use std::f64::consts::PI;

@@ -64,7 +64,7 @@ enum Command {
     Robots,
     /// Print a robot's nominal dynamics at one state as JSON
     Dynamics(DynamicsArgs),
-    /// Convert a URDF serial chain into a robot file (SPEC §1 reference configuration)
+    /// Convert a URDF serial chain into a robot file (docs/method.md §1 reference configuration)
     ImportUrdf(urdf_cli::ImportUrdfArgs),
     /// Write a robot as URDF (world-aligned frames, exact inertials)
     ExportUrdf(urdf_cli::ExportUrdfArgs),

@@ -1,5 +1,5 @@
 //! Joint limits of the robot file against an experiment's desired trajectory
-//! (issue 5): position and speed violations refuse the experiment, effort
+//! position and speed violations refuse the experiment, effort
 //! violations warn.
 
 use model_gen::derive::{derive, DeriveOptions};

@@ -1,4 +1,4 @@
-//! `rodilc run` writes a Rerun recording (issue 4): read back with Rerun's own
+//! `rodilc run` writes a Rerun recording: read back with Rerun's own
 //! decoder, its values equal the run's `summary.json` and final-trial CSV; the
 //! recording flags work; Ctrl-C leaves a readable recording of the trials done.
 

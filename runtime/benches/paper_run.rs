@@ -1,4 +1,4 @@
-//! The paper run (SPEC §5, `experiments/paper.yaml`): 50 PSO-tuned trials of
+//! The paper run (docs/method.md §5, `experiments/paper.yaml`): 50 PSO-tuned trials of
 //! 630 simulations each plus the constant-gain case. The whole run takes
 //! seconds, too long for criterion's ten samples on a shared 2-core machine, so
 //! this measures a scaled run — both cases with `trials = 2` — and the full

@@ -1,4 +1,4 @@
-//! One 5 s trial at 1 ms of the paper's robot (SPEC §4), simulated for one
+//! One 5 s trial at 1 ms of the paper's robot (docs/method.md §4), simulated for one
 //! candidate gain (`f64`), for four at once (`wide::f64x4`, one per lane) and
 //! for eight (`F64x8`, how the swarm is evaluated). Trials per second =
 //! lanes / time.

@@ -1,4 +1,4 @@
-//! The control laws of SPEC §3: the nominal-model feedback linearisation (inner
+//! The control laws of docs/method.md §3: the nominal-model feedback linearisation (inner
 //! loop), PD feedback and the learning feed-forward update (outer loop).
 //!
 //! Outer loop of trial `k`: `u^k(t) = uff^k(t) + Kp e^k(t) + Kv ed^k(t)` with
@@ -19,7 +19,7 @@
 
 use generated::{JointTrig, Params, RobotModel, Scalar};
 
-/// Sign with `sgn(0) = 0` (SPEC §3; `f64::signum(0.0)` is `1.0`). NaN gives 0.
+/// Sign with `sgn(0) = 0` (docs/method.md §3; `f64::signum(0.0)` is `1.0`). NaN gives 0.
 #[inline]
 pub fn sgn(x: f64) -> f64 {
     if x > 0.0 {
@@ -60,7 +60,8 @@ pub fn pd_command<S: Scalar, const N: usize>(
 /// The iterative learning law that updates the feed-forward between trials.
 #[derive(Clone, Debug, PartialEq)]
 pub enum LearningLaw {
-    /// `uff^k = uff^{k-1} + M sgn(ed^{k-1})` — the paper's law.
+    /// `uff^k = uff^{k-1} + M sgn(ed^{k-1})` — the paper's law (docs/method.md §3.4,
+    /// eq. (3.7)).
     SignD,
     /// `uff^k = uff^{k-1} + M ed^{k-1}` — Arimoto's D-type law.
     DType,

@@ -1,4 +1,4 @@
-//! Integration of the real plant under sampled-data control (SPEC §4): the
+//! Integration of the real plant under sampled-data control (docs/method.md §4): the
 //! torque computed at sample `t_j` is held while the plant's ODE
 //! `a(q) qdd + K(q, qd) - Qg(q) = Qu` advances one control interval `dt`.
 //!

@@ -1,4 +1,4 @@
-//! Ctrl-C handling for experiment runs (issue 4, item 5).
+//! Ctrl-C handling for experiment runs.
 //!
 //! The first SIGINT only raises a flag: the runner finishes the trial it is
 //! simulating, stops, and the observers flush what they recorded (the `.rrd`

@@ -1,4 +1,4 @@
-//! Lane access for the scalar types the simulation runs on (SPEC §4: the swarm's
+//! Lane access for the scalar types the simulation runs on (docs/method.md §4: the swarm's
 //! candidates are simulated in SIMD batches through the generic generated code).
 //!
 //! [`generated::Scalar`] is all the generated kernels need; the simulation also

@@ -1,5 +1,5 @@
 //! rodilc runtime: iterative learning control of a simulated, uncertain robot
-//! (SPEC §3–§5).
+//! (docs/method.md §3–§5).
 //!
 //! Pieces, from the inside out: [`trajectory`] (desired motion), [`control`]
 //! (feedback linearisation, PD, learning laws), [`plant`] (the real robot's

@@ -4,13 +4,15 @@
 //!
 //! Signals are flattened row-major: sample `j`, joint `i` is at `j * dof + i`.
 
+use crate::experiment::ScheduleKind;
+
 /// Static facts about one case (e.g. "pso" or "constant") of an experiment.
 #[derive(Clone, Debug)]
 pub struct CaseInfo {
     /// Case name, also its entity path component (e.g. `pso`, `constant`).
     pub name: String,
-    /// `"pso"` or `"constant"`.
-    pub schedule: String,
+    /// How the case's learning gains are chosen.
+    pub schedule: ScheduleKind,
     pub robot: String,
     pub dof: usize,
     pub trials: usize,

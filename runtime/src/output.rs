@@ -1,4 +1,4 @@
-//! Result files and the printed report (SPEC §5: the figures the paper shows
+//! Result files and the printed report (docs/method.md §5: the figures the paper shows
 //! must be derivable from them): `summary.json` (per case: `name`, `schedule`,
 //! `trials` with `trial`, `max_abs_error`, `rms_error`, `gains`, `cost`,
 //! `diverged`, and `first_converged_trial`), `metrics.csv` (the same per-trial
@@ -46,7 +46,7 @@ pub fn summary_json(result: &ExperimentResult) -> String {
             .iter()
             .map(|c| CaseSummary {
                 name: &c.info.name,
-                schedule: &c.info.schedule,
+                schedule: c.info.schedule.name(),
                 trials: &c.trials,
                 first_converged_trial: c.first_converged_trial,
             })

@@ -1,4 +1,4 @@
-//! The simulated "real" robot (SPEC §2, uncertainty): the nominal robot with
+//! The simulated "real" robot (docs/method.md §2, uncertainty): the nominal robot with
 //! every link's mass and central inertia scaled by a per-link factor (same
 //! geometry, armature unchanged) and optionally a point payload on the last link.
 //! The controller only ever sees the nominal parameters.
@@ -17,7 +17,8 @@ pub struct Payload {
 /// How the real robot differs from the model.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Uncertainty {
-    /// Factor on each link's mass and central inertia (1.15 for the paper).
+    /// Factor on each link's mass and central inertia (1.15 for the paper's experiment,
+    /// docs/method.md §2.3).
     pub mass_scale: Vec<f64>,
     pub payload: Option<Payload>,
 }

@@ -1,4 +1,4 @@
-//! Canonical inertia-weight particle swarm optimisation (SPEC §3, conventions of
+//! Canonical inertia-weight particle swarm optimisation (docs/method.md §3, conventions of
 //! §4), in ask/tell style so the caller can evaluate the swarm in parallel
 //! batches:
 //!
@@ -38,7 +38,7 @@ impl Topology {
     }
 }
 
-/// Swarm settings; [`Default`] gives the paper's values.
+/// Swarm settings; [`Default`] gives the paper's values (docs/method.md §3.8).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SwarmSettings {
     pub particles: usize,

@@ -1,10 +1,10 @@
-//! The experiment runner (SPEC §3–§4): for each case, trial 0 without
+//! The experiment runner (docs/method.md §3–§4): for each case, trial 0 without
 //! feed-forward, then learning trials `1..=trials`, each with its learning gain
 //! `M^k` constant or tuned by the particle swarm, and the learning memory
 //! updated from the trial's record. Observers are told about every case,
 //! swarm iteration and trial.
 //!
-//! Conventions (SPEC §4): before learning trial `k` a fresh swarm (positions
+//! Conventions (docs/method.md §4): before learning trial `k` a fresh swarm (positions
 //! uniform in the box, zero velocities) searches `diag(M^k)`, each candidate
 //! costed by simulating trial `k` with it; trial `k`'s record is the simulation
 //! at the swarm's best gains. The swarm's candidates are simulated in SIMD
@@ -174,7 +174,7 @@ pub fn run_experiment_on<R: RobotModel<N>, const N: usize>(
         };
         let info = CaseInfo {
             name: case.name.clone(),
-            schedule: case.schedule.name().to_string(),
+            schedule: case.schedule.kind(),
             robot: experiment.robot.clone(),
             dof: N,
             trials: experiment.trials,

@@ -1,5 +1,5 @@
 //! Desired joint trajectories: one quintic polynomial per joint, fixed by the
-//! position, velocity and acceleration at both ends of the task (SPEC §4).
+//! position, velocity and acceleration at both ends of the task (docs/method.md §4).
 
 /// Position, velocity and acceleration at one end of a joint's motion.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -108,7 +108,7 @@ impl<const N: usize> JointTrajectory<N> {
         out
     }
 
-    /// Desired state at control sample `j` of `intervals` (SPEC §4: `s = j / N`,
+    /// Desired state at control sample `j` of `intervals` (docs/method.md §4: `s = j / N`,
     /// `t = s T`, so the last sample lands exactly on the end of the task).
     pub fn at_sample(&self, j: usize, intervals: usize) -> DesiredState<N> {
         let s = j as f64 / intervals as f64;

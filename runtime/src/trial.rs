@@ -1,5 +1,5 @@
 //! One trial of the learning experiment, simulated for a batch of candidate
-//! learning gains at once (SPEC §3 control, §4 simulation and conventions).
+//! learning gains at once (docs/method.md §3 control, §4 simulation and conventions).
 //!
 //! A trial has samples `j = 0..=N`, `N = T / dt`, at `t_j = (j / N) T`. At each
 //! sample the controller reads the plant state, forms
@@ -35,7 +35,7 @@ use crate::trajectory::JointTrajectory;
 use generated::{JointTrig, Params, RobotModel};
 use std::marker::PhantomData;
 
-/// Weights of the learning cost `J` (SPEC §3; `w_max` is the optional max-norm term).
+/// Weights of the learning cost `J` (docs/method.md §3; `w_max` is the optional max-norm term).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CostWeights {
     /// `w_u`, on `||u^k - u^{k-1}||^2`.

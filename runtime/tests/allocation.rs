@@ -1,4 +1,4 @@
-//! A trial allocates nothing (issue 3: "no allocation inside a trial"): the
+//! A trial allocates nothing (the kernels and the simulation are allocation-free): the
 //! simulation of a whole 5 s trial of the paper arm, in 8-lane and scalar
 //! batches, with and without recording into a preallocated series, is measured
 //! with a counting global allocator.
@@ -14,7 +14,7 @@ use runtime::trajectory::JointTrajectory;
 use runtime::trial::{empty_series, BatchSimulator, NoRecording, TrialInputs};
 
 #[test]
-#[allow(clippy::approx_constant)] // the paper's rounded targets (SPEC §4)
+#[allow(clippy::approx_constant)] // the paper's rounded targets (docs/method.md §4)
 fn a_trial_makes_no_allocation() {
     let nominal = PaperArm::nominal_params();
     let uncertainty = Uncertainty {

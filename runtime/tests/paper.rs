@@ -1,4 +1,4 @@
-//! Reproduction of the paper's results (SPEC §5) on `experiments/paper.yaml`
+//! Reproduction of the paper's results (docs/method.md §5) on `experiments/paper.yaml`
 //! with the generated `paper_arm`.
 
 use runtime::experiment::{registered_robots, Experiment};

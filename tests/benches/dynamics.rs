@@ -1,5 +1,4 @@
-//! Speed of the generated dynamics against the test-suite reference (issue 2,
-//! "Performance"): for every shipped robot, the generated `mass_matrix`,
+//! Speed of the generated dynamics against the test-suite reference: for every shipped robot, the generated `mass_matrix`,
 //! `coriolis_centrifugal`, `gravity`, `inverse_dynamics` and `forward_dynamics` in
 //! scalar `f64` and as a `wide::f64x4` batch (reported per state: a batch call's time
 //! divided by 4), side by side with the nalgebra CRBA / RNEA of `rodilc_tests::reference`

@@ -14,7 +14,7 @@ use robot::model::{InertialParams, Robot};
 
 pub use model_gen::derive::Evaluation;
 
-/// Relative tolerance of every comparison (issue 2): both sides are exact formulas
+/// Relative tolerance of every comparison: both sides are exact formulas
 /// in f64 and differ by round-off (~1e-14 measured), while a modelling error (a
 /// wrong sign, axis, lever arm or missing term) is O(1e-2) or larger.
 pub const TOLERANCE: f64 = 1e-9;

@@ -1,5 +1,5 @@
 //! Classical fixed-step fourth-order Runge–Kutta for `qdd = f(q, qd)`, used by the
-//! energy-conservation checks (SPEC §1: zero-torque motion conserves `T + V`).
+//! energy-conservation checks (docs/method.md §1: zero-torque motion conserves `T + V`).
 
 /// One RK4 step of the first-order system `(q, qd)' = (qd, f(q, qd))`.
 pub fn rk4_step(

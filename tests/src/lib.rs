@@ -1,5 +1,5 @@
-//! Independent numeric references and helpers for the end-to-end tests (issue 2,
-//! "Verification"; SPEC §1–§2).
+//! Independent numeric references and helpers for the end-to-end tests
+//! (docs/method.md §1.10, §2).
 //!
 //! - [`reference`]: RNEA / CRBA / energies / kinematics / Christoffel symbols in plain
 //!   nalgebra, sharing no code with model-gen's symbolic derivation;

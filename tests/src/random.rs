@@ -175,7 +175,7 @@ pub fn perturbed_params(rng: &mut ChaCha8Rng, nominal: &[InertialParams]) -> Vec
         .collect()
 }
 
-/// Every link's mass and inertia scaled by `factor` (SPEC §2's uncertain plant uses 1.15).
+/// Every link's mass and inertia scaled by `factor` (docs/method.md §2's uncertain plant uses 1.15).
 pub fn mass_scaled(nominal: &[InertialParams], factor: f64) -> Vec<InertialParams> {
     nominal
         .iter()

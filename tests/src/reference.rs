@@ -1,4 +1,4 @@
-//! Independent numeric reference dynamics (SPEC §1), in plain nalgebra.
+//! Independent numeric reference dynamics (docs/method.md §1), in plain nalgebra.
 //!
 //! Nothing here shares code or formulation with model-gen's symbolic Rodrigues
 //! derivation; only the model-gen *data types* are read as input. The algorithms
@@ -20,12 +20,12 @@
 //!   velocity terms (`K_c = sum_ab Gamma_ab,c qd_a qd_b` determines the symmetric
 //!   `Gamma_ab,c` uniquely).
 //!
-//! Conventions (SPEC §1): at `q = 0` every link frame is parallel to the inertial
+//! Conventions (docs/method.md §1): at `q = 0` every link frame is parallel to the inertial
 //! frame and all data is in inertial axes; a revolute joint `i` turns link `i` about
 //! `E_i = A_{i-1} e_i` through `O_i`; a prismatic joint slides `O_i` along `E_i`;
 //! `r_{O_i} = r_{O_{i-1}} + A_{i-1} (rho_ii + xi_i q_i e_i)`, `r_{C_i} = r_{O_i} + A_i rho_i`;
 //! equations of motion `a(q) qdd + K(q, qd) - Qg(q) = Qu`. Armature adds to `a_ii` and
-//! `armature_i qdd_i` to `Qu_i` (SPEC §2).
+//! `armature_i qdd_i` to `Qu_i` (docs/method.md §2).
 
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Rotation3, Unit, Vector3, Vector6};
 use robot::model::{InertialParams, JointKind, Robot};

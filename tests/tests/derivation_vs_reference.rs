@@ -1,4 +1,4 @@
-//! model-gen's symbolic derivation (SPEC §1), evaluated by its expression-graph
+//! model-gen's symbolic derivation (docs/method.md §1), evaluated by its expression-graph
 //! interpreter without compiling anything, against the independent numeric reference
 //! on seeded random robots built here: 1–7 DOF, revolute and prismatic joints,
 //! axis-aligned and oblique axes, zero and nonzero offsets and centres of mass, full
@@ -6,7 +6,7 @@
 //! checked, each against the reference and against the literal one, so neither
 //! simplification nor the link-frame reformulation changes a value:
 //! `DeriveOptions::default()` (what is compiled), `simplify: false` with link frames,
-//! and `DeriveOptions::literal()` (SPEC §1's world-frame sums, no simplification).
+//! and `DeriveOptions::literal()` (docs/method.md §1's world-frame sums, no simplification).
 //!
 //! Tolerance 1e-9 relative, as for the compiled code (see `generated_vs_reference`):
 //! the interpreter and the reference are both exact formulas in f64 and differ by

@@ -1,4 +1,4 @@
-//! Frustum centre of mass and central inertia (SPEC §1 "links as truncated cones",
+//! Frustum centre of mass and central inertia (docs/method.md §1.15, frustum links,
 //! `robot::shapes`) against numerical integration of the defining integrals, and
 //! against the textbook cylinder and cone limits.
 //!

@@ -1,5 +1,5 @@
 //! Physical and structural properties of every shipped robot's generated dynamics
-//! (SPEC §1 "sanity properties"; issue 2 "Verification"), on seeded random states:
+//! (docs/method.md §1.10, sanity properties), on seeded random states:
 //!
 //! - `a(q)` symmetric positive definite;
 //! - `Gamma_ab,c = Gamma_ba,c`, and `K_c = sum_ab Gamma_ab,c qd_a qd_b` (christoffel and

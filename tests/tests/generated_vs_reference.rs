@@ -1,14 +1,14 @@
 //! Every shipped robot's compiled, generated dynamics against the independent numeric
-//! reference (issue 2 "Verification", SPEC §1–§2), and against model-gen's expression
+//! reference (docs/method.md §1.10, §2), and against model-gen's expression
 //! graph interpreted before any simplification or CSE.
 //!
 //! For each robot in `generated::ROBOTS`, the robot file is loaded again with
 //! `robot::load::load_robot_str` and handed to the reference; on seeded random
-//! states and three parameter sets (nominal, every link 15 % heavier as in SPEC §2, and
+//! states and three parameter sets (nominal, every link 15 % heavier as in docs/method.md §2, and
 //! a random perturbation of every nonzero parameter), the mass matrix, Christoffel
 //! symbols, K, Qg, inverse and forward dynamics, energies and link poses must agree.
 //!
-//! Tolerance 1e-9 relative (issue 2). Both sides are exact formulas evaluated in f64,
+//! Tolerance 1e-9 relative. Both sides are exact formulas evaluated in f64,
 //! so honest implementations agree to round-off (~1e-14 measured); any modelling
 //! error (a wrong sign, axis, lever arm, or a missing term) is O(1e-2) or larger.
 //! Relative error is taken over each quantity as a whole (see `compare`); the floors

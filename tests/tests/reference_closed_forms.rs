@@ -1,4 +1,4 @@
-//! The numeric reference itself, validated against textbook closed forms (SPEC §1):
+//! The numeric reference itself, validated against textbook closed forms (docs/method.md §1):
 //! the planar two-link arm (Spong, Hutchinson & Vidyasagar, *Robot Modeling and
 //! Control*, §7.4.2), a polar RP arm, and a Cartesian PPP gantry. Every quantity the
 //! reference offers is checked: mass matrix (CRBA), K and Qg and inverse dynamics

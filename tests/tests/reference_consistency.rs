@@ -1,7 +1,7 @@
 //! Internal consistency of the numeric reference on seeded random robots (1–7 DOF,
 //! random axes, offsets, inertias, joint types), so that it can be trusted where no
 //! closed form exists. The checks pit independent formulations against each other and
-//! against physical laws (SPEC §1):
+//! against physical laws (docs/method.md §1):
 //!
 //! - RNEA(q, qd, qdd) = CRBA(q) qdd + RNEA(q, qd, 0) (RNEA and CRBA share only the
 //!   forward kinematics);

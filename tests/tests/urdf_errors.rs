@@ -1,5 +1,5 @@
 //! Bad URDF input: a clear error naming the file, line:col and element, never a
-//! panic (issue 5). Every problem of a file is reported at once.
+//! panic. Every problem of a file is reported at once.
 
 mod urdf_reference;
 

@@ -1,5 +1,5 @@
 //! URDF import verified against Newton–Euler computed directly on the URDF's
-//! own frames (issue 5): for every valid fixture, on random states, the mass
+//! own frames: for every valid fixture, on random states, the mass
 //! matrix, velocity terms, gravity force and inverse dynamics of the imported
 //! robot agree with the URDF's to 1e-9.
 

@@ -1,4 +1,4 @@
-//! Export and round trips (issue 5): robot → URDF → robot preserves the model
+//! Export and round trips: robot → URDF → robot preserves the model
 //! exactly, and URDF → robot → URDF preserves the URDF's dynamics.
 
 mod urdf_reference;

@@ -1,4 +1,4 @@
-//! The build as a user runs it (issue 2, items 2 and 5): a copy of the workspace's
+//! The build as a user runs it: a copy of the workspace's
 //! generator crates and robots in a temporary directory, built with a real
 //! `cargo build --offline`, then changed the way a user changes it: a new robot, a
 //! bad robot, a touched file, two files defining the same robot.

@@ -104,7 +104,7 @@ impl Builder<'_> {
     }
 }
 
-/// Link-frame Newton–Euler recursion (the projected form of SPEC §1 in link
+/// Link-frame Newton–Euler recursion (the projected form of docs/method.md §1 in link
 /// axes): forward velocities and accelerations, backward forces and moments
 /// about the joint points, `Qu_i = e_i.n_i` (revolute) or `e_i.f_i`
 /// (prismatic). Uses the first moment `h = m rho` and `J_O`, so the centre of
@@ -217,7 +217,7 @@ pub(super) fn link_frame_gravity(
 }
 
 /// The metric tensor through composite bodies in link frames: the sums
-/// `sum_{i>=b} m_i T_a(i).T_b(i) + Omega_a(i).J_i Omega_b(i)` of SPEC §1 grouped
+/// `sum_{i>=b} m_i T_a(i).T_b(i) + Omega_a(i).J_i Omega_b(i)` of docs/method.md §1 grouped
 /// by the composite body of links `b..n` (mass, first moment and inertia about
 /// `O_b`); column `b` is the force and moment that body needs for a unit
 /// acceleration of joint `b`, carried down to each joint `a <= b`.

@@ -1,4 +1,4 @@
-//! The world-frame form of SPEC §1, literally: quasi-base vectors, the
+//! The world-frame form of docs/method.md §1, literally: quasi-base vectors, the
 //! metric and gravity as their sums, `K` and `Qu` by the projected form.
 
 use super::{xi, Builder, Kinematics, LinkSymbols, V3};

@@ -13,7 +13,7 @@ pub struct PaperArm;
 impl RobotModel<3> for PaperArm {
     const NAME: &'static str = "paper_arm";
     const SOURCE: &'static str = "robots/paper_arm.yaml";
-    const YAML: &'static str = "# The paper's 3-DOF arm (SPEC §2): three revolute joints, links are homogeneous solid\n# truncated cones (frustums) laid from each joint point. All vectors in inertial axes in\n# the reference configuration q = 0 (SPEC §1); SI units.\n#\n# Armature 1.0 kg m^2 per joint: reflected rotor inertia (rotor inertia × gear ratio²),\n# added to a_ii; see SPEC §2 \"why the armature\". The same arm without armature is\n# paper_arm_no_armature.yaml.\nname: paper_arm\ngravity: [0.0, 0.0, -9.81]\nlinks:\n  - name: link1\n    joint: { type: revolute, axis: [0, 0, 1], origin: [0, 0, 0] }\n    armature: 1.0\n    # +z, 0.5 m, radius 0.05 -> 0.04 m, 4.0 kg\n    frustum: { direction: [0, 0, 1], length: 0.5, base_radius: 0.05, tip_radius: 0.04, mass: 4.0 }\n  - name: link2\n    joint: { type: revolute, axis: [0, 1, 0], origin: [0, 0, 0.5] }\n    armature: 1.0\n    # +x, 0.4 m, radius 0.04 -> 0.03 m, 3.0 kg\n    frustum: { direction: [1, 0, 0], length: 0.4, base_radius: 0.04, tip_radius: 0.03, mass: 3.0 }\n  - name: link3\n    joint: { type: revolute, axis: [0, 1, 0], origin: [0.4, 0, 0] }\n    armature: 1.0\n    # +x, 0.3 m, radius 0.03 -> 0.02 m, 2.0 kg\n    frustum: { direction: [1, 0, 0], length: 0.3, base_radius: 0.03, tip_radius: 0.02, mass: 2.0 }\n";
+    const YAML: &'static str = "# The paper's 3-DOF arm (docs/method.md §2): three revolute joints, links are homogeneous solid\n# truncated cones (frustums) laid from each joint point. All vectors in inertial axes in\n# the reference configuration q = 0 (docs/method.md §1); SI units.\n#\n# Armature 1.0 kg m^2 per joint: reflected rotor inertia (rotor inertia × gear ratio²),\n# added to a_ii; see docs/method.md §2.4, why the armature. The same arm without armature is\n# paper_arm_no_armature.yaml.\nname: paper_arm\ngravity: [0.0, 0.0, -9.81]\nlinks:\n  - name: link1\n    joint: { type: revolute, axis: [0, 0, 1], origin: [0, 0, 0] }\n    armature: 1.0\n    # +z, 0.5 m, radius 0.05 -> 0.04 m, 4.0 kg\n    frustum: { direction: [0, 0, 1], length: 0.5, base_radius: 0.05, tip_radius: 0.04, mass: 4.0 }\n  - name: link2\n    joint: { type: revolute, axis: [0, 1, 0], origin: [0, 0, 0.5] }\n    armature: 1.0\n    # +x, 0.4 m, radius 0.04 -> 0.03 m, 3.0 kg\n    frustum: { direction: [1, 0, 0], length: 0.4, base_radius: 0.04, tip_radius: 0.03, mass: 3.0 }\n  - name: link3\n    joint: { type: revolute, axis: [0, 1, 0], origin: [0.4, 0, 0] }\n    armature: 1.0\n    # +x, 0.3 m, radius 0.03 -> 0.02 m, 2.0 kg\n    frustum: { direction: [1, 0, 0], length: 0.3, base_radius: 0.03, tip_radius: 0.02, mass: 2.0 }\n";
     const GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
     const LINK_NAMES: [&'static str; 3] = ["link1", "link2", "link3"];
     const JOINTS: [JointInfo; 3] = [
@@ -110,7 +110,7 @@ impl RobotModel<3> for PaperArm {
             ],
         }
     }
-    ///Metric tensor `a(q)` (SPEC §1).
+    ///Metric tensor `a(q)` (docs/method.md §1.6, eq. (1.13)).
     #[inline]
     fn mass_matrix<S: Scalar>(p: &Params<S, 3>, q: &[S; 3]) -> [[S; 3]; 3] {
         let ([s1, s2], [c1, c2]) = S::sin_cos_array([q[1], q[2]]);
@@ -168,7 +168,7 @@ impl RobotModel<3> for PaperArm {
             [S::from_f64(0.0), x249, x246],
         ]
     }
-    ///Christoffel symbols of the first kind, `[a][b][c] = Gamma_ab,c` (SPEC §1).
+    ///Christoffel symbols of the first kind, `[a][b][c] = Gamma_ab,c` (docs/method.md §1.7, eq. (1.14)).
     #[inline]
     fn christoffel<S: Scalar>(p: &Params<S, 3>, q: &[S; 3]) -> [[[S; 3]; 3]; 3] {
         let ([s1, s2], [c1, c2]) = S::sin_cos_array([q[1], q[2]]);
@@ -258,7 +258,7 @@ impl RobotModel<3> for PaperArm {
             ],
         ]
     }
-    ///`K_c = sum_ab Gamma_ab,c qd_a qd_b` (SPEC §1).
+    ///`K_c = sum_ab Gamma_ab,c qd_a qd_b` (docs/method.md §1.7, eq. (1.15)).
     #[inline]
     fn coriolis_centrifugal<S: Scalar>(
         p: &Params<S, 3>,
@@ -352,7 +352,7 @@ impl RobotModel<3> for PaperArm {
         let x641 = c1.mul_sub(x624, x638);
         [x641, x623, x592]
     }
-    ///Generalised gravity force `Qg_c = sum_i m_i g.T_c(i)` (SPEC §1).
+    ///Generalised gravity force `Qg_c = sum_i m_i g.T_c(i)` (docs/method.md §1.8, eq. (1.18)).
     #[inline]
     fn gravity<S: Scalar>(p: &Params<S, 3>, q: &[S; 3]) -> [S; 3] {
         let ([s1, s2], [c1, c2]) = S::sin_cos_array([q[1], q[2]]);
@@ -376,7 +376,7 @@ impl RobotModel<3> for PaperArm {
         let x394 = S::from_f64(0.4).mul_add(x386, x392);
         [S::from_f64(0.0), x394, x378]
     }
-    ///`Qu = a(q) qdd + K(q, qd) - Qg(q)` (SPEC §1).
+    ///`Qu = a(q) qdd + K(q, qd) - Qg(q)` (docs/method.md §1.9, eq. (1.20)).
     #[inline]
     fn inverse_dynamics<S: Scalar>(
         p: &Params<S, 3>,
@@ -386,7 +386,7 @@ impl RobotModel<3> for PaperArm {
     ) -> [S; 3] {
         Self::inverse_dynamics_with_trig(p, &Self::joint_trig(q), q, qd, qdd)
     }
-    ///`qdd = a(q)^-1 (Qu - K + Qg)` by `LDL^T` (SPEC §1).
+    ///`qdd = a(q)^-1 (Qu - K + Qg)` by `LDL^T` (docs/method.md §1.13).
     #[inline]
     fn forward_dynamics<S: Scalar>(
         p: &Params<S, 3>,
@@ -744,7 +744,7 @@ impl RobotModel<3> for PaperArm {
         let x419 = S::from_f64(9.81).mul_add(x317, x414);
         x419
     }
-    ///Pose of every link frame: `A_i` and `r_Oi` (SPEC §1).
+    ///Pose of every link frame: `A_i` and `r_Oi` (docs/method.md §1.4).
     #[inline]
     fn link_poses<S: Scalar>(q: &[S; 3]) -> [Pose<S>; 3] {
         let ([s0, s1, s2], [c0, c1, c2]) = S::sin_cos_array([q[0], q[1], q[2]]);

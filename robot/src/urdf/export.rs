@@ -1,6 +1,6 @@
-//! Robot model → URDF (issue 5), for Pinocchio, RViz, Rerun's URDF loader.
+//! Robot model → URDF, for Pinocchio, RViz, Rerun's URDF loader.
 //!
-//! In the reference configuration of SPEC §1 every link frame is parallel to the
+//! In the reference configuration of docs/method.md §1 every link frame is parallel to the
 //! inertial frame, so the URDF is written with world-aligned frames: each
 //! joint's `<origin>` is the pure translation `rho_ii`, its `<axis>` is `e_i`,
 //! and each link's `<inertial>` has origin `rho_i` (no rotation) and the

@@ -1,4 +1,4 @@
-//! URDF → robot model (SPEC §1 reference-configuration convention).
+//! URDF → robot model (docs/method.md §1 reference-configuration convention).
 //!
 //! The importer takes the serial chain from a base link to a tip link and
 //! re-expresses it at `q = 0` in the base link's axes, which become the inertial
@@ -40,6 +40,9 @@ use super::geometry::{
     Vec3,
 };
 use super::scan::{self, ScannedDocument};
+
+mod chain;
+mod extensions;
 use crate::diagnostic::Diagnostic;
 use crate::model::{Body, Joint, JointKind, JointLimits, Link, Robot};
 use crate::validate::{normalise, robot_name_problem, MIN_AXIS_LENGTH};
@@ -85,7 +88,7 @@ impl ImportedRobot {
         let one_line = |s: &str| s.replace(['\n', '\r'], " ");
         let mut out = format!(
             "# imported by `rodilc import-urdf` from {}: the chain from link `{}` to link `{}`,\n\
-             # in the reference configuration of SPEC §1 (q = 0, the base link's axes, z up)\n",
+             # in the reference configuration of docs/method.md §1 (q = 0, the base link's axes, z up)\n",
             one_line(&self.robot.source.display().to_string()),
             one_line(&self.base),
             one_line(&self.tip)
@@ -425,185 +428,6 @@ impl<'a> Converter<'a> {
 
     fn joint_element(&self, j: usize) -> String {
         format!("joint `{}`", self.urdf.joints[j].name)
-    }
-
-    /// With at most one parent per link, a cycle is a set of links that no root reaches.
-    fn check_loops(&self) -> Result<(), Vec<Diagnostic>> {
-        let n = self.urdf.links.len();
-        let mut reached = vec![false; n];
-        let roots: Vec<usize> = (0..n).filter(|&l| self.parent_joint[l].is_none()).collect();
-        let mut stack = roots.clone();
-        while let Some(l) = stack.pop() {
-            reached[l] = true;
-            for &j in &self.child_joints[l] {
-                stack.push(self.link_index[self.urdf.joints[j].child.link.as_str()]);
-            }
-        }
-        let mut problems = Vec::new();
-        let mut reported = vec![false; n];
-        for start in 0..n {
-            if reached[start] || reported[start] {
-                continue;
-            }
-            // Walk up the parents until a link repeats: that is the loop. A walk
-            // that runs into an already reported loop is not reported again.
-            let mut path = Vec::new();
-            let mut link = start;
-            while !path.contains(&link) && !reported[link] {
-                path.push(link);
-                let j = self.parent_joint[link].expect("unreached links have parents");
-                link = self.link_index[self.urdf.joints[j].parent.link.as_str()];
-            }
-            for &l in &path {
-                reported[l] = true;
-            }
-            let Some(cycle_start) = path.iter().position(|&l| l == link) else {
-                continue;
-            };
-            let cycle = &path[cycle_start..];
-            let joint_of = |l: usize| self.parent_joint[l].expect("links in a loop have parents");
-            let joints: Vec<String> = cycle
-                .iter()
-                .rev()
-                .map(|&l| format!("`{}`", self.urdf.joints[joint_of(l)].name))
-                .collect();
-            let first = joint_of(*cycle.last().expect("a loop has links"));
-            problems.push(problem(
-                self.doc.joints[first].at,
-                self.joint_element(first),
-                format!(
-                    "joints {} form a closed loop through links {}; only open chains (trees) are supported",
-                    joints.join(" -> "),
-                    cycle
-                        .iter()
-                        .rev()
-                        .map(|&l| format!("`{}`", self.urdf.joints[joint_of(l)].parent.link))
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ),
-            ));
-        }
-        all_ok(problems)
-    }
-
-    fn child_of(&self, j: usize) -> usize {
-        self.link_index[self.urdf.joints[j].child.link.as_str()]
-    }
-
-    #[allow(clippy::result_large_err)] // one diagnostic, on the rare error path
-    fn find_link(&self, role: &str, name: &str) -> Result<usize, Diagnostic> {
-        self.link_index.get(name).copied().ok_or_else(|| {
-            let mut names: Vec<&str> = self.urdf.links.iter().map(|l| l.name.as_str()).collect();
-            names.sort_unstable();
-            problem(
-                None,
-                format!("--{role} `{name}`"),
-                format!("no such link; the links are {}", names.join(", ")),
-            )
-        })
-    }
-
-    /// Links of the subtree under `link` (including it), depth first, document order.
-    fn subtree(&self, link: usize) -> Vec<usize> {
-        let mut out = Vec::new();
-        let mut stack = vec![link];
-        while let Some(l) = stack.pop() {
-            out.push(l);
-            for &j in self.child_joints[l].iter().rev() {
-                stack.push(self.child_of(j));
-            }
-        }
-        out
-    }
-
-    fn choose_base(&self) -> Result<usize, Vec<Diagnostic>> {
-        if let Some(name) = &self.options.base {
-            return self.find_link("base", name).map_err(|p| vec![p]);
-        }
-        let roots: Vec<usize> = (0..self.urdf.links.len())
-            .filter(|&l| self.parent_joint[l].is_none())
-            .collect();
-        match roots.as_slice() {
-            [root] => Ok(*root),
-            [] => Err(vec![problem(None, "robot", "the file defines no links")]),
-            _ => Err(vec![problem(
-                self.doc.links[roots[1]].at,
-                format!("link `{}`", self.link_name(roots[1])),
-                format!(
-                    "the URDF has {} root links ({}), it is not one tree; choose the base with --base",
-                    roots.len(),
-                    roots.iter().map(|&l| format!("`{}`", self.link_name(l))).collect::<Vec<_>>().join(", ")
-                ),
-            )]),
-        }
-    }
-
-    /// The ends of the moving chains under `base`: child links of moving joints
-    /// with no moving joint below them.
-    fn candidate_tips(&self, base: usize) -> Vec<usize> {
-        let below = self.subtree(base);
-        below
-            .into_iter()
-            .filter(|&l| {
-                l != base
-                    && self.parent_joint[l]
-                        .is_some_and(|j| is_moving(&self.urdf.joints[j].joint_type))
-                    && self.subtree(l).iter().all(|&d| {
-                        d == l
-                            || self.parent_joint[d]
-                                .is_none_or(|j| !is_moving(&self.urdf.joints[j].joint_type))
-                    })
-            })
-            .collect()
-    }
-
-    fn choose_tip(&self, base: usize) -> Result<usize, Vec<Diagnostic>> {
-        if let Some(name) = &self.options.tip {
-            let tip = self.find_link("tip", name).map_err(|p| vec![p])?;
-            if tip == base || !self.subtree(base).contains(&tip) {
-                return Err(vec![problem(
-                    self.doc.links[tip].at,
-                    format!("--tip `{name}`"),
-                    format!(
-                        "the tip must be a link below the base `{}`; candidate tips are {}",
-                        self.link_name(base),
-                        self.tip_list(base)
-                    ),
-                )]);
-            }
-            return Ok(tip);
-        }
-        let candidates = self.candidate_tips(base);
-        match candidates.as_slice() {
-            [tip] => Ok(*tip),
-            [] => Err(vec![problem(
-                self.doc.links[base].at,
-                format!("link `{}`", self.link_name(base)),
-                "no revolute, continuous or prismatic joint below the base; there is nothing to move",
-            )]),
-            _ => Err(vec![problem(
-                None,
-                "robot",
-                format!(
-                    "the kinematic tree branches below `{}`, so the chain is ambiguous; choose it with --tip, candidate tips are {}",
-                    self.link_name(base),
-                    self.tip_list(base)
-                ),
-            )]),
-        }
-    }
-
-    fn tip_list(&self, base: usize) -> String {
-        let tips: Vec<String> = self
-            .candidate_tips(base)
-            .iter()
-            .map(|&l| format!("`{}`", self.link_name(l)))
-            .collect();
-        if tips.is_empty() {
-            "none".to_string()
-        } else {
-            tips.join(", ")
-        }
     }
 
     fn convert(&self) -> Result<ImportedRobot, Vec<Diagnostic>> {
@@ -979,102 +803,6 @@ impl<'a> Converter<'a> {
             }
         }
         out
-    }
-
-    /// Armature per joint from Drake's `<drake:rotor_inertia>` / `<drake:gear_ratio>`.
-    fn armatures(&self, problems: &mut Vec<Diagnostic>) -> HashMap<&'a str, f64> {
-        let mut out = HashMap::new();
-        let parse = |value: &scan::ScannedValue,
-                     what: &str,
-                     t: &str,
-                     problems: &mut Vec<Diagnostic>|
-         -> Option<f64> {
-            match value.text.trim().parse::<f64>() {
-                Ok(v) if v.is_finite() && v >= 0.0 => Some(v),
-                _ => {
-                    problems.push(problem(
-                        value.at,
-                        format!("transmission `{t}` <{what}>"),
-                        format!("value=\"{}\" is not a nonnegative number", value.text),
-                    ));
-                    None
-                }
-            }
-        };
-        for t in &self.doc.transmissions {
-            for actuator in &t.actuators {
-                let Some(rotor) = &actuator.rotor_inertia else {
-                    continue;
-                };
-                let Some(rotor) = parse(rotor, "drake:rotor_inertia", &t.name, problems) else {
-                    continue;
-                };
-                let ratio = match &actuator.gear_ratio {
-                    Some(g) => match parse(g, "drake:gear_ratio", &t.name, problems) {
-                        Some(g) => g,
-                        None => continue,
-                    },
-                    None => 1.0,
-                };
-                for joint in &t.joints {
-                    match self.urdf.joints.iter().find(|j| &j.name == joint) {
-                        Some(j) => {
-                            *out.entry(j.name.as_str()).or_insert(0.0) += rotor * ratio * ratio
-                        }
-                        None => problems.push(problem(
-                            t.at,
-                            format!("transmission `{}`", t.name),
-                            format!("its joint `{joint}` is not defined; fix the joint name"),
-                        )),
-                    }
-                }
-            }
-        }
-        out
-    }
-
-    fn gravity(&self, problems: &mut Vec<Diagnostic>) -> [f64; 3] {
-        if let Some(g) = self.options.gravity {
-            return g;
-        }
-        let Some(written) = &self.doc.gravity else {
-            return URDF_GRAVITY;
-        };
-        let values: Vec<f64> = written
-            .text
-            .split_whitespace()
-            .map(|v| v.parse::<f64>().unwrap_or(f64::NAN))
-            .collect();
-        match <[f64; 3]>::try_from(values) {
-            Ok(g) if g.iter().all(|x| x.is_finite()) => g,
-            _ => {
-                problems.push(problem(
-                    written.at,
-                    "<rodilc:gravity>",
-                    format!(
-                        "xyz=\"{}\" is not three finite numbers; write e.g. xyz=\"0 0 -9.81\"",
-                        written.text
-                    ),
-                ));
-                URDF_GRAVITY
-            }
-        }
-    }
-
-    fn robot_name(&self, problems: &mut Vec<Diagnostic>) -> String {
-        match &self.options.name {
-            Some(name) => {
-                if let Some((message, help)) = robot_name_problem(name) {
-                    problems.push(problem(
-                        None,
-                        format!("--name `{name}`"),
-                        format!("{message}; {help}"),
-                    ));
-                }
-                name.clone()
-            }
-            None => registry_name(self.doc.robot_name.as_deref().unwrap_or("")),
-        }
     }
 }
 

@@ -1,5 +1,5 @@
-//! URDF import and export (issue 5), in the reference-configuration convention
-//! of SPEC §1: at `q = 0` every link frame is parallel to the inertial frame, and
+//! URDF import and export, in the reference-configuration convention
+//! of docs/method.md §1: at `q = 0` every link frame is parallel to the inertial frame, and
 //! every vector and tensor is expressed in inertial axes.
 //!
 //! - [`import`]: a URDF serial chain → [`crate::model::Robot`];

@@ -1,5 +1,5 @@
-//! Joint limits versus an experiment's desired trajectory (issue 5; the
-//! trajectories are SPEC §4's quintics, one per joint, fixed by position,
+//! Joint limits versus an experiment's desired trajectory (the
+//! trajectories are docs/method.md §4's quintics, one per joint, fixed by position,
 //! velocity and acceleration at both ends).
 //!
 //! Position and speed limits are checked on the exact extremes of each quintic:
@@ -144,7 +144,7 @@ impl LimitReport {
     }
 }
 
-/// The rest-to-rest quintic of SPEC §4 from `q0` to `qf` over `duration`.
+/// The rest-to-rest quintic of docs/method.md §4 from `q0` to `qf` over `duration`.
 pub fn rest_to_rest(q0: f64, qf: f64, duration: f64) -> QuinticPolynomial {
     QuinticPolynomial::from_boundary(
         BoundaryState::at_rest(q0),
@@ -313,7 +313,7 @@ pub fn check_quintic_limits(
     check_trajectory_limits(link_names, joints, &trajectory, torque)
 }
 
-/// The desired quintics of an experiment (SPEC §4), one per joint.
+/// The desired quintics of an experiment (docs/method.md §4), one per joint.
 pub fn experiment_trajectory(experiment: &Experiment) -> Vec<QuinticPolynomial> {
     let spec = &experiment.trajectory;
     let at = |v: &[f64], i: usize| v.get(i).copied().unwrap_or(0.0);

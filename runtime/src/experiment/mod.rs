@@ -1,5 +1,5 @@
 //! Experiment files (`experiments/*.yaml`): the robot, its uncertainty, the task,
-//! the controller and the learning-gain schedule of each case (SPEC §2–§4), with
+//! the controller and the learning-gain schedule of each case (docs/method.md §2–§4), with
 //! validation that names the file, line, field and what was expected, and
 //! `--set key=value` overrides of any field.
 //!
@@ -25,8 +25,10 @@
 //!   - { name: constant, schedule: constant, gains: [0.05, 0.095, 0.06] }
 //! ```
 //!
-//! Every field except `robot`, `trajectory.goal` and `cases` has the paper's
-//! value as default. Vectors take one value per joint, or one value for all.
+//! Every field except `robot`, `trajectory.goal` and `cases` has the paper's value
+//! (docs/method.md §3–§4) as default. Vectors take one value per joint, or one value
+//! for all. The reader is in `read.rs`; the format is documented in
+//! `experiments/README.md`.
 
 pub mod limits;
 mod read;
@@ -68,11 +70,40 @@ pub enum GainSchedule {
 }
 
 impl GainSchedule {
-    pub fn name(&self) -> &'static str {
+    /// Which kind of schedule this is, without its data.
+    pub fn kind(&self) -> ScheduleKind {
         match self {
-            GainSchedule::Constant { .. } => "constant",
-            GainSchedule::Pso => "pso",
+            GainSchedule::Constant { .. } => ScheduleKind::Constant,
+            GainSchedule::Pso => ScheduleKind::Pso,
         }
+    }
+
+    /// The schedule's name in experiment files and result files.
+    pub fn name(&self) -> &'static str {
+        self.kind().name()
+    }
+}
+
+/// The kind of a [`GainSchedule`]: what observers and result files need to know.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ScheduleKind {
+    Constant,
+    Pso,
+}
+
+impl ScheduleKind {
+    /// `constant` or `pso`, as written in experiment files.
+    pub fn name(self) -> &'static str {
+        match self {
+            ScheduleKind::Constant => "constant",
+            ScheduleKind::Pso => "pso",
+        }
+    }
+}
+
+impl fmt::Display for ScheduleKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
     }
 }
 
@@ -82,7 +113,7 @@ pub struct CaseSpec {
     pub schedule: GainSchedule,
 }
 
-/// The swarm and its cost (SPEC §3).
+/// The swarm and its cost (docs/method.md §3).
 #[derive(Clone, Debug, PartialEq)]
 pub struct PsoSpec {
     pub swarm: SwarmSettings,

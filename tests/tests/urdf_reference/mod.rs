@@ -5,7 +5,7 @@
 //! URDF's own frames ([`Tree::from_urdf`]: every link a body, every joint
 //! origin `xyz`/`rpy` a transform, axes in joint frames, inertials in their own
 //! rotated frames, nothing merged) or from a converted robot model
-//! ([`Tree::from_robot`], SPEC §1: world-aligned frames at `q = 0`). Its
+//! ([`Tree::from_robot`], docs/method.md §1: world-aligned frames at `q = 0`). Its
 //! kinetic and potential energies are computed separately from link velocities
 //! and positions, so the Newton–Euler results can be checked against energy.
 #![allow(dead_code)]

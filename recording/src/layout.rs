@@ -1,0 +1,178 @@
+//! The static part of the recording: for each case, the robot file, the arm's link
+//! meshes at its base, the series styles of the metrics, the error bound and the
+//! case's summary; logged once when the case starts (the layout is listed in the
+//! crate docs).
+
+use super::arm::{self, ArmKinematics, RobotDrawing};
+use super::observer::RecordingError;
+use super::style::{self, color, to_f32};
+use super::{paths, TRIAL_TIMELINE};
+use generated::LinkShape;
+use rerun::{RecordingStream, TimeColumn};
+use runtime::observer::CaseInfo;
+
+/// A case's arm, as drawn.
+pub(crate) struct Arm {
+    /// Distance between the cases' arm bases, and the arm's reach (m).
+    pub spacing: f64,
+    pub reach: f64,
+    pub kinematics: Box<dyn ArmKinematics>,
+    pub shapes: Vec<LinkShape>,
+    pub link_names: Vec<String>,
+}
+
+/// The robot file, as a text document (once per robot).
+pub(crate) fn log_robot_file(
+    rec: &RecordingStream,
+    robot: &str,
+    drawing: &RobotDrawing,
+) -> Result<(), RecordingError> {
+    let doc = format!(
+        "# robot `{robot}` ({})\n\n```yaml\n{}\n```\n",
+        drawing.source,
+        drawing.yaml.trim_end()
+    );
+    rec.log_static(
+        paths::robot(robot),
+        &rerun::TextDocument::from_markdown(doc),
+    )?;
+    Ok(())
+}
+
+/// The case's arm: its base (cases side by side), its label and a mesh per link
+/// (a small sphere for a link without a shape).
+pub(crate) fn log_arm(
+    rec: &RecordingStream,
+    case: &CaseInfo,
+    index: usize,
+    kinematics: Box<dyn ArmKinematics>,
+) -> Result<Arm, RecordingError> {
+    let shapes = kinematics.shapes();
+    let link_names = kinematics.link_names();
+    let mut reference = Vec::new();
+    kinematics.link_poses(&vec![0.0; kinematics.dof()], &mut reference);
+    let reach = arm::reach(&reference, &shapes).max(0.2);
+    let base = [1.6 * reach * index as f64, 0.0, 0.0];
+    let arm_path = paths::arm(&case.name);
+    rec.log_static(
+        arm_path.as_str(),
+        &rerun::Transform3D::from_translation(to_f32(base)),
+    )?;
+    rec.log_static(
+        format!("{arm_path}/label"),
+        &rerun::Points3D::new([[0.0f32, 0.0, 0.0]])
+            .with_labels([case.name.clone()])
+            .with_radii([0.02f32])
+            .with_colors([color([230, 230, 230])]),
+    )?;
+    for (i, (shape, name)) in shapes.iter().zip(&link_names).enumerate() {
+        if let LinkShape::Frustum {
+            direction,
+            length,
+            base_radius,
+            tip_radius,
+        } = *shape
+        {
+            let mesh = arm::frustum_mesh(direction, length, base_radius, tip_radius, 24);
+            let c = style::LINK_COLORS[i % style::LINK_COLORS.len()];
+            rec.log_static(
+                paths::link(&case.name, name),
+                &rerun::Mesh3D::new(mesh.positions)
+                    .with_vertex_normals(mesh.normals)
+                    .with_triangle_indices(mesh.triangles)
+                    .with_albedo_factor(c),
+            )?;
+        } else {
+            // A link without a shape: a small sphere at its joint.
+            rec.log_static(
+                paths::link(&case.name, name),
+                &rerun::Points3D::new([[0.0f32, 0.0, 0.0]]).with_radii([0.03f32]),
+            )?;
+        }
+    }
+    Ok(Arm {
+        spacing: 1.6 * reach,
+        reach,
+        kinematics,
+        shapes,
+        link_names,
+    })
+}
+
+/// Series styles of the case's metrics (static: they hold on every timeline).
+pub(crate) fn log_case_series_styles(
+    rec: &RecordingStream,
+    case: &CaseInfo,
+    index: usize,
+) -> Result<(), RecordingError> {
+    // Series styles (static: they hold on every timeline).
+    let dof = case.dof;
+    let joint_series = |prefix: &str, suffix: &str| -> rerun::SeriesLines {
+        rerun::SeriesLines::new()
+            .with_names((0..dof).map(|i| format!("{}: {prefix}{}{suffix}", case.name, i + 1)))
+            .with_colors((0..dof).map(|i| color(style::joint_color(index, i))))
+            .with_widths([2.0f32])
+    };
+    rec.log_static(
+        paths::metric(&case.name, "max_abs_error"),
+        &joint_series("max |e", "|"),
+    )?;
+    rec.log_static(
+        paths::metric(&case.name, "rms_error"),
+        &joint_series("rms e", ""),
+    )?;
+    rec.log_static(paths::metric(&case.name, "gains"), &joint_series("M", ""))?;
+    rec.log_static(
+        paths::metric(&case.name, "cost"),
+        &rerun::SeriesLines::new()
+            .with_names([format!("{}: J", case.name)])
+            .with_colors([color(style::joint_color(index, 0))])
+            .with_widths([2.0f32]),
+    )?;
+    Ok(())
+}
+
+/// The error bound, spanning the case's trial range.
+pub(crate) fn log_error_bound(
+    rec: &RecordingStream,
+    case: &CaseInfo,
+) -> Result<(), RecordingError> {
+    rec.log_static(
+        paths::ERROR_BOUND,
+        &rerun::SeriesLines::new()
+            .with_names(["error bound"])
+            .with_colors([color(style::BOUND_COLOR)])
+            .with_widths([1.5f32]),
+    )?;
+    rec.send_columns(
+        paths::ERROR_BOUND,
+        [TimeColumn::new_sequence(
+            TRIAL_TIMELINE,
+            [0i64, case.trials as i64],
+        )],
+        rerun::Scalars::new([case.error_bound, case.error_bound]).columns_of_unit_batches()?,
+    )?;
+    Ok(())
+}
+
+/// The case's settings, as a text document.
+pub(crate) fn log_case_summary(
+    rec: &RecordingStream,
+    case: &CaseInfo,
+) -> Result<(), RecordingError> {
+    let mut summary = format!(
+        "# case `{}`\n\n- schedule: {}\n- robot: {}\n- trials: {}\n- dt: {} s, {} samples per trial\n- error bound: {} rad\n",
+        case.name, case.schedule, case.robot, case.trials, case.dt, case.samples, case.error_bound
+    );
+    if !case.gain_lower.is_empty() {
+        summary.push_str(&format!(
+            "- PSO box: lower {:?}, upper {:?}\n",
+            case.gain_lower, case.gain_upper
+        ));
+    }
+    rec.log_static(
+        paths::summary(&case.name),
+        &rerun::TextDocument::from_markdown(summary),
+    )?;
+    Ok(())
+}

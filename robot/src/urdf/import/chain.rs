@@ -1,0 +1,187 @@
+//! The chain inside the URDF tree: loops, the base link and the tip link (given or
+//! found), and the links below a joint.
+
+use super::super::error::problem;
+use super::{all_ok, is_moving, Converter};
+use crate::diagnostic::Diagnostic;
+
+impl Converter<'_> {
+    /// With at most one parent per link, a cycle is a set of links that no root reaches.
+    pub(super) fn check_loops(&self) -> Result<(), Vec<Diagnostic>> {
+        let n = self.urdf.links.len();
+        let mut reached = vec![false; n];
+        let roots: Vec<usize> = (0..n).filter(|&l| self.parent_joint[l].is_none()).collect();
+        let mut stack = roots.clone();
+        while let Some(l) = stack.pop() {
+            reached[l] = true;
+            for &j in &self.child_joints[l] {
+                stack.push(self.link_index[self.urdf.joints[j].child.link.as_str()]);
+            }
+        }
+        let mut problems = Vec::new();
+        let mut reported = vec![false; n];
+        for start in 0..n {
+            if reached[start] || reported[start] {
+                continue;
+            }
+            // Walk up the parents until a link repeats: that is the loop. A walk
+            // that runs into an already reported loop is not reported again.
+            let mut path = Vec::new();
+            let mut link = start;
+            while !path.contains(&link) && !reported[link] {
+                path.push(link);
+                let j = self.parent_joint[link].expect("unreached links have parents");
+                link = self.link_index[self.urdf.joints[j].parent.link.as_str()];
+            }
+            for &l in &path {
+                reported[l] = true;
+            }
+            let Some(cycle_start) = path.iter().position(|&l| l == link) else {
+                continue;
+            };
+            let cycle = &path[cycle_start..];
+            let joint_of = |l: usize| self.parent_joint[l].expect("links in a loop have parents");
+            let joints: Vec<String> = cycle
+                .iter()
+                .rev()
+                .map(|&l| format!("`{}`", self.urdf.joints[joint_of(l)].name))
+                .collect();
+            let first = joint_of(*cycle.last().expect("a loop has links"));
+            problems.push(problem(
+                self.doc.joints[first].at,
+                self.joint_element(first),
+                format!(
+                    "joints {} form a closed loop through links {}; only open chains (trees) are supported",
+                    joints.join(" -> "),
+                    cycle
+                        .iter()
+                        .rev()
+                        .map(|&l| format!("`{}`", self.urdf.joints[joint_of(l)].parent.link))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            ));
+        }
+        all_ok(problems)
+    }
+
+    pub(super) fn child_of(&self, j: usize) -> usize {
+        self.link_index[self.urdf.joints[j].child.link.as_str()]
+    }
+
+    #[allow(clippy::result_large_err)] // one diagnostic, on the rare error path
+    pub(super) fn find_link(&self, role: &str, name: &str) -> Result<usize, Diagnostic> {
+        self.link_index.get(name).copied().ok_or_else(|| {
+            let mut names: Vec<&str> = self.urdf.links.iter().map(|l| l.name.as_str()).collect();
+            names.sort_unstable();
+            problem(
+                None,
+                format!("--{role} `{name}`"),
+                format!("no such link; the links are {}", names.join(", ")),
+            )
+        })
+    }
+
+    /// Links of the subtree under `link` (including it), depth first, document order.
+    pub(super) fn subtree(&self, link: usize) -> Vec<usize> {
+        let mut out = Vec::new();
+        let mut stack = vec![link];
+        while let Some(l) = stack.pop() {
+            out.push(l);
+            for &j in self.child_joints[l].iter().rev() {
+                stack.push(self.child_of(j));
+            }
+        }
+        out
+    }
+
+    pub(super) fn choose_base(&self) -> Result<usize, Vec<Diagnostic>> {
+        if let Some(name) = &self.options.base {
+            return self.find_link("base", name).map_err(|p| vec![p]);
+        }
+        let roots: Vec<usize> = (0..self.urdf.links.len())
+            .filter(|&l| self.parent_joint[l].is_none())
+            .collect();
+        match roots.as_slice() {
+            [root] => Ok(*root),
+            [] => Err(vec![problem(None, "robot", "the file defines no links")]),
+            _ => Err(vec![problem(
+                self.doc.links[roots[1]].at,
+                format!("link `{}`", self.link_name(roots[1])),
+                format!(
+                    "the URDF has {} root links ({}), it is not one tree; choose the base with --base",
+                    roots.len(),
+                    roots.iter().map(|&l| format!("`{}`", self.link_name(l))).collect::<Vec<_>>().join(", ")
+                ),
+            )]),
+        }
+    }
+
+    /// The ends of the moving chains under `base`: child links of moving joints
+    /// with no moving joint below them.
+    pub(super) fn candidate_tips(&self, base: usize) -> Vec<usize> {
+        let below = self.subtree(base);
+        below
+            .into_iter()
+            .filter(|&l| {
+                l != base
+                    && self.parent_joint[l]
+                        .is_some_and(|j| is_moving(&self.urdf.joints[j].joint_type))
+                    && self.subtree(l).iter().all(|&d| {
+                        d == l
+                            || self.parent_joint[d]
+                                .is_none_or(|j| !is_moving(&self.urdf.joints[j].joint_type))
+                    })
+            })
+            .collect()
+    }
+
+    pub(super) fn choose_tip(&self, base: usize) -> Result<usize, Vec<Diagnostic>> {
+        if let Some(name) = &self.options.tip {
+            let tip = self.find_link("tip", name).map_err(|p| vec![p])?;
+            if tip == base || !self.subtree(base).contains(&tip) {
+                return Err(vec![problem(
+                    self.doc.links[tip].at,
+                    format!("--tip `{name}`"),
+                    format!(
+                        "the tip must be a link below the base `{}`; candidate tips are {}",
+                        self.link_name(base),
+                        self.tip_list(base)
+                    ),
+                )]);
+            }
+            return Ok(tip);
+        }
+        let candidates = self.candidate_tips(base);
+        match candidates.as_slice() {
+            [tip] => Ok(*tip),
+            [] => Err(vec![problem(
+                self.doc.links[base].at,
+                format!("link `{}`", self.link_name(base)),
+                "no revolute, continuous or prismatic joint below the base; there is nothing to move",
+            )]),
+            _ => Err(vec![problem(
+                None,
+                "robot",
+                format!(
+                    "the kinematic tree branches below `{}`, so the chain is ambiguous; choose it with --tip, candidate tips are {}",
+                    self.link_name(base),
+                    self.tip_list(base)
+                ),
+            )]),
+        }
+    }
+
+    pub(super) fn tip_list(&self, base: usize) -> String {
+        let tips: Vec<String> = self
+            .candidate_tips(base)
+            .iter()
+            .map(|&l| format!("`{}`", self.link_name(l)))
+            .collect();
+        if tips.is_empty() {
+            "none".to_string()
+        } else {
+            tips.join(", ")
+        }
+    }
+}
