@@ -46,6 +46,7 @@ mod extensions;
 use crate::diagnostic::Diagnostic;
 use crate::model::{Body, Joint, JointKind, JointLimits, Link, Robot};
 use crate::validate::{normalise, robot_name_problem, MIN_AXIS_LENGTH};
+use chain::Chain;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
@@ -293,6 +294,15 @@ struct MassPart {
     inertia: Mat3,
 }
 
+/// Where the links below the base are at `q = 0`.
+struct Placement {
+    /// Pose of each link in base axes.
+    pose: HashMap<usize, Transform>,
+    /// Body of each link: 0 for the fixed base, `k` for the body moved by joint `k`
+    /// of the chain.
+    segment: HashMap<usize, usize>,
+}
+
 struct Converter<'a> {
     doc: &'a ScannedDocument,
     urdf: &'a urdf_rs::Robot,
@@ -430,59 +440,54 @@ impl<'a> Converter<'a> {
         format!("joint `{}`", self.urdf.joints[j].name)
     }
 
+    /// The robot of the chain from base to tip, with notes on what the conversion did.
     fn convert(&self) -> Result<ImportedRobot, Vec<Diagnostic>> {
-        let base = self.choose_base()?;
-        let tip = self.choose_tip(base)?;
-        let below_base = self.subtree(base);
-
-        // Every joint that takes part must be one we can model.
+        let chain = self.chain()?;
         let mut problems = Vec::new();
-        for &l in &below_base {
-            for &j in &self.child_joints[l] {
-                self.check_joint_supported(j, &mut problems);
-            }
-        }
+        let mut notes = Vec::new();
+        let placement = self.place_links(&chain, &mut problems, &mut notes);
+        let parts = self.body_parts(&chain, &placement, &mut problems, &mut notes);
+        let links = self.chain_links(&chain, &placement, &parts, &mut problems, &mut notes);
+        let name = self.robot_name(&mut problems);
+        let gravity = self.gravity(&mut problems);
         all_ok(problems)?;
+        Ok(ImportedRobot {
+            robot: Robot {
+                name,
+                source: PathBuf::from(self.path),
+                gravity,
+                links,
+            },
+            joint_names: chain
+                .moving
+                .iter()
+                .map(|&j| self.urdf.joints[j].name.clone())
+                .collect(),
+            base: self.link_name(chain.base).to_string(),
+            tip: self.link_name(chain.tip).to_string(),
+            notes,
+        })
+    }
 
-        // The chain: joints from the base to the tip.
-        let mut path_joints = Vec::new();
-        let mut link = tip;
-        while link != base {
-            let j = self.parent_joint[link].expect("links below the base have parents");
-            path_joints.push(j);
-            link = self.link_index[self.urdf.joints[j].parent.link.as_str()];
-        }
-        path_joints.reverse();
-        let moving: Vec<usize> = path_joints
-            .iter()
-            .copied()
-            .filter(|&j| is_moving(&self.urdf.joints[j].joint_type))
-            .collect();
-        if moving.is_empty() {
-            return Err(vec![problem(
-                self.doc.links[tip].at,
-                format!("link `{}`", self.link_name(tip)),
-                format!(
-                    "no revolute, continuous or prismatic joint between the base `{}` and the tip; candidate tips are {}",
-                    self.link_name(base),
-                    self.tip_list(base)
-                ),
-            )]);
-        }
-
-        // Poses at q = 0 in base axes, and the body (0 = fixed base, k = DOF k) of each link.
-        let mut problems = Vec::new();
+    /// Poses at q = 0 in base axes, and the body (0 = fixed base, k = DOF k) of
+    /// each link below the base; notes the moving joints off the chain, held at zero.
+    fn place_links(
+        &self,
+        chain: &Chain,
+        problems: &mut Vec<Diagnostic>,
+        notes: &mut Vec<String>,
+    ) -> Placement {
+        let (base, tip, moving) = (chain.base, chain.tip, &chain.moving);
         let mut pose: HashMap<usize, Transform> = HashMap::new();
         let mut segment: HashMap<usize, usize> = HashMap::new();
-        let mut notes = Vec::new();
         pose.insert(base, Transform::IDENTITY);
         segment.insert(base, 0);
-        for &l in &below_base {
+        for &l in &chain.below_base {
             for &j in &self.child_joints[l] {
                 let joint = &self.urdf.joints[j];
                 let origin = &joint.origin;
-                self.check_finite(j, "<origin xyz>", &origin.xyz.0, &mut problems);
-                self.check_finite(j, "<origin rpy>", &origin.rpy.0, &mut problems);
+                self.check_finite(j, "<origin xyz>", &origin.xyz.0, problems);
+                self.check_finite(j, "<origin rpy>", &origin.rpy.0, problems);
                 let child = self.child_of(j);
                 pose.insert(
                     child,
@@ -507,13 +512,23 @@ impl<'a> Converter<'a> {
                 segment.insert(child, seg);
             }
         }
+        Placement { pose, segment }
+    }
 
-        // Mass properties per body.
-        let n = moving.len();
+    /// Mass properties of the links of each body, indexed like
+    /// [`Placement::segment`]; notes the links of the fixed base whose mass is dropped.
+    fn body_parts(
+        &self,
+        chain: &Chain,
+        placement: &Placement,
+        problems: &mut Vec<Diagnostic>,
+        notes: &mut Vec<String>,
+    ) -> Vec<Vec<(usize, MassPart)>> {
+        let n = chain.moving.len();
         let mut parts: Vec<Vec<(usize, MassPart)>> = (0..=n).map(|_| Vec::new()).collect();
-        for &l in &below_base {
-            if let Some(part) = self.mass_part(l, &pose[&l], &mut problems) {
-                parts[segment[&l]].push((l, part));
+        for &l in &chain.below_base {
+            if let Some(part) = self.mass_part(l, &placement.pose[&l], problems) {
+                parts[placement.segment[&l]].push((l, part));
             }
         }
         let dropped: Vec<String> = parts[0]
@@ -527,22 +542,35 @@ impl<'a> Converter<'a> {
                 dropped.join(", ")
             ));
         }
+        parts
+    }
 
-        let armature = self.armatures(&mut problems);
-        let mut links = Vec::with_capacity(n);
+    /// The model's links, one per moving joint of the chain: joint point, axis,
+    /// limits and armature, and the merged body relative to the joint point. A
+    /// joint whose axis or body is reported as a problem gives no link.
+    fn chain_links(
+        &self,
+        chain: &Chain,
+        placement: &Placement,
+        parts: &[Vec<(usize, MassPart)>],
+        problems: &mut Vec<Diagnostic>,
+        notes: &mut Vec<String>,
+    ) -> Vec<Link> {
+        let armature = self.armatures(problems);
+        let mut links = Vec::with_capacity(chain.moving.len());
         let mut previous_point = [0.0; 3];
-        for (k, &j) in moving.iter().enumerate() {
+        for (k, &j) in chain.moving.iter().enumerate() {
             let joint = &self.urdf.joints[j];
             let child = self.child_of(j);
-            let frame = pose[&child];
+            let frame = placement.pose[&child];
             let point = frame.translation;
-            let axis = self.axis(j, &frame, &mut problems);
-            let body = self.merge(k + 1, &parts[k + 1], j, &mut problems);
+            let axis = self.axis(j, &frame, problems);
+            let body = self.merge(k + 1, &parts[k + 1], j, problems);
             let kind = match joint.joint_type {
                 urdf_rs::JointType::Prismatic => JointKind::Prismatic,
                 _ => JointKind::Revolute,
             };
-            let limits = self.limits(j, &mut problems, &mut notes);
+            let limits = self.limits(j, problems, notes);
             let (Some(axis), Some(body)) = (axis, body) else {
                 previous_point = point;
                 continue;
@@ -565,24 +593,18 @@ impl<'a> Converter<'a> {
             });
             previous_point = point;
         }
-        let name = self.robot_name(&mut problems);
-        let gravity = self.gravity(&mut problems);
-        all_ok(problems)?;
-        Ok(ImportedRobot {
-            robot: Robot {
-                name,
-                source: PathBuf::from(self.path),
-                gravity,
-                links,
-            },
-            joint_names: moving
-                .iter()
-                .map(|&j| self.urdf.joints[j].name.clone())
-                .collect(),
-            base: self.link_name(base).to_string(),
-            tip: self.link_name(tip).to_string(),
-            notes,
-        })
+        links
+    }
+
+    /// Checks that every joint below the given links is one we can model.
+    fn check_joints_supported(&self, links: &[usize]) -> Result<(), Vec<Diagnostic>> {
+        let mut problems = Vec::new();
+        for &l in links {
+            for &j in &self.child_joints[l] {
+                self.check_joint_supported(j, &mut problems);
+            }
+        }
+        all_ok(problems)
     }
 
     fn check_joint_supported(&self, j: usize, problems: &mut Vec<Diagnostic>) {

@@ -1,11 +1,67 @@
 //! The chain inside the URDF tree: loops, the base link and the tip link (given or
-//! found), and the links below a joint.
+//! found), the links below a joint, and the moving joints between base and tip.
 
 use super::super::error::problem;
 use super::{all_ok, is_moving, Converter};
 use crate::diagnostic::Diagnostic;
 
+/// The chain to import.
+pub(super) struct Chain {
+    pub(super) base: usize,
+    pub(super) tip: usize,
+    /// Links of the subtree under the base (including it), depth first, document order.
+    pub(super) below_base: Vec<usize>,
+    /// The moving joints from the base to the tip, in chain order.
+    pub(super) moving: Vec<usize>,
+}
+
 impl Converter<'_> {
+    /// The chain to import: the base and the tip, given or found, every joint
+    /// below the base one we can model, and at least one moving joint between them.
+    pub(super) fn chain(&self) -> Result<Chain, Vec<Diagnostic>> {
+        let base = self.choose_base()?;
+        let tip = self.choose_tip(base)?;
+        let below_base = self.subtree(base);
+        self.check_joints_supported(&below_base)?;
+        let moving = self.moving_joints(base, tip)?;
+        Ok(Chain {
+            base,
+            tip,
+            below_base,
+            moving,
+        })
+    }
+
+    /// The moving joints on the path from `base` down to `tip`, in chain order;
+    /// an error if there are none.
+    fn moving_joints(&self, base: usize, tip: usize) -> Result<Vec<usize>, Vec<Diagnostic>> {
+        let mut path_joints = Vec::new();
+        let mut link = tip;
+        while link != base {
+            let j = self.parent_joint[link].expect("links below the base have parents");
+            path_joints.push(j);
+            link = self.link_index[self.urdf.joints[j].parent.link.as_str()];
+        }
+        path_joints.reverse();
+        let moving: Vec<usize> = path_joints
+            .iter()
+            .copied()
+            .filter(|&j| is_moving(&self.urdf.joints[j].joint_type))
+            .collect();
+        if moving.is_empty() {
+            return Err(vec![problem(
+                self.doc.links[tip].at,
+                format!("link `{}`", self.link_name(tip)),
+                format!(
+                    "no revolute, continuous or prismatic joint between the base `{}` and the tip; candidate tips are {}",
+                    self.link_name(base),
+                    self.tip_list(base)
+                ),
+            )]);
+        }
+        Ok(moving)
+    }
+
     /// With at most one parent per link, a cycle is a set of links that no root reaches.
     pub(super) fn check_loops(&self) -> Result<(), Vec<Diagnostic>> {
         let n = self.urdf.links.len();
