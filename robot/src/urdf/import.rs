@@ -43,6 +43,7 @@ use super::scan::{self, ScannedDocument};
 
 mod chain;
 mod extensions;
+mod tree;
 use crate::diagnostic::Diagnostic;
 use crate::model::{Body, Joint, JointKind, JointLimits, Link, Robot};
 use crate::validate::{normalise, robot_name_problem, MIN_AXIS_LENGTH};
@@ -324,6 +325,8 @@ fn all_ok(problems: Vec<Diagnostic>) -> Result<(), Vec<Diagnostic>> {
 }
 
 impl<'a> Converter<'a> {
+    /// Indexes the links and joints; fails on names defined twice, undefined
+    /// links, links with several parents and closed loops.
     fn new(
         doc: &'a ScannedDocument,
         urdf: &'a urdf_rs::Robot,
@@ -331,93 +334,9 @@ impl<'a> Converter<'a> {
         options: &'a ImportOptions,
     ) -> Result<Self, Vec<Diagnostic>> {
         let mut problems = Vec::new();
-        let mut link_index: HashMap<&str, usize> = HashMap::new();
-        for (i, link) in urdf.links.iter().enumerate() {
-            if let Some(&first) = link_index.get(link.name.as_str()) {
-                problems.push(problem(
-                    doc.links[i].at,
-                    format!("link `{}`", link.name),
-                    format!(
-                        "defined twice (first at line {}); link names must be unique",
-                        doc.links[first].at.map_or(0, |a| a.line)
-                    ),
-                ));
-            } else {
-                link_index.insert(link.name.as_str(), i);
-            }
-        }
-        let mut seen_joints: HashMap<&str, usize> = HashMap::new();
-        let mut parent_joint = vec![None; urdf.links.len()];
-        let mut parents_of: Vec<Vec<usize>> = vec![Vec::new(); urdf.links.len()];
-        let mut child_joints = vec![Vec::new(); urdf.links.len()];
-        for (j, joint) in urdf.joints.iter().enumerate() {
-            let at = doc.joints[j].at;
-            let element = format!("joint `{}`", joint.name);
-            if let Some(&first) = seen_joints.get(joint.name.as_str()) {
-                problems.push(problem(
-                    at,
-                    &element,
-                    format!(
-                        "defined twice (first at line {}); joint names must be unique",
-                        doc.joints[first].at.map_or(0, |a| a.line)
-                    ),
-                ));
-            } else {
-                seen_joints.insert(joint.name.as_str(), j);
-            }
-            let parent = link_index.get(joint.parent.link.as_str()).copied();
-            let child = link_index.get(joint.child.link.as_str()).copied();
-            for (role, name, found) in [
-                ("parent", &joint.parent.link, parent),
-                ("child", &joint.child.link, child),
-            ] {
-                if found.is_none() {
-                    problems.push(problem(
-                        at,
-                        &element,
-                        format!("its {role} link `{name}` is not defined; add a <link name=\"{name}\"> or fix the name"),
-                    ));
-                }
-            }
-            if let (Some(p), Some(c)) = (parent, child) {
-                if p == c {
-                    problems.push(problem(
-                        at,
-                        &element,
-                        format!(
-                            "connects link `{}` to itself: a closed loop, which is not supported",
-                            joint.parent.link
-                        ),
-                    ));
-                    continue;
-                }
-                parents_of[c].push(j);
-                parent_joint[c] = Some(j);
-                child_joints[p].push(j);
-            }
-        }
-        for (link, joints) in parents_of.iter().enumerate() {
-            if joints.len() > 1 {
-                let list: Vec<String> = joints
-                    .iter()
-                    .map(|&j| {
-                        let at = doc.joints[j]
-                            .at
-                            .map_or(String::new(), |a| format!(" (line {})", a.line));
-                        format!("`{}`{at}", urdf.joints[j].name)
-                    })
-                    .collect();
-                problems.push(problem(
-                    doc.links[link].at,
-                    format!("link `{}`", urdf.links[link].name),
-                    format!(
-                        "has {} parent joints ({}): closed loops and links with several parents are not supported; a URDF must be a tree",
-                        joints.len(),
-                        list.join(", ")
-                    ),
-                ));
-            }
-        }
+        let link_index = tree::index_links(doc, urdf, &mut problems);
+        let connections = tree::connect_links(doc, urdf, &link_index, &mut problems);
+        tree::check_single_parents(doc, urdf, &connections.parents_of, &mut problems);
         all_ok(problems)?;
         let converter = Converter {
             doc,
@@ -425,8 +344,8 @@ impl<'a> Converter<'a> {
             path,
             options,
             link_index,
-            parent_joint,
-            child_joints,
+            parent_joint: connections.parent_joint,
+            child_joints: connections.child_joints,
         };
         converter.check_loops()?;
         Ok(converter)
