@@ -97,10 +97,7 @@ fn has_attribute(e: &BytesStart<'_>, name: &str) -> bool {
 #[allow(clippy::result_large_err)] // one diagnostic, on the rare error path
 pub fn scan(text: &str) -> Result<ScannedDocument, Diagnostic> {
     let mut reader = Reader::from_str(text);
-    let mut doc = ScannedDocument::default();
-    // Names of the open elements, outermost first.
-    let mut stack: Vec<String> = Vec::new();
-    let mut root_seen = false;
+    let mut scanner = Scanner::default();
     loop {
         let before = reader.buffer_position() as usize;
         let event = reader.read_event().map_err(|e| {
@@ -111,140 +108,213 @@ pub fn scan(text: &str) -> Result<ScannedDocument, Diagnostic> {
                 format!("malformed XML: {e}; fix the XML syntax"),
             )
         })?;
-        // The element starts at the first '<' after the previous event.
-        let start = text
-            .get(before..)
-            .and_then(|rest| rest.find('<'))
-            .map_or(before, |p| before + p);
-        let location = position_of_offset(text, start);
-        let at = Some(location);
         let (element, is_start) = match &event {
             Event::Start(e) => (e, true),
             Event::Empty(e) => (e, false),
             Event::End(_) => {
-                stack.pop();
+                scanner.stack.pop();
                 continue;
             }
             Event::Eof => break,
             _ => continue,
         };
+        scanner.element(element, is_start, element_start(text, before))?;
+    }
+    scanner.finish()
+}
+
+/// Where the element read after byte offset `before` starts: at the first `<`
+/// after the previous event.
+fn element_start(text: &str, before: usize) -> SourcePos {
+    let start = text
+        .get(before..)
+        .and_then(|rest| rest.find('<'))
+        .map_or(before, |p| before + p);
+    position_of_offset(text, start)
+}
+
+/// The state of a scan: the document so far and the open elements.
+#[derive(Default)]
+struct Scanner {
+    doc: ScannedDocument,
+    /// Names of the open elements, outermost first.
+    stack: Vec<String>,
+    root_seen: bool,
+}
+
+impl Scanner {
+    /// Records what the conversion needs from `element`, which starts at
+    /// `location`; `is_start` if it has content (an end event follows).
+    #[allow(clippy::result_large_err)] // one diagnostic, on the rare error path
+    fn element(
+        &mut self,
+        element: &BytesStart<'_>,
+        is_start: bool,
+        location: SourcePos,
+    ) -> Result<(), Diagnostic> {
+        let at = Some(location);
         let name = String::from_utf8_lossy(element.name().as_ref()).into_owned();
-        if name.starts_with("xacro:") && doc.xacro.is_none() {
-            doc.xacro = Some((name.clone(), at));
+        if name.starts_with("xacro:") && self.doc.xacro.is_none() {
+            self.doc.xacro = Some((name.clone(), at));
         }
-        let depth = stack.len();
-        let parent = stack.last().map(String::as_str);
+        let depth = self.stack.len();
+        let parent = self.stack.last().map(String::as_str);
         match (depth, parent, name.as_str()) {
-            (0, _, root) => {
-                if root_seen {
-                    return Err(problem(
-                        at,
-                        "xml",
-                        "more than one root element; a URDF has one <robot>",
-                    ));
+            (0, _, root) => self.root(root, element, at)?,
+            (1, _, top) => self.top_level(top, element, at),
+            (2, Some("link"), "inertial") => {
+                if let Some(link) = self.doc.links.last_mut() {
+                    link.inertial.get_or_insert(location);
                 }
-                root_seen = true;
-                if root != "robot" {
-                    return Err(problem(
-                        at,
-                        format!("<{root}>"),
-                        "the root element must be <robot>; is this a URDF file?",
-                    ));
-                }
-                doc.robot_name = attribute(element, "name");
             }
-            (1, _, "link") => doc.links.push(ScannedLink {
+            (2, Some("joint"), child) => self.joint_child(child, element, at),
+            (2, Some("transmission"), child) => self.transmission_child(child, element),
+            (3, Some("actuator"), tag @ ("drake:rotor_inertia" | "drake:gear_ratio")) => {
+                self.actuator_value(tag, element, at)
+            }
+            _ => {}
+        }
+        if is_start {
+            self.stack.push(name);
+        }
+        Ok(())
+    }
+
+    /// The root element: there must be one, and it must be `<robot>`.
+    #[allow(clippy::result_large_err)] // one diagnostic, on the rare error path
+    fn root(
+        &mut self,
+        root: &str,
+        element: &BytesStart<'_>,
+        at: Option<SourcePos>,
+    ) -> Result<(), Diagnostic> {
+        if self.root_seen {
+            return Err(problem(
+                at,
+                "xml",
+                "more than one root element; a URDF has one <robot>",
+            ));
+        }
+        self.root_seen = true;
+        if root != "robot" {
+            return Err(problem(
+                at,
+                format!("<{root}>"),
+                "the root element must be <robot>; is this a URDF file?",
+            ));
+        }
+        self.doc.robot_name = attribute(element, "name");
+        Ok(())
+    }
+
+    /// A child of `<robot>`: a link, a joint, a transmission or rodilc's gravity.
+    fn top_level(&mut self, name: &str, element: &BytesStart<'_>, at: Option<SourcePos>) {
+        let doc = &mut self.doc;
+        match name {
+            "link" => doc.links.push(ScannedLink {
                 name: attribute(element, "name"),
                 at,
                 inertial: None,
             }),
-            (1, _, "joint") => doc.joints.push(ScannedJoint {
+            "joint" => doc.joints.push(ScannedJoint {
                 name: attribute(element, "name"),
                 at,
                 kind: attribute(element, "type"),
                 ..ScannedJoint::default()
             }),
-            (1, _, "transmission") => doc.transmissions.push(ScannedTransmission {
+            "transmission" => doc.transmissions.push(ScannedTransmission {
                 name: attribute(element, "name").unwrap_or_default(),
                 at,
                 ..ScannedTransmission::default()
             }),
-            (1, _, "rodilc:gravity") => {
+            "rodilc:gravity" => {
                 doc.gravity = Some(ScannedValue {
                     text: attribute(element, "xyz").unwrap_or_default(),
                     at,
                 })
             }
-            (2, Some("link"), "inertial") => {
-                if let Some(link) = doc.links.last_mut() {
-                    link.inertial.get_or_insert(location);
-                }
+            _ => {}
+        }
+    }
+
+    /// A child of the last `<joint>`: its parent, child, axis, mimic or limit.
+    fn joint_child(&mut self, child: &str, element: &BytesStart<'_>, at: Option<SourcePos>) {
+        let Some(joint) = self.doc.joints.last_mut() else {
+            return;
+        };
+        match child {
+            "parent" => joint.parent = attribute(element, "link"),
+            "child" => joint.child = attribute(element, "link"),
+            "axis" => joint.axis = at,
+            "mimic" => joint.mimic = at,
+            "limit" => {
+                joint.limit = Some(ScannedLimit {
+                    at,
+                    lower: has_attribute(element, "lower"),
+                    upper: has_attribute(element, "upper"),
+                    velocity: has_attribute(element, "velocity"),
+                    effort: has_attribute(element, "effort"),
+                })
             }
-            (2, Some("joint"), child) => {
-                if let Some(joint) = doc.joints.last_mut() {
-                    match child {
-                        "parent" => joint.parent = attribute(element, "link"),
-                        "child" => joint.child = attribute(element, "link"),
-                        "axis" => joint.axis = at,
-                        "mimic" => joint.mimic = at,
-                        "limit" => {
-                            joint.limit = Some(ScannedLimit {
-                                at,
-                                lower: has_attribute(element, "lower"),
-                                upper: has_attribute(element, "upper"),
-                                velocity: has_attribute(element, "velocity"),
-                                effort: has_attribute(element, "effort"),
-                            })
-                        }
-                        _ => {}
-                    }
-                }
-            }
-            (2, Some("transmission"), "joint") => {
-                if let (Some(t), Some(joint)) =
-                    (doc.transmissions.last_mut(), attribute(element, "name"))
-                {
+            _ => {}
+        }
+    }
+
+    /// A child of the last `<transmission>`: a joint it names or an actuator.
+    fn transmission_child(&mut self, child: &str, element: &BytesStart<'_>) {
+        match child {
+            "joint" => {
+                if let (Some(t), Some(joint)) = (
+                    self.doc.transmissions.last_mut(),
+                    attribute(element, "name"),
+                ) {
                     t.joints.push(joint);
                 }
             }
-            (2, Some("transmission"), "actuator") => {
-                if let Some(t) = doc.transmissions.last_mut() {
+            "actuator" => {
+                if let Some(t) = self.doc.transmissions.last_mut() {
                     t.actuators.push(ScannedActuator::default());
-                }
-            }
-            (3, Some("actuator"), tag @ ("drake:rotor_inertia" | "drake:gear_ratio")) => {
-                let in_transmission = stack.get(1).map(String::as_str) == Some("transmission");
-                if let (true, Some(a)) = (
-                    in_transmission,
-                    doc.transmissions
-                        .last_mut()
-                        .and_then(|t| t.actuators.last_mut()),
-                ) {
-                    let value = ScannedValue {
-                        text: attribute(element, "value").unwrap_or_default(),
-                        at,
-                    };
-                    if tag == "drake:rotor_inertia" {
-                        a.rotor_inertia = Some(value);
-                    } else {
-                        a.gear_ratio = Some(value);
-                    }
                 }
             }
             _ => {}
         }
-        if is_start {
-            stack.push(name);
+    }
+
+    /// Drake's `<drake:rotor_inertia>` or `<drake:gear_ratio>` (`tag`) in the
+    /// last actuator of the last transmission.
+    fn actuator_value(&mut self, tag: &str, element: &BytesStart<'_>, at: Option<SourcePos>) {
+        let in_transmission = self.stack.get(1).map(String::as_str) == Some("transmission");
+        if let (true, Some(a)) = (
+            in_transmission,
+            self.doc
+                .transmissions
+                .last_mut()
+                .and_then(|t| t.actuators.last_mut()),
+        ) {
+            let value = ScannedValue {
+                text: attribute(element, "value").unwrap_or_default(),
+                at,
+            };
+            if tag == "drake:rotor_inertia" {
+                a.rotor_inertia = Some(value);
+            } else {
+                a.gear_ratio = Some(value);
+            }
         }
     }
-    if !root_seen {
-        return Err(problem(
-            None,
-            "xml",
-            "the file has no <robot> element; is this a URDF file?",
-        ));
+
+    /// The scanned document; an error if there was no root element.
+    #[allow(clippy::result_large_err)] // one diagnostic, on the rare error path
+    fn finish(self) -> Result<ScannedDocument, Diagnostic> {
+        if !self.root_seen {
+            return Err(problem(
+                None,
+                "xml",
+                "the file has no <robot> element; is this a URDF file?",
+            ));
+        }
+        Ok(self.doc)
     }
-    Ok(doc)
 }
 
 #[cfg(test)]
