@@ -2,7 +2,7 @@
 //! generated dynamics to `$OUT_DIR/robots.rs`. All logic lives in
 //! `model_gen::driver`; this script only drives it.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 fn main() {
     let manifest = PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").expect("set by cargo"));
@@ -12,10 +12,13 @@ fn main() {
         .to_path_buf();
     let robots = root.join("robots");
     let out = PathBuf::from(std::env::var_os("OUT_DIR").expect("set by cargo")).join("robots.rs");
-    println!("cargo:rerun-if-changed={}", robots.display());
-    // the files are declared even when loading fails, so fixing one reruns us
+    // Inputs are declared relative to this package (cargo resolves them against it),
+    // so a checkout copied or moved elsewhere watches its own files, not the old ones.
+    // The files are declared even when loading fails, so fixing one reruns us.
+    let relative = |path: &Path| Path::new("..").join(path.strip_prefix(&root).unwrap_or(path));
+    println!("cargo:rerun-if-changed={}", relative(&robots).display());
     for file in robot::load::robot_files(&robots).unwrap_or_default() {
-        println!("cargo:rerun-if-changed={}", file.display());
+        println!("cargo:rerun-if-changed={}", relative(&file).display());
     }
     match model_gen::driver::generate_dir(&robots, &root) {
         Ok(generated) => {

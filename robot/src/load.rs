@@ -13,6 +13,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::diagnostic::{Diagnostic, Diagnostics, LoadError, SourcePos};
+use crate::input::InputError;
 use crate::model::Robot;
 use crate::parse::parse_robot;
 use crate::validate::{camel_case, validate};
@@ -153,35 +154,21 @@ fn io_message(e: &std::io::Error) -> String {
 }
 
 fn read_text(path: &Path) -> Result<String, LoadError> {
-    let bytes = std::fs::read(path).map_err(|e| {
-        LoadError::new(vec![Diagnostic::file_level(
+    let diagnostic = match crate::input::read_text(path) {
+        Ok(text) => return Ok(text),
+        Err(InputError::Io(e)) => {
+            Diagnostic::file_level(path, format!("cannot read robot file: {}", io_message(&e)))
+                .with_help("check the path; robot files live in robots/")
+        }
+        Err(InputError::TooLarge) => Diagnostic::file_level(
             path,
-            format!("cannot read robot file: {}", io_message(&e)),
+            format!("cannot read robot file: {}", InputError::TooLarge),
         )
-        .with_help("check the path; robot files live in robots/")])
-    })?;
-    String::from_utf8(bytes)
-        .map_err(|e| {
-            let offset = e.utf8_error().valid_up_to();
-            let before = &e.as_bytes()[..offset];
-            let line = before.iter().filter(|b| **b == b'\n').count() + 1;
-            let line_start = before
-                .iter()
-                .rposition(|b| *b == b'\n')
-                .map_or(0, |i| i + 1);
-            let column = String::from_utf8_lossy(&before[line_start..])
-                .chars()
-                .count()
-                + 1;
-            Diagnostic::at(
-                path,
-                SourcePos::new(line, column),
-                "",
-                "file is not valid utf-8",
-            )
-            .with_help("save the robot file as utf-8 text")
-        })
-        .map_err(|d| LoadError::new(vec![d]))
+        .with_help("a robot file is a few kB of yaml; check that this is the right file"),
+        Err(InputError::NotUtf8(pos)) => Diagnostic::at(path, pos, "", "file is not valid utf-8")
+            .with_help("save the robot file as utf-8 text"),
+    };
+    Err(LoadError::new(vec![diagnostic]))
 }
 
 fn load_with_name_pos(text: &str, path: &Path) -> Result<(Robot, SourcePos), LoadError> {

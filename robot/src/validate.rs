@@ -177,6 +177,13 @@ pub fn validate(raw: &RawRobot, source: &Path, diags: &mut Diagnostics) -> Optio
                         "link name is empty",
                         "give every link a name, e.g. `name: link1`",
                     );
+                } else if name.value.chars().any(char::is_control) {
+                    diags.error_help(
+                        name.pos,
+                        &name.path,
+                        "link name holds a control character (a line break, a tab, a NUL, ...)",
+                        "link names go into comments, URDF and the viewer; use letters, digits, `_`, `-` or `.`",
+                    );
                 } else if let Some(first) = seen.iter().find(|s| s.value == name.value) {
                     diags.error_help(
                         name.pos,
@@ -246,10 +253,13 @@ fn validate_link(raw: &RawLink, diags: &mut Diagnostics) -> Option<Link> {
     })
 }
 
+/// Largest magnitude of any number in a robot file, in its SI unit (m, kg, kg m²,
+/// kg/m³, rad, m/s², N m): a million of each is beyond any arm, and keeps every
+/// quantity the derivation folds (products of a few lengths) far from overflow.
+pub const MAX_MAGNITUDE: f64 = 1e6;
+
 fn finite(x: &Spanned<f64>, diags: &mut Diagnostics) -> Option<f64> {
-    if x.value.is_finite() {
-        Some(x.value)
-    } else {
+    if !x.value.is_finite() {
         diags.error_help(
             x.pos,
             &x.path,
@@ -257,6 +267,19 @@ fn finite(x: &Spanned<f64>, diags: &mut Diagnostics) -> Option<f64> {
             "nan and infinity are not allowed in robot files",
         );
         None
+    } else if x.value.abs() > MAX_MAGNITUDE {
+        diags.error_help(
+            x.pos,
+            &x.path,
+            format!(
+                "{} is beyond ±{MAX_MAGNITUDE:e}, the range of a robot file's numbers",
+                fmt_number(x.value)
+            ),
+            "robot files are in SI units (m, kg, kg m^2, rad); check the exponent",
+        );
+        None
+    } else {
+        Some(x.value)
     }
 }
 

@@ -138,7 +138,21 @@ pub fn parse_yaml(text: &str) -> Result<Vec<Node>, YamlProblem> {
 }
 
 /// [`parse_yaml`] for text that comes from `source` (every node is marked with it).
+///
+/// A leading byte-order mark is skipped (editors on Windows write one); a NUL
+/// character is refused (it would silently end the text for yaml-rust2).
 pub fn parse_yaml_in(text: &str, source: Source) -> Result<Vec<Node>, YamlProblem> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    if let Some(offset) = text.find('\0') {
+        let before = &text[..offset];
+        let line = before.matches('\n').count() + 1;
+        let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+        return Err(YamlProblem {
+            pos: SourcePos::new(line, column),
+            message: "the text holds a NUL character".into(),
+            help: Some("robot and experiment files are plain text; remove the NUL byte".into()),
+        });
+    }
     let mut parser = Parser::new_from_str(text);
     let mut builder = TreeBuilder {
         source,
@@ -409,12 +423,20 @@ fn resolve_scalar(text: String, style: TScalarStyle, tag: Option<&Tag>) -> Resul
     let value = match tag {
         Some(tag) if tag.handle == CORE_TAG_HANDLE => match tag.suffix.as_str() {
             "str" => ScalarValue::String,
-            "float" | "int" => match parse_core_number(&text) {
+            "float" => match parse_core_number(&text) {
                 Some(x) => ScalarValue::Number(x),
                 None => {
                     return Err(format!(
-                        "`!!{}` value `{}` is not a number",
-                        tag.suffix,
+                        "`!!float` value `{}` is not a number",
+                        short(&text)
+                    ))
+                }
+            },
+            "int" => match parse_core_number(&text).filter(|_| is_core_integer(&text)) {
+                Some(x) => ScalarValue::Number(x),
+                None => {
+                    return Err(format!(
+                        "`!!int` value `{}` is not a whole number",
                         short(&text)
                     ))
                 }
@@ -454,6 +476,18 @@ fn resolve_plain(text: &str) -> ScalarValue {
             None => ScalarValue::String,
         },
     }
+}
+
+/// Integers of the YAML 1.2 core schema: `[-+]?[0-9]+`, `0o[0-7]+`, `0x[0-9a-fA-F]+`.
+pub fn is_core_integer(text: &str) -> bool {
+    let digits = |t: &str, radix: u32| !t.is_empty() && t.chars().all(|c| c.is_digit(radix));
+    if let Some(hex) = text.strip_prefix("0x") {
+        return digits(hex, 16);
+    }
+    if let Some(octal) = text.strip_prefix("0o") {
+        return digits(octal, 8);
+    }
+    digits(text.strip_prefix(['-', '+']).unwrap_or(text), 10)
 }
 
 /// Numbers of the YAML 1.2 core schema: decimal integers and floats (`1`, `-2.5`,
@@ -564,6 +598,11 @@ pub fn apply_override(root: &mut Node, argument: &str, source: Source) -> Result
     let path: Vec<&str> = key.trim().split('.').collect();
     if path.iter().any(|p| p.is_empty()) {
         return Err(format!("`{key}` is not a dotted field path like `pso.w_u`"));
+    }
+    if value_text.trim().is_empty() {
+        return Err(format!(
+            "`{key}` has no value; give one, e.g. `{key}=1`, or leave the override out for the default"
+        ));
     }
     let start = SourcePos::new(1, 1);
     let value = match parse_yaml_in(value_text, source) {
@@ -704,9 +743,13 @@ impl<'n> Fields<'n> {
             return None;
         };
         let mut used = vec![false; entries.len()];
-        // Duplicate keys: report every repetition, keep the first occurrence.
+        // Duplicate keys: report every repetition, keep the first occurrence (a map of
+        // first occurrences keeps this linear in the number of keys).
+        let mut first_of: HashMap<&str, usize> = HashMap::with_capacity(entries.len());
         for (i, e) in entries.iter().enumerate() {
-            if let Some(first) = entries[..i].iter().find(|f| f.key == e.key) {
+            let first = *first_of.entry(e.key.as_str()).or_insert(i);
+            if first != i {
+                let first = &entries[first];
                 diags.error_help(
                     e.key_mark(),
                     &child_path(path, &e.key),
@@ -925,6 +968,52 @@ mod tests {
             err.message
         );
         assert!(err.pos.line >= 1);
+    }
+
+    #[test]
+    fn a_bom_is_skipped_and_a_nul_is_refused() {
+        let docs = parse_yaml("\u{feff}name: arm\n").unwrap();
+        let NodeKind::Map(entries) = &docs[0].kind else {
+            panic!("{docs:?}")
+        };
+        assert_eq!(entries[0].key, "name");
+        assert_eq!(entries[0].key_pos, SourcePos::new(1, 1));
+        let err = parse_yaml("name: arm\nmass: 1\0.5\n").unwrap_err();
+        assert_eq!(err.pos, SourcePos::new(2, 8));
+        assert_eq!(err.message, "the text holds a NUL character");
+    }
+
+    #[test]
+    fn core_tags_are_checked_against_their_schema() {
+        let value = |t: &str| match &parse_yaml(t).unwrap()[0].kind {
+            NodeKind::Scalar(s) => s.value,
+            other => panic!("{other:?}"),
+        };
+        assert_eq!(value("!!int 12"), ScalarValue::Number(12.0));
+        assert_eq!(value("!!int 0x1F"), ScalarValue::Number(31.0));
+        assert_eq!(value("!!float 1"), ScalarValue::Number(1.0));
+        let err = parse_yaml("!!int 1.5").unwrap_err();
+        assert_eq!(err.message, "`!!int` value `1.5` is not a whole number");
+        assert!(parse_yaml("!!int 1e3").is_err());
+        assert!(parse_yaml("!!float x").is_err());
+        assert!(is_core_integer("-12") && is_core_integer("0o17") && !is_core_integer("0o19"));
+        assert!(!is_core_integer("") && !is_core_integer("+") && !is_core_integer("1_0"));
+    }
+
+    #[test]
+    fn overrides_need_a_value() {
+        let mut root = parse_yaml("trials: 50\n").unwrap().remove(0);
+        let err = apply_override(&mut root, "trials=", Source::Override(0)).unwrap_err();
+        assert!(err.starts_with("`trials` has no value"), "{err}");
+        assert!(apply_override(&mut root, "trials= ", Source::Override(0)).is_err());
+        apply_override(&mut root, "trials=~", Source::Override(0)).unwrap();
+        apply_override(&mut root, "pso.w_u=0.01", Source::Override(1)).unwrap();
+        let NodeKind::Map(entries) = &root.kind else {
+            panic!()
+        };
+        assert!(entries[0].value.is_null());
+        assert_eq!(entries[1].key, "pso");
+        assert_eq!(entries[1].key_source, Source::Override(1));
     }
 
     #[test]

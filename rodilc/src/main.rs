@@ -13,24 +13,42 @@ use serde_json::json;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-/// `println!` that ends the program quietly when stdout is closed (e.g. piped
-/// into `head`) instead of panicking.
-macro_rules! outln {
-    ($($arg:tt)*) => {{
-        use std::io::Write as _;
-        if writeln!(std::io::stdout(), $($arg)*).is_err() {
-            std::process::exit(0);
-        }
-    }};
+/// The first error writing to standard output, if any: the program goes on (the
+/// result files matter more than the printed report) and `main` reports it at the end.
+static STDOUT_ERROR: std::sync::OnceLock<std::io::Error> = std::sync::OnceLock::new();
+
+/// Writes to standard output; a closed pipe (`| head`) or a full device does not stop
+/// the program (see [`STDOUT_ERROR`]).
+fn write_stdout(args: std::fmt::Arguments<'_>) {
+    use std::io::Write as _;
+    if STDOUT_ERROR.get().is_some() {
+        return;
+    }
+    let mut stdout = std::io::stdout().lock();
+    if let Err(e) = stdout.write_fmt(args).and_then(|()| stdout.flush()) {
+        let _ = STDOUT_ERROR.set(e);
+    }
 }
 
-/// `print!` with the same handling of a closed stdout as [`outln!`].
+/// `println!` that never panics and never stops the program (see [`write_stdout`]).
+macro_rules! outln {
+    ($($arg:tt)*) => {
+        $crate::write_stdout(format_args!("{}\n", format_args!($($arg)*)))
+    };
+}
+
+/// `print!` with the same handling as [`outln!`].
 macro_rules! out {
+    ($($arg:tt)*) => {
+        $crate::write_stdout(format_args!($($arg)*))
+    };
+}
+
+/// `eprintln!` that never panics: an unwritable stderr loses the message, nothing else.
+macro_rules! errln {
     ($($arg:tt)*) => {{
         use std::io::Write as _;
-        if write!(std::io::stdout(), $($arg)*).is_err() {
-            std::process::exit(0);
-        }
+        let _ = writeln!(std::io::stderr(), $($arg)*);
     }};
 }
 
@@ -124,9 +142,19 @@ fn main() -> std::process::ExitCode {
     // errors are printed as a message chain, never with a backtrace (even with
     // RUST_BACKTRACE set): they are the user's input problems, not crashes
     match dispatch(Cli::parse()) {
-        Ok(()) => std::process::ExitCode::SUCCESS,
+        Ok(()) => match STDOUT_ERROR.get() {
+            // the reader went away (`| head`): what it read was what it wanted
+            None => std::process::ExitCode::SUCCESS,
+            Some(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {
+                std::process::ExitCode::SUCCESS
+            }
+            Some(e) => {
+                errln!("error: cannot write to standard output: {e}");
+                std::process::ExitCode::FAILURE
+            }
+        },
         Err(e) => {
-            eprintln!("error: {e:#}");
+            errln!("error: {e:#}");
             std::process::ExitCode::FAILURE
         }
     }
@@ -195,7 +223,7 @@ fn rerun_recorder(args: &RunArgs, experiment: &Experiment) -> Result<Option<Box<
     let recorder = RerunObserver::new(plan.config(&experiment.name), document)
         .context("cannot start the rerun recording")?;
     for warning in recorder.warnings() {
-        eprintln!("warning: {warning}");
+        errln!("warning: {warning}");
     }
     Ok(Some(Box::new(recorder)))
 }
@@ -206,7 +234,7 @@ fn run(args: RunArgs) -> Result<()> {
         Err(errors) => {
             // every problem in the `error:` / `help:` form, then one summary line
             for diagnostic in &errors.0 {
-                eprintln!("{diagnostic}");
+                errln!("{diagnostic}");
             }
             let count = errors.0.len();
             let problems = if count == 1 { "problem" } else { "problems" };
@@ -219,7 +247,7 @@ fn run(args: RunArgs) -> Result<()> {
     // Joint limits: refuse a desired trajectory that leaves them, warn about effort.
     let limits = runtime::experiment::limits::check_experiment_limits(&experiment);
     for warning in limits.warnings() {
-        eprintln!("warning: {warning}");
+        errln!("warning: {warning}");
     }
     if let Some(message) = limits.error_message(&experiment.robot) {
         bail!("{}: {message}", args.file.display());
@@ -228,8 +256,13 @@ fn run(args: RunArgs) -> Result<()> {
         experiment.output.clone_from(output);
     }
     if let Some(threads) = args.threads {
-        if threads == 0 {
-            bail!("--threads must be at least 1");
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let most = 4 * cores;
+        if threads == 0 || threads > most {
+            bail!(
+                "--threads {threads}: give 1 to {most} (4 × the {cores} cores of this machine); \
+                 the results are identical for any number"
+            );
         }
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -244,6 +277,13 @@ fn run(args: RunArgs) -> Result<()> {
     let elapsed = started.elapsed();
     // Dropping the observers closes the recording file.
     drop(observers);
+    // The result files first: the printed report may go to a closed or full stdout.
+    let files = write_results(&result).with_context(|| {
+        format!(
+            "cannot write the results to {}",
+            experiment.output.display()
+        )
+    })?;
     if !args.no_table {
         for case in &result.cases {
             outln!("{}", case_table(case));
@@ -263,12 +303,6 @@ fn run(args: RunArgs) -> Result<()> {
             ),
         }
     }
-    let files = write_results(&result).with_context(|| {
-        format!(
-            "cannot write the results to {}",
-            experiment.output.display()
-        )
-    })?;
     outln!(
         "ran in {:.2} s; results in {}",
         elapsed.as_secs_f64(),
@@ -278,9 +312,7 @@ fn run(args: RunArgs) -> Result<()> {
         outln!("  {}", f.display());
     }
     if result.interrupted {
-        eprintln!(
-            "interrupted: the results and the recording hold the trials finished before Ctrl-C"
-        );
+        errln!("interrupted: the results and the recording hold the trials finished before Ctrl-C");
         std::process::exit(runtime::interrupt::EXIT_CODE);
     }
     Ok(())
@@ -322,6 +354,24 @@ fn dynamics(args: &DynamicsArgs) -> Result<()> {
     } else {
         args.qd.clone()
     };
+    let arguments = [
+        ("--q", Some(&args.q)),
+        ("--qd", Some(&qd)),
+        ("--qdd", args.qdd.as_ref()),
+        ("--tau", args.tau.as_ref()),
+    ];
+    for (flag, values) in arguments {
+        if let Some(bad) = values.and_then(|v| v.iter().find(|x| !x.is_finite())) {
+            bail!("{flag}: {bad} is not a finite number; give finite values, e.g. `{flag} 0.1,0.2,0.3`");
+        }
+    }
+    let outputs = d.mass_matrix(&args.q).map_err(|e| anyhow::anyhow!("{e}"));
+    if outputs.is_ok_and(|a| a.iter().flatten().any(|x| !x.is_finite())) {
+        bail!(
+            "the dynamics of robot `{}` are not finite at this state; check the robot file's magnitudes",
+            robot.name
+        );
+    }
     let err = |e: String| anyhow::anyhow!("{e} for robot `{}`", robot.name);
     let mut out = json!({
         "robot": robot.name,

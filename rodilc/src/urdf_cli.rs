@@ -54,14 +54,14 @@ pub fn import_urdf(args: &ImportUrdfArgs) -> Result<()> {
     };
     let imported = import_urdf_file(&args.file, &options)?;
     for note in &imported.notes {
-        eprintln!("note: {note}");
+        errln!("note: {note}");
     }
     let yaml = imported.to_yaml();
     match &args.output {
         None => out!("{yaml}"),
         Some(path) => {
             write_file(path, &yaml)?;
-            eprintln!(
+            errln!(
                 "wrote robot `{}` ({} joints, chain `{}` -> `{}`) to {}; build again (`cargo build`) to generate its dynamics",
                 imported.robot.name,
                 imported.robot.dof(),
@@ -87,7 +87,7 @@ pub fn export_urdf(args: &ExportUrdfArgs) -> Result<()> {
         None => out!("{urdf}"),
         Some(out) => {
             write_file(out, &urdf)?;
-            eprintln!("wrote {} to {}", args.robot, out.display());
+            errln!("wrote {} to {}", args.robot, out.display());
         }
     }
     Ok(())

@@ -212,3 +212,126 @@ fn dynamics_prints_the_registry_values_as_json() {
     assert!(!out.status.success());
     assert!(text(&out.stderr).contains("q has 2 values, expected 3 for robot `paper_arm`"));
 }
+
+#[test]
+fn dynamics_refuses_non_finite_arguments() {
+    for (flag, value) in [
+        ("--q", "NaN,0,0"),
+        ("--qd", "0,inf,0"),
+        ("--tau", "0,0,-inf"),
+    ] {
+        let mut args = vec!["dynamics", "paper_arm", "--q", "0,0,0"];
+        if flag == "--q" {
+            args[3] = value;
+        } else {
+            args.extend([flag, value]);
+        }
+        let out = rodilc(&args);
+        assert!(!out.status.success(), "{flag} {value}");
+        let err = text(&out.stderr);
+        assert!(
+            err.contains(&format!("error: {flag}: ")) && err.contains("is not a finite number"),
+            "{err}"
+        );
+        assert!(text(&out.stdout).is_empty(), "{flag} {value}");
+    }
+}
+
+/// The result files are written whatever happens to the printed report: stdout
+/// closed by its reader (`| head -1`), stdout on a full device, stderr unwritable.
+#[test]
+fn results_survive_a_closed_or_full_output_stream() {
+    use std::io::Read as _;
+    use std::process::Stdio;
+    let run = |name: &str| {
+        let dir = common::cli::scratch("rodilc-cli", name);
+        let cmd = common::cli::rodilc_command(&[
+            "run",
+            "experiments/paper.yaml",
+            "--set",
+            "trials=1",
+            "--set",
+            "pso.iterations=1",
+            "--quiet",
+            "--no-rrd",
+            "--output",
+            dir.to_str().unwrap(),
+        ]);
+        (dir, cmd)
+    };
+    let results_are_there = |dir: &std::path::Path| {
+        for file in ["summary.json", "metrics.csv", "pso_final_trial.csv"] {
+            assert!(
+                dir.join(file).exists(),
+                "{file} missing in {}",
+                dir.display()
+            );
+        }
+    };
+
+    // `| head -1`: the reader takes one line and goes away
+    let (dir, mut cmd) = run("closed-stdout");
+    let mut child = cmd
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = [0u8; 1];
+    child.stdout.take().unwrap().read_exact(&mut first).unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(
+        !text(&out.stderr).contains("panicked"),
+        "{}",
+        text(&out.stderr)
+    );
+    results_are_there(&dir);
+
+    // `> /dev/full`: a real write error, reported, with the results written
+    let (dir, mut cmd) = run("full-stdout");
+    let full = std::fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .unwrap();
+    let out = cmd.stdout(full).stderr(Stdio::piped()).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("error: cannot write to standard output: No space left on device"),
+        "{err}"
+    );
+    results_are_there(&dir);
+
+    // `2> /dev/full`: messages are lost, nothing else
+    let (dir, mut cmd) = run("full-stderr");
+    let full = std::fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .unwrap();
+    let out = cmd.stdout(Stdio::piped()).stderr(full).output().unwrap();
+    assert!(out.status.success(), "{:?}", out.status);
+    results_are_there(&dir);
+    for dir in ["closed-stdout", "full-stdout", "full-stderr"] {
+        let _ = std::fs::remove_dir_all(common::cli::scratch("rodilc-cli", dir));
+    }
+}
+
+#[test]
+fn the_thread_count_is_bounded() {
+    for threads in ["0", "1000000"] {
+        let out = rodilc(&[
+            "run",
+            "experiments/paper.yaml",
+            "--threads",
+            threads,
+            "--no-rrd",
+        ]);
+        assert_eq!(out.status.code(), Some(1), "--threads {threads}");
+        let err = text(&out.stderr);
+        assert!(
+            err.contains(&format!("error: --threads {threads}: give 1 to "))
+                && err.contains("cores of this machine"),
+            "{err}"
+        );
+    }
+}

@@ -385,3 +385,23 @@ fn truncated_and_corrupted_files_never_panic() {
         assert!(result.is_err(), "{from} -> {to} imported");
     }
 }
+
+/// Deep nesting is refused before the recursive URDF reader could exhaust the stack.
+#[test]
+fn deeply_nested_elements_are_refused() {
+    let depth = 20_000;
+    let text = format!(
+        "<robot name=\"r\">{}{}</robot>",
+        "<a>".repeat(depth),
+        "</a>".repeat(depth)
+    );
+    let err = inline_error(&text, &default());
+    let p = &err.problems()[0];
+    assert_eq!(p.field_path, "<a>");
+    assert!(
+        p.message
+            .starts_with("elements are nested more than 64 levels deep"),
+        "{err}"
+    );
+    assert_eq!(p.line(), Some(1));
+}

@@ -594,6 +594,84 @@ fn duplicate_robot_names_both_files(ws: &Workspace, robots_rs: &Path) {
     );
 }
 
+/// (f) A built checkout copied elsewhere, its `target/` with it, notices a robot
+/// added to the copy: the build script declares its inputs relative to the package,
+/// so the copy watches its own robot files, not the original's (cargo keeps
+/// everything else fresh across the move).
+fn moved_checkout_rebuilds(ws: &Workspace) {
+    std::fs::remove_file(ws.robot("paper_arm_again.yaml")).unwrap();
+    let with_suffix = |suffix: &str| {
+        let name = ws.root.file_name().unwrap().to_string_lossy();
+        let root = ws.root.with_file_name(format!("{name}-{suffix}"));
+        let _ = std::fs::remove_dir_all(&root);
+        Workspace {
+            target: root.join("target"),
+            root,
+            started: ws.started,
+        }
+    };
+    // `cp -a`, as a user copies a checkout: modification times are kept, which is
+    // what lets cargo consider the copy's build fresh
+    let copy = |from: &Path, to: &Path| {
+        std::fs::create_dir_all(to.parent().unwrap()).unwrap();
+        let status = Command::new("cp")
+            .arg("-a")
+            .arg(from)
+            .arg(to)
+            .status()
+            .unwrap();
+        assert!(
+            status.success(),
+            "cp -a {} {}",
+            from.display(),
+            to.display()
+        );
+    };
+    // a checkout with its build inside it (the shared cache's compiled dependencies
+    // copied in, so that only our crates are built)
+    let original = with_suffix("original");
+    copy(&ws.root, &original.root);
+    for sub in ["deps", "build", ".fingerprint"] {
+        copy(
+            &ws.target.join("debug").join(sub),
+            &original.target.join("debug").join(sub),
+        );
+    }
+    let out = original.build();
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    // ... copied elsewhere, then a robot is added to the copy
+    let moved = with_suffix("moved");
+    copy(&original.root, &moved.root);
+    std::fs::write(
+        moved.robot("e2e_moved.yaml"),
+        NEW_ROBOT.replace("name: e2e_lift", "name: e2e_moved"),
+    )
+    .unwrap();
+    let out = moved.cargo(&["build", "-p", "generated", "--message-format=json"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let out_dir = text(&out.stdout)
+        .lines()
+        .filter_map(|l| serde_json::from_str::<serde_json::Value>(l).ok())
+        .find(|m| {
+            m["reason"] == "build-script-executed"
+                && m["package_id"]
+                    .as_str()
+                    .is_some_and(|p| p.contains(&format!("{}/generated", moved.root.display())))
+        })
+        .and_then(|m| m["out_dir"].as_str().map(PathBuf::from))
+        .expect("the copy's build script ran again for the new robot file");
+    assert!(
+        out_dir.starts_with(&moved.target),
+        "{} is not the copy's",
+        out_dir.display()
+    );
+    let code = std::fs::read_to_string(out_dir.join("robots.rs")).unwrap();
+    assert!(
+        code.contains("pub struct E2eMoved;"),
+        "the copy's new robot was not generated"
+    );
+}
+
 #[test]
 fn cargo_build_of_generated_as_a_user_runs_it() {
     let started = Instant::now();
@@ -604,6 +682,7 @@ fn cargo_build_of_generated_as_a_user_runs_it() {
     bad_robot_fails_cleanly(&ws, &robots_rs);
     unchanged_input_keeps_the_file(&ws, &robots_rs);
     duplicate_robot_names_both_files(&ws, &robots_rs);
+    moved_checkout_rebuilds(&ws);
     eprintln!("[{:5.1} s] done", started.elapsed().as_secs_f64());
 }
 

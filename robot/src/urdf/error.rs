@@ -5,6 +5,44 @@ use std::path::{Path, PathBuf};
 
 use crate::diagnostic::{Diagnostic, SourcePos};
 
+/// Positions of byte offsets of one text, for offsets asked in increasing order (as
+/// a scan meets them): each call continues from the previous one, so a whole scan
+/// costs one pass over the text, even for a file that is one long line.
+pub struct PositionCursor<'t> {
+    text: &'t str,
+    offset: usize,
+    pos: SourcePos,
+}
+
+impl<'t> PositionCursor<'t> {
+    pub fn new(text: &'t str) -> Self {
+        PositionCursor {
+            text,
+            offset: 0,
+            pos: SourcePos::new(1, 1),
+        }
+    }
+
+    /// The position of byte `offset` (clamped to the text; an offset before the
+    /// previous one starts again from the beginning).
+    pub fn position(&mut self, offset: usize) -> SourcePos {
+        let offset = offset.min(self.text.len());
+        if offset < self.offset {
+            *self = PositionCursor::new(self.text);
+        }
+        let passed = String::from_utf8_lossy(&self.text.as_bytes()[self.offset..offset]);
+        for c in passed.chars() {
+            if c == '\n' {
+                self.pos = SourcePos::new(self.pos.line + 1, 1);
+            } else {
+                self.pos.column += 1;
+            }
+        }
+        self.offset = offset;
+        self.pos
+    }
+}
+
 /// The position of byte `offset` in `text` (1-based line, column in characters).
 pub fn position_of_offset(text: &str, offset: usize) -> SourcePos {
     let offset = offset.min(text.len());
@@ -46,7 +84,7 @@ pub enum UrdfError {
     Read {
         path: PathBuf,
         #[source]
-        source: std::io::Error,
+        source: crate::input::InputError,
     },
     /// Every problem found in a URDF file (collected before failing).
     #[error("{}", render_problems(path, problems))]
@@ -111,6 +149,30 @@ mod tests {
         // 'é' is two bytes; the 'f' line starts after it.
         assert_eq!(position_of_offset(text, 8), SourcePos::new(3, 1));
         assert_eq!(position_of_offset(text, 7), SourcePos::new(2, 4));
+    }
+
+    #[test]
+    fn the_cursor_agrees_with_the_direct_lookup() {
+        let text = "ab\ncdé\nf\n\nlong line é é";
+        let mut cursor = PositionCursor::new(text);
+        let offsets: Vec<usize> = (0..=text.len())
+            .filter(|&o| text.is_char_boundary(o))
+            .collect();
+        for &o in &offsets {
+            assert_eq!(
+                cursor.position(o),
+                position_of_offset(text, o),
+                "offset {o}"
+            );
+        }
+        // going back restarts
+        assert_eq!(cursor.position(3), SourcePos::new(2, 1));
+        // a 1 MB single line: one pass, not one pass per lookup
+        let line = "<a/>".repeat(250_000);
+        let mut cursor = PositionCursor::new(&line);
+        for o in (0..line.len()).step_by(4) {
+            assert_eq!(cursor.position(o).column, o + 1);
+        }
     }
 
     #[test]

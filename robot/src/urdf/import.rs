@@ -87,7 +87,13 @@ pub struct ImportedRobot {
 impl ImportedRobot {
     /// The robot file: a header saying where it came from, then the robot YAML.
     pub fn to_yaml(&self) -> String {
-        let one_line = |s: &str| s.replace(['\n', '\r'], " ");
+        // names come from the URDF (`&#10;` is a line break): nothing may end the comment
+        let one_line = |s: &str| {
+            s.replace(
+                |c: char| c.is_control() || c == '\u{2028}' || c == '\u{2029}',
+                " ",
+            )
+        };
         let mut out = format!(
             "# imported by `rodilc import-urdf` from {}: the chain from link `{}` to link `{}`,\n\
              # in the reference configuration of docs/method.md §1 (q = 0, the base link's axes, z up)\n",
@@ -100,7 +106,7 @@ impl ImportedRobot {
             .links
             .iter()
             .zip(&self.joint_names)
-            .map(|(l, j)| format!("{} <- joint `{}`", l.name, one_line(j)))
+            .map(|(l, j)| format!("{} <- joint `{}`", one_line(&l.name), one_line(j)))
             .collect();
         out.push_str(&format!(
             "# links and their URDF joints: {}\n",
@@ -116,7 +122,7 @@ impl ImportedRobot {
 
 /// Reads and imports a URDF file.
 pub fn import_urdf_file(path: &Path, options: &ImportOptions) -> Result<ImportedRobot, UrdfError> {
-    let text = std::fs::read_to_string(path).map_err(|source| UrdfError::Read {
+    let text = crate::input::read_text(path).map_err(|source| UrdfError::Read {
         path: path.to_path_buf(),
         source,
     })?;

@@ -7,7 +7,7 @@
 //! `<joint>` and `<transmission>`, where it starts and which of the children
 //! and attributes the conversion cares about are actually written.
 
-use super::error::{position_of_offset, problem};
+use super::error::{problem, PositionCursor};
 use crate::diagnostic::{Diagnostic, SourcePos};
 use quick_xml::events::{BytesStart, Event};
 use quick_xml::Reader;
@@ -98,10 +98,11 @@ fn has_attribute(e: &BytesStart<'_>, name: &str) -> bool {
 pub fn scan(text: &str) -> Result<ScannedDocument, Diagnostic> {
     let mut reader = Reader::from_str(text);
     let mut scanner = Scanner::default();
+    let mut positions = PositionCursor::new(text);
     loop {
         let before = reader.buffer_position() as usize;
         let event = reader.read_event().map_err(|e| {
-            let at = position_of_offset(text, reader.error_position() as usize);
+            let at = positions.position(reader.error_position() as usize);
             problem(
                 Some(at),
                 "xml",
@@ -118,20 +119,23 @@ pub fn scan(text: &str) -> Result<ScannedDocument, Diagnostic> {
             Event::Eof => break,
             _ => continue,
         };
-        scanner.element(element, is_start, element_start(text, before))?;
+        let at = positions.position(element_start(text, before));
+        scanner.element(element, is_start, at)?;
     }
     scanner.finish()
 }
 
-/// Where the element read after byte offset `before` starts: at the first `<`
-/// after the previous event.
-fn element_start(text: &str, before: usize) -> SourcePos {
-    let start = text
-        .get(before..)
+/// The byte offset where the element read after byte offset `before` starts: the
+/// first `<` after the previous event.
+fn element_start(text: &str, before: usize) -> usize {
+    text.get(before..)
         .and_then(|rest| rest.find('<'))
-        .map_or(before, |p| before + p);
-    position_of_offset(text, start)
+        .map_or(before, |p| before + p)
 }
+
+/// Deepest nesting of XML elements accepted (a URDF needs 5; deeper documents would
+/// exhaust the stack of the recursive URDF reader).
+pub const MAX_DEPTH: usize = 64;
 
 /// The state of a scan: the document so far and the open elements.
 #[derive(Default)]
@@ -175,6 +179,13 @@ impl Scanner {
             _ => {}
         }
         if is_start {
+            if self.stack.len() >= MAX_DEPTH {
+                return Err(problem(
+                    at,
+                    format!("<{name}>"),
+                    format!("elements are nested more than {MAX_DEPTH} levels deep; a URDF nests 5, check the file"),
+                ));
+            }
             self.stack.push(name);
         }
         Ok(())

@@ -32,6 +32,7 @@
 
 pub mod limits;
 mod read;
+pub mod sizes;
 
 use crate::control::LearningLaw;
 use crate::integrator::IntegrationMethod;
@@ -179,7 +180,7 @@ impl Experiment {
         overrides: &[String],
         robots: &[AvailableRobot<'_>],
     ) -> Result<Self, ConfigErrors> {
-        let text = std::fs::read_to_string(path).map_err(|e| {
+        let text = robot::input::read_text(path).map_err(|e| {
             ConfigErrors(vec![Diagnostic::file_level(
                 path,
                 format!("cannot read the experiment file: {e}"),

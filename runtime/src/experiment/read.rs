@@ -2,16 +2,17 @@
 //! with robot files and `--set` overrides), its fields read against the tables
 //! below, every problem collected as a [`Diagnostic`] before failing.
 
-use super::{AvailableRobot, CaseSpec, Experiment, GainSchedule, PsoSpec, TrajectorySpec};
+use super::{sizes, AvailableRobot, CaseSpec, Experiment, GainSchedule, PsoSpec, TrajectorySpec};
 use crate::control::LearningLaw;
 use crate::integrator::{DormandPrinceSettings, IntegrationMethod};
 use crate::plant::{Payload, Uncertainty};
 use crate::pso::{SwarmSettings, Topology};
+use crate::trajectory::{BoundaryState, QuinticPolynomial};
 use crate::trial::{CostWeights, DivergenceLimits};
 use robot::diagnostic::{Diagnostic, Diagnostics, Mark, Origin, Source};
 use robot::yaml::{
-    apply_override, describe, field, parse_yaml, FieldSpec, Fields, Node, NodeKind, Scalar,
-    ScalarValue,
+    apply_override, describe, field, fmt_number, parse_yaml, FieldSpec, Fields, Node, NodeKind,
+    Scalar, ScalarValue,
 };
 use std::path::{Path, PathBuf};
 
@@ -307,21 +308,34 @@ impl<'s> Reader<'s> {
         Some(value)
     }
 
+    /// A whole number from `min` to `max` (a size the run allocates or loops over is
+    /// bounded, so that no input can exhaust memory or run forever), or `default`.
     fn integer(
         &mut self,
         fields: &mut Fields<'_>,
         key: &str,
         default: u64,
-        min: u64,
+        (min, max): (u64, u64),
     ) -> Option<u64> {
         let Some(node) = fields.given(key) else {
             return Some(default);
         };
+        let path = fields.path_of(key);
         match whole_number(node) {
-            Some(v) if v >= min => Some(v),
+            Some(v) if v >= min && v <= max => Some(v),
+            Some(v) if v > max => {
+                let message = format!("{v} is above the limit {max} of this field");
+                let help = format!("give a whole number from {min} to {max}");
+                let d = self
+                    .diags
+                    .diagnostic(node.mark(), &path, message)
+                    .with_help(help);
+                self.diags.push(d);
+                None
+            }
             _ => {
                 let message = format!("expected a whole number >= {min}, found {}", describe(node));
-                self.error(node.mark(), &fields.path_of(key), message);
+                self.error(node.mark(), &path, message);
                 None
             }
         }
@@ -458,12 +472,16 @@ impl<'s> Reader<'s> {
                 .map(PathBuf::from),
             None => name.as_ref().map(|n| PathBuf::from("results").join(n)),
         };
-        let seed = self.integer(&mut top, "seed", 1, 0);
-        let trials = self.integer(&mut top, "trials", 50, 0);
+        let seed = self.integer(&mut top, "seed", 1, (0, u64::MAX));
+        let trials = self.integer(&mut top, "trials", 50, (0, sizes::MAX_TRIALS));
         let (duration, dt, intervals) = self.sampling(&mut top);
         let integrator = self.integrator(&mut top);
         let uncertainty = self.uncertainty(&mut top, dof);
         let trajectory = self.trajectory(&mut top, dof);
+        if let (Some(spec), Some(t)) = (&trajectory, duration) {
+            let mark = top.given("trajectory").map_or(top.mark(), Node::mark);
+            self.check_trajectory_is_finite(spec, t, mark);
+        }
         let (kp, kv) = self.feedback(&mut top, dof);
         let learning = self.learning(&mut top, dof);
         let pso = self.pso(&mut top, dof);
@@ -476,6 +494,9 @@ impl<'s> Reader<'s> {
             |x| x > 0.0,
         );
         let divergence = self.divergence(&mut top);
+        if let (Some(n), Some(cases)) = (intervals, &cases) {
+            self.check_memory(n, dof, cases.len(), top.mark());
+        }
         self.finish(top);
         Some(Experiment {
             source: self.source.display().to_string(),
@@ -501,6 +522,24 @@ impl<'s> Reader<'s> {
         })
     }
 
+    /// Refuses a run whose signals would not fit in [`sizes::MAX_RUN_BYTES`]
+    /// (estimated by [`sizes::estimated_run_bytes`]) before anything is allocated.
+    fn check_memory(&mut self, intervals: usize, dof: usize, cases: usize, mark: Mark) {
+        let bytes = sizes::estimated_run_bytes(intervals, dof, cases);
+        if bytes > sizes::MAX_RUN_BYTES {
+            let gib = |b: u64| b as f64 / (1u64 << 30) as f64;
+            let message = format!(
+                "the run would need about {:.1} GiB for its signals ({} samples × {dof} joints × {cases} cases), above the limit {:.0} GiB",
+                gib(bytes),
+                intervals + 1,
+                gib(sizes::MAX_RUN_BYTES)
+            );
+            let help = "make dt larger, the duration shorter or run fewer cases at once";
+            let d = self.diags.diagnostic(mark, "dt", message).with_help(help);
+            self.diags.push(d);
+        }
+    }
+
     /// `duration`, `dt` and the number of sample intervals `N = T / dt`.
     fn sampling(&mut self, top: &mut Fields<'_>) -> (Option<f64>, Option<f64>, Option<usize>) {
         let positive = |x: f64| x > 0.0 && x.is_finite();
@@ -521,8 +560,19 @@ impl<'s> Reader<'s> {
         let intervals = match (duration, dt) {
             (Some(t), Some(dt)) => {
                 let n = (t / dt).round();
-                if n < 1.0 || (n * dt - t).abs() > 1e-9 * t {
-                    let mark = top.given("dt").map_or(top.mark(), Node::mark);
+                let mark = top.given("dt").map_or(top.mark(), Node::mark);
+                if n > sizes::MAX_INTERVALS as f64 {
+                    let message = format!(
+                        "duration {} s at dt {} s is {n:.1e} samples per trial, above the limit {}",
+                        fmt_number(t),
+                        fmt_number(dt),
+                        sizes::MAX_INTERVALS
+                    );
+                    let help = "make dt larger or the duration shorter";
+                    let d = self.diags.diagnostic(mark, "dt", message).with_help(help);
+                    self.diags.push(d);
+                    None
+                } else if n < 1.0 || (n * dt - t).abs() > 1e-9 * t {
                     let message = format!("duration {t} s is not a whole number of samples of {dt} s; pick a dt that divides it");
                     self.error(mark, "dt", message);
                     None
@@ -572,7 +622,7 @@ impl<'s> Reader<'s> {
                 ] {
                     self.unused(&mut fields, key, only_dopri5);
                 }
-                let substeps = self.integer(&mut fields, "substeps", 1, 1);
+                let substeps = self.integer(&mut fields, "substeps", 1, (1, sizes::MAX_SUBSTEPS));
                 substeps.map(|s| IntegrationMethod::Rk4 {
                     substeps: s as usize,
                 })
@@ -609,7 +659,7 @@ impl<'s> Reader<'s> {
             fields,
             "max_steps_per_interval",
             d.max_steps_per_interval as u64,
-            1,
+            (1, sizes::MAX_STEPS_PER_INTERVAL),
         );
         Some(IntegrationMethod::DormandPrince(DormandPrinceSettings {
             relative_tolerance: rtol?,
@@ -693,6 +743,36 @@ impl<'s> Reader<'s> {
             start_acceleration: a0?,
             goal_acceleration: af?,
         })
+    }
+
+    /// The desired motion's quintics (docs/method.md §4.3) must stay finite: a goal of
+    /// 1e308 overflows them into NaN, which would make every error look like zero.
+    fn check_trajectory_is_finite(&mut self, spec: &TrajectorySpec, duration: f64, mark: Mark) {
+        for i in 0..spec.goal.len() {
+            let at = |v: &[f64]| v.get(i).copied().unwrap_or(0.0);
+            let boundary = |q: &[f64], qd: &[f64], qdd: &[f64]| BoundaryState {
+                position: at(q),
+                velocity: at(qd),
+                acceleration: at(qdd),
+            };
+            let quintic = QuinticPolynomial::from_boundary(
+                boundary(&spec.start, &spec.start_velocity, &spec.start_acceleration),
+                boundary(&spec.goal, &spec.goal_velocity, &spec.goal_acceleration),
+                duration,
+            );
+            let finite = quintic.coefficients.iter().all(|c| c.is_finite())
+                && (0..=16).all(|k| {
+                    let (q, qd, qdd) = quintic.evaluate(duration * k as f64 / 16.0);
+                    q.is_finite() && qd.is_finite() && qdd.is_finite()
+                });
+            if !finite {
+                let message = format!(
+                    "the desired motion of joint {} overflows (it is not finite); give start, goal, velocities and accelerations of physical size",
+                    i + 1
+                );
+                self.error(mark, "trajectory", message);
+            }
+        }
     }
 
     fn feedback(
@@ -792,8 +872,18 @@ impl<'s> Reader<'s> {
 
     fn swarm(&mut self, fields: &mut Fields<'_>) -> Option<SwarmSettings> {
         let d = SwarmSettings::default();
-        let particles = self.integer(fields, "particles", d.particles as u64, 1);
-        let iterations = self.integer(fields, "iterations", d.iterations as u64, 0);
+        let particles = self.integer(
+            fields,
+            "particles",
+            d.particles as u64,
+            (1, sizes::MAX_PARTICLES),
+        );
+        let iterations = self.integer(
+            fields,
+            "iterations",
+            d.iterations as u64,
+            (0, sizes::MAX_ITERATIONS),
+        );
         let finite = |x: f64| x.is_finite();
         let inertia = self.number(
             fields,

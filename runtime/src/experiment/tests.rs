@@ -286,3 +286,112 @@ fn numbers_and_keys_follow_the_robot_files_yaml_rules() {
         "{errors:?}"
     );
 }
+
+#[test]
+fn a_desired_motion_that_overflows_is_refused() {
+    let m = messages(PAPER, &["trajectory.goal=[1e308, 0, 0]"]);
+    assert_eq!(m.len(), 1, "{m:?}");
+    assert!(
+        m[0].ends_with("trajectory: the desired motion of joint 1 overflows (it is not finite); give start, goal, velocities and accelerations of physical size"),
+        "{m:?}"
+    );
+    // large but finite motions pass
+    parse(PAPER, &["trajectory.goal=[1e3, 0, 0]"]).unwrap();
+}
+
+#[test]
+fn every_size_has_a_limit_checked_before_the_run() {
+    let cases = [
+        ("trials=18446744073709551615", "trials: 18446744073709551615 is above the limit 100000 of this field"),
+        ("pso.particles=1000000000", "pso.particles: 1000000000 is above the limit 10000 of this field"),
+        ("pso.iterations=18446744073709551615", "pso.iterations: 18446744073709551615 is above the limit 10000 of this field"),
+        ("integrator.substeps=1000000", "integrator.substeps: 1000000 is above the limit 10000 of this field"),
+        ("dt=1e-9", "dt: duration 5.0 s at dt 1e-9 s is 5.0e9 samples per trial, above the limit 10000000"),
+        ("dt=1e-300", "dt: duration 5.0 s at dt 1e-300 s is 5.0e300 samples per trial, above the limit 10000000"),
+    ];
+    for (set, expected) in cases {
+        let m = messages(PAPER, &[set]);
+        assert_eq!(m.len(), 1, "{set}: {m:?}");
+        assert!(m[0].ends_with(expected), "{set}: {m:?}");
+    }
+    let m = messages(PAPER, &["duration=1e308", "dt=1"]);
+    assert!(
+        m.iter()
+            .any(|x| x.contains("samples per trial, above the limit")),
+        "{m:?}"
+    );
+    // within the sample limit, but the signals would not fit in memory
+    let m = messages(PAPER, &["duration=100", "dt=1e-5"]);
+    assert_eq!(m.len(), 1, "{m:?}");
+    assert!(
+        m[0].contains("the run would need about 12.7 GiB for its signals (10000001 samples × 3 joints × 2 cases), above the limit 8 GiB"),
+        "{m:?}"
+    );
+}
+
+#[test]
+fn extreme_values_of_every_numeric_field_are_refused_or_bounded() {
+    let fields = [
+        "seed",
+        "trials",
+        "duration",
+        "dt",
+        "error_bound",
+        "integrator.substeps",
+        "uncertainty.mass_scale",
+        "trajectory.goal",
+        "trajectory.start_velocity",
+        "feedback.kp",
+        "feedback.kv",
+        "divergence.max_position",
+        "pso.particles",
+        "pso.iterations",
+        "pso.inertia",
+        "pso.c1",
+        "pso.lower",
+        "pso.upper",
+        "pso.w_u",
+        "pso.w_max",
+        "cases.1.gains",
+    ];
+    let values = [
+        "0",
+        "-1",
+        "1e308",
+        "-1e308",
+        "1e-300",
+        "18446744073709551615",
+        ".nan",
+        ".inf",
+        "-.inf",
+        "0x7FFFFFFFFFFFFFFF",
+        "[]",
+        "[1e308, 1e308, 1e308]",
+        "",
+    ];
+    for field in fields {
+        for value in values {
+            let set = format!("{field}={value}");
+            if let Ok(e) = parse(PAPER, &[set.as_str()]) {
+                assert!(e.trials as u64 <= sizes::MAX_TRIALS, "{set}");
+                assert!(e.intervals <= sizes::MAX_INTERVALS, "{set}");
+                assert!(
+                    e.pso.swarm.particles as u64 <= sizes::MAX_PARTICLES,
+                    "{set}"
+                );
+                assert!(
+                    e.pso.swarm.iterations as u64 <= sizes::MAX_ITERATIONS,
+                    "{set}"
+                );
+                let bytes = sizes::estimated_run_bytes(e.intervals, e.dof, e.cases.len());
+                assert!(bytes <= sizes::MAX_RUN_BYTES, "{set}");
+                let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+                assert!(
+                    finite(&e.kp) && finite(&e.kv) && finite(&e.trajectory.goal),
+                    "{set}"
+                );
+                assert!(e.duration.is_finite() && e.dt.is_finite() && e.error_bound.is_finite());
+            }
+        }
+    }
+}
