@@ -89,6 +89,12 @@ pub enum RecordingError {
         example: &'static str,
         reason: String,
     },
+    #[error("cannot put the finished recording in place at {}: {source}", path.display())]
+    Finish {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
     #[error("nothing to record to: give an .rrd file, --spawn or --connect")]
     NoDestination,
     #[error("rerun: {0}")]
@@ -151,6 +157,8 @@ pub struct RerunObserver {
     trial_timeline: Timeline,
     time_timeline: Timeline,
     finalized: Option<RecordingSummary>,
+    /// Whether the destinations are closed (see [`RerunObserver::close`]).
+    closed: bool,
 }
 
 /// Rerun's `Mat3x3` is column-major; `Pose::rotation` is row-major.
@@ -204,6 +212,7 @@ impl RerunObserver {
             trial_timeline: Timeline::new_sequence(TRIAL_TIMELINE),
             time_timeline: Timeline::new_duration(TIME_TIMELINE),
             finalized: None,
+            closed: false,
         };
         observer.log_preamble()?;
         Ok(observer)
@@ -750,8 +759,29 @@ impl RerunObserver {
     /// dropped.)
     pub fn finish(mut self) -> Result<RecordingSummary, RecordingError> {
         let summary = self.finalize(false);
-        self.rec.disconnect();
+        self.close()?;
         summary
+    }
+
+    /// Closes the destinations (the file sink writes the rest of its buffer and the
+    /// `.rrd` footer when closed, so the file is then complete) and renames the file
+    /// from its temporary name into place. Only the first call does anything.
+    fn close(&mut self) -> Result<(), RecordingError> {
+        if std::mem::replace(&mut self.closed, true) {
+            return Ok(());
+        }
+        self.rec.disconnect();
+        match &self.config.rrd {
+            Some(path) => {
+                std::fs::rename(runtime::output::temporary_sibling(path), path).map_err(|source| {
+                    RecordingError::Finish {
+                        path: path.clone(),
+                        source,
+                    }
+                })
+            }
+            None => Ok(()),
+        }
     }
 
     fn finalize(&mut self, interrupted: bool) -> Result<RecordingSummary, RecordingError> {
@@ -812,6 +842,9 @@ impl Drop for RerunObserver {
             if let Err(err) = self.finalize(false) {
                 eprintln!("warning: recording: {err}");
             }
+        }
+        if let Err(err) = self.close() {
+            eprintln!("warning: recording: {err}");
         }
     }
 }
@@ -896,9 +929,9 @@ impl Observer for RerunObserver {
     fn run_finished(&mut self, interrupted: bool) {
         let finalized = self.finalize(interrupted);
         // Close the destinations now: the file sink writes the .rrd footer (its
-        // index) when it is dropped, so the size below is the file's real size.
-        self.rec.disconnect();
-        match finalized {
+        // index) when it is closed, so the size below is the finished file's.
+        let closed = self.close();
+        match finalized.and_then(|summary| closed.map(|()| summary)) {
             Ok(summary) => {
                 if let Some(path) = &summary.rrd {
                     let size = std::fs::metadata(path).map(|m| m.len()).unwrap_or(0);

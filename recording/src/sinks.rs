@@ -4,6 +4,7 @@
 use super::observer::{RecordingConfig, RecordingError};
 use rerun::external::re_uri;
 use rerun::sink::{FileSink, GrpcSink, LogSink};
+use runtime::output::temporary_sibling;
 
 /// The opened sinks of a recording.
 pub(crate) struct Destinations {
@@ -29,10 +30,12 @@ pub(crate) fn open(config: &RecordingConfig) -> Result<Destinations, RecordingEr
                 },
             })?;
         }
-        let sink = FileSink::new(path.clone()).map_err(|source| RecordingError::File {
-            path: path.clone(),
-            source,
-        })?;
+        // written under a temporary name, renamed into place when the run ends
+        let sink =
+            FileSink::new(temporary_sibling(path)).map_err(|source| RecordingError::File {
+                path: path.clone(),
+                source,
+            })?;
         sinks.push(Box::new(sink));
     }
     let mut has_grpc = false;

@@ -269,6 +269,8 @@ fn run(args: RunArgs) -> Result<()> {
             .build_global()
             .context("cannot start the worker threads")?;
     }
+    // the output folder is created, checked writable and held before any work
+    let _lock = runtime::output::lock_output(&experiment.output).map_err(anyhow::Error::msg)?;
     let mut observers = build_observers(&args, &experiment)?;
     // Ctrl-C: finish the current trial, keep what was done, exit with status 130.
     runtime::interrupt::install_handler().map_err(anyhow::Error::msg)?;

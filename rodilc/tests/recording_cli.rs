@@ -366,10 +366,17 @@ fn ctrl_c_stops_after_the_current_trial_and_leaves_a_readable_recording() {
     .stderr(Stdio::piped())
     .spawn()
     .unwrap();
-    // Wait until a few trials are in the recording file, then interrupt.
+    // Wait until a few trials are in the recording, then interrupt. While the run
+    // goes on the recording is written under a temporary name (the finished file is
+    // renamed into place), so `recording.rrd` itself never exists half-written.
     let rrd = dir.join("recording.rrd");
+    let partial = dir.join(format!(".recording.rrd.{}.tmp", child.id()));
     let started = Instant::now();
-    while std::fs::metadata(&rrd).map(|m| m.len()).unwrap_or(0) < 2_000_000 {
+    while std::fs::metadata(&partial).map(|m| m.len()).unwrap_or(0) < 2_000_000 {
+        assert!(
+            !rrd.exists(),
+            "a half-written recording under the real name"
+        );
         assert!(
             started.elapsed() < Duration::from_secs(120),
             "no recording written"

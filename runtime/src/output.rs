@@ -113,22 +113,92 @@ pub fn write_results(result: &ExperimentResult) -> std::io::Result<Vec<PathBuf>>
     write_results_to(result, &result.experiment.output)
 }
 
+/// Writes the result files into `folder` as one consistent set: each file goes to a
+/// temporary name first, then every file is renamed into place, `summary.json` last
+/// (so a `summary.json` always belongs to complete results), and the final-trial
+/// files of cases that this run does not have (an earlier run's) are removed. A
+/// process killed at any point leaves the previous results or the new ones, never a
+/// truncated file.
 pub fn write_results_to(result: &ExperimentResult, folder: &Path) -> std::io::Result<Vec<PathBuf>> {
     std::fs::create_dir_all(folder)?;
-    let mut files = vec![
-        (folder.join("summary.json"), summary_json(result)),
-        (folder.join("metrics.csv"), metrics_csv(result)),
-    ];
+    let mut files = vec![(folder.join("metrics.csv"), metrics_csv(result))];
     for case in &result.cases {
         files.push((
-            folder.join(format!("{}_final_trial.csv", case.info.name)),
+            folder.join(format!("{}{FINAL_TRIAL_SUFFIX}", case.info.name)),
             final_trial_csv(case),
         ));
     }
+    files.push((folder.join("summary.json"), summary_json(result)));
     for (path, text) in &files {
-        std::fs::write(path, text)?;
+        std::fs::write(temporary_sibling(path), text)?;
     }
-    Ok(files.into_iter().map(|(p, _)| p).collect())
+    remove_stale_final_trials(folder, &files)?;
+    for (path, _) in &files {
+        std::fs::rename(temporary_sibling(path), path)?;
+    }
+    // listed as a reader looks for them: the summary first
+    let mut written: Vec<PathBuf> = files.into_iter().map(|(p, _)| p).collect();
+    written.rotate_right(1);
+    Ok(written)
+}
+
+/// Where a result file is written before it is renamed into place: a hidden sibling
+/// named after the process (`.summary.json.1234.tmp`), so that readers never see a
+/// half-written file under the real name.
+pub fn temporary_sibling(path: &Path) -> PathBuf {
+    let name = path.file_name().unwrap_or_default().to_string_lossy();
+    path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
+}
+
+/// File name ending of a case's final-trial series.
+pub const FINAL_TRIAL_SUFFIX: &str = "_final_trial.csv";
+
+/// Removes `*_final_trial.csv` files of `folder` that are not among `files`.
+fn remove_stale_final_trials(folder: &Path, files: &[(PathBuf, String)]) -> std::io::Result<()> {
+    for entry in std::fs::read_dir(folder)? {
+        let path = entry?.path();
+        let name = path.file_name().unwrap_or_default().to_string_lossy();
+        let ours = files.iter().any(|(p, _)| *p == path);
+        if name.ends_with(FINAL_TRIAL_SUFFIX) && !name.starts_with('.') && !ours {
+            std::fs::remove_file(&path)?;
+        }
+    }
+    Ok(())
+}
+
+/// Name of the lock file a run holds in its output folder.
+pub const LOCK_FILE: &str = ".rodilc.lock";
+
+/// An output folder held by one run: a second run into the same folder is refused
+/// while this one lives. The lock is the operating system's (`flock`), so a run that
+/// is killed releases it too.
+#[derive(Debug)]
+pub struct OutputLock {
+    _file: std::fs::File,
+}
+
+/// Creates `folder` if needed and locks it for this run; fails when the folder cannot
+/// be created or written, or another run holds it.
+pub fn lock_output(folder: &Path) -> Result<OutputLock, String> {
+    let shown = folder.display();
+    std::fs::create_dir_all(folder)
+        .map_err(|e| format!("cannot create the output folder {shown}: {e}"))?;
+    let path = folder.join(LOCK_FILE);
+    let file = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&path)
+        .map_err(|e| format!("cannot write into the output folder {shown}: {e}"))?;
+    match file.try_lock() {
+        Ok(()) => Ok(OutputLock { _file: file }),
+        Err(std::fs::TryLockError::WouldBlock) => Err(format!(
+            "another rodilc run is writing into {shown}; wait for it to finish or give another `--output`"
+        )),
+        Err(std::fs::TryLockError::Error(e)) => {
+            Err(format!("cannot lock the output folder {shown}: {e}"))
+        }
+    }
 }
 
 /// The per-trial table of one case and its first converged trial, for the terminal.

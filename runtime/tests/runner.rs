@@ -294,3 +294,57 @@ fn wrong_robot_dof_is_an_error_not_a_panic() {
         "experiment is for 3 joints but robot `two_link_test_double` has 2"
     );
 }
+
+/// A second run into a folder replaces the first run's files as one set: the old
+/// run's other case files go, no temporary file stays behind.
+#[test]
+fn result_files_are_replaced_as_one_set() {
+    let folder = std::env::temp_dir().join(format!("rodilc-runner-set-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&folder);
+    let (first, _) = run_with_threads(1, &experiment(&["trials=1"]));
+    write_results_to(&first, &folder).unwrap();
+    assert!(folder.join("fixed_final_trial.csv").exists());
+    let renamed = experiment(&["trials=1", "cases.1.name=steady"]);
+    let (second, _) = run_with_threads(1, &renamed);
+    write_results_to(&second, &folder).unwrap();
+    let mut names: Vec<String> = std::fs::read_dir(&folder)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "metrics.csv",
+            "steady_final_trial.csv",
+            "summary.json",
+            "swarm_final_trial.csv"
+        ]
+    );
+    assert_eq!(
+        std::fs::read_to_string(folder.join("summary.json")).unwrap(),
+        summary_json(&second)
+    );
+    std::fs::remove_dir_all(&folder).unwrap();
+}
+
+/// Two runs cannot hold one output folder; the lock goes with the run.
+#[test]
+fn an_output_folder_is_held_by_one_run() {
+    let folder = std::env::temp_dir().join(format!("rodilc-runner-lock-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&folder);
+    let held = runtime::output::lock_output(&folder).unwrap();
+    let refused = runtime::output::lock_output(&folder).unwrap_err();
+    assert!(
+        refused.starts_with("another rodilc run is writing into "),
+        "{refused}"
+    );
+    drop(held);
+    runtime::output::lock_output(&folder).unwrap();
+    let _ = std::fs::remove_dir_all(&folder);
+    let file = folder.with_extension("file");
+    std::fs::write(&file, "not a folder").unwrap();
+    let err = runtime::output::lock_output(&file).unwrap_err();
+    assert!(err.starts_with("cannot create the output folder "), "{err}");
+    std::fs::remove_file(&file).unwrap();
+}

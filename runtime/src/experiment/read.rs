@@ -16,6 +16,9 @@ use robot::yaml::{
 };
 use std::path::{Path, PathBuf};
 
+/// Longest case name: it becomes part of file names (`<case>_final_trial.csv`).
+const MAX_CASE_NAME: usize = 64;
+
 const TOP_FIELDS: &[FieldSpec] = &[
     field("name", "the experiment's name (default: the file name)"),
     field("robot", "a robot name, see `rodilc robots`"),
@@ -975,7 +978,14 @@ impl<'s> Reader<'s> {
         let name = name.and_then(|n| self.text(n, &format!("{path}.name"), "a case name"));
         if let Some(n) = &name {
             let valid = |c: char| c.is_ascii_alphanumeric() || c == '_' || c == '-';
-            if n.is_empty() || !n.chars().all(valid) {
+            if n.len() > MAX_CASE_NAME {
+                let mark = fields.given("name").map_or(fields.mark(), Node::mark);
+                let message = format!(
+                    "the case name has {} characters, at most {MAX_CASE_NAME} (it names output files)",
+                    n.len()
+                );
+                self.error(mark, &format!("{path}.name"), message);
+            } else if n.is_empty() || !n.chars().all(valid) {
                 let mark = fields.given("name").map_or(fields.mark(), Node::mark);
                 let message =
                     format!("`{n}` must be letters, digits, `_` or `-` (it names output files)");

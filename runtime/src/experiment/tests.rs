@@ -395,3 +395,16 @@ fn extreme_values_of_every_numeric_field_are_refused_or_bounded() {
         }
     }
 }
+
+#[test]
+fn case_names_fit_in_file_names() {
+    let long = "c".repeat(300);
+    let m = messages(PAPER, &[format!("cases.0.name={long}").as_str()]);
+    assert_eq!(m.len(), 1, "{m:?}");
+    assert!(
+        m[0].ends_with(
+            "cases.0.name: the case name has 300 characters, at most 64 (it names output files)"
+        ),
+        "{m:?}"
+    );
+}
