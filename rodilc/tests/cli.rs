@@ -335,3 +335,78 @@ fn the_thread_count_is_bounded() {
         );
     }
 }
+
+/// SIGKILL at any point of a run leaves the folder with the previous complete results
+/// or the new complete ones: never a truncated `summary.json`, never a mix of runs.
+#[test]
+fn a_killed_run_leaves_the_previous_or_the_new_results() {
+    let files = [
+        "summary.json",
+        "metrics.csv",
+        "pso_final_trial.csv",
+        "constant_final_trial.csv",
+    ];
+    let run = |seed: &str, dir: &std::path::Path| {
+        common::cli::rodilc_command(&[
+            "run",
+            "experiments/paper.yaml",
+            "--set",
+            "trials=2",
+            "--set",
+            "pso.iterations=2",
+            "--set",
+            &format!("seed={seed}"),
+            "--quiet",
+            "--no-table",
+            "--no-rrd",
+            "--output",
+            dir.to_str().unwrap(),
+        ])
+    };
+    let contents = |dir: &std::path::Path| -> Vec<Vec<u8>> {
+        files
+            .iter()
+            .map(|f| std::fs::read(dir.join(f)).unwrap_or_default())
+            .collect()
+    };
+    let old_dir = common::cli::scratch("rodilc-kill", "old");
+    assert!(run("1", &old_dir).status().unwrap().success());
+    let new_dir = common::cli::scratch("rodilc-kill", "new");
+    assert!(run("2", &new_dir).status().unwrap().success());
+    let (old, new) = (contents(&old_dir), contents(&new_dir));
+    assert_ne!(
+        old[0], new[0],
+        "the two seeds must give different summaries"
+    );
+
+    let target = common::cli::scratch("rodilc-kill", "target");
+    let mut seen_new = false;
+    for delay_ms in [0, 5, 20, 50, 100, 200, 300, 500, 800, 1200, 2000, 4000] {
+        for (file, text) in files.iter().zip(&old) {
+            std::fs::write(target.join(file), text).unwrap();
+        }
+        let mut child = run("2", &target)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(delay_ms));
+        let _ = child.kill(); // SIGKILL
+        child.wait().unwrap();
+        let now = contents(&target);
+        assert!(
+            now == old || now == new,
+            "after a kill at {delay_ms} ms the folder holds neither complete result set"
+        );
+        seen_new |= now == new;
+        let summary = String::from_utf8(now[0].clone()).unwrap();
+        serde_json::from_str::<serde_json::Value>(&summary).unwrap();
+    }
+    assert!(
+        seen_new,
+        "no run finished within 4 s; the test saw only the old results"
+    );
+    for dir in [old_dir, new_dir, target] {
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+}
