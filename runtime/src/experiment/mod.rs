@@ -30,6 +30,7 @@
 //! for all. The reader is in `read.rs`; the format is documented in
 //! `experiments/README.md`.
 
+mod fields;
 pub mod limits;
 mod read;
 pub mod sizes;

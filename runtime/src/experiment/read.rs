@@ -11,136 +11,15 @@ use crate::trajectory::{BoundaryState, QuinticPolynomial};
 use crate::trial::{CostWeights, DivergenceLimits};
 use robot::diagnostic::{Diagnostic, Diagnostics, Mark, Origin, Source};
 use robot::yaml::{
-    apply_override, describe, field, fmt_number, parse_yaml, FieldSpec, Fields, Node, NodeKind,
-    Scalar, ScalarValue,
+    apply_override, describe, fmt_number, parse_yaml, FieldSpec, Fields, Node, NodeKind, Scalar,
+    ScalarValue,
 };
 use std::path::{Path, PathBuf};
 
-/// Longest case name: it becomes part of file names (`<case>_final_trial.csv`).
-const MAX_CASE_NAME: usize = 64;
-
-const TOP_FIELDS: &[FieldSpec] = &[
-    field("name", "the experiment's name (default: the file name)"),
-    field("robot", "a robot name, see `rodilc robots`"),
-    field("output", "the results folder (default: results/<name>)"),
-    field(
-        "seed",
-        "the seed of the swarm's random numbers, a whole number",
-    ),
-    field("trials", "the number of learning trials after trial 0"),
-    field("duration", "the task time T in seconds"),
-    field("dt", "the control sample time in seconds"),
-    field("integrator", "`{ method: rk4 | dopri5, ... }`"),
-    field(
-        "uncertainty",
-        "`{ mass_scale, payload }` of the simulated robot",
-    ),
-    field(
-        "trajectory",
-        "the desired motion, `{ start: [..], goal: [..] }`",
-    ),
-    field("feedback", "the PD gains `{ kp, kv }`"),
-    field(
-        "learning",
-        "the learning law `{ law: sign_d | d | p | pd }`",
-    ),
-    field(
-        "error_bound",
-        "the convergence bound on max |e_i|, in rad (or m)",
-    ),
-    field(
-        "divergence",
-        "`{ max_position, max_velocity }` beyond which a trial diverged",
-    ),
-    field(
-        "pso",
-        "the swarm and its cost `{ particles, iterations, ..., w_u, w_e }`",
-    ),
-    field("cases", "a list of `{ name, schedule: pso | constant }`"),
-];
-const INTEGRATOR_FIELDS: &[FieldSpec] = &[
-    field("method", "`rk4` or `dopri5`"),
-    field(
-        "substeps",
-        "RK4 steps per control sample, a whole number >= 1",
-    ),
-    field("relative_tolerance", "the dopri5 relative tolerance"),
-    field("absolute_tolerance", "the dopri5 absolute tolerance"),
-    field(
-        "max_steps_per_interval",
-        "the dopri5 step limit per control sample",
-    ),
-];
-const UNCERTAINTY_FIELDS: &[FieldSpec] = &[
-    field(
-        "mass_scale",
-        "the real links' mass factor, one or one per link",
-    ),
-    field(
-        "payload",
-        "a point mass `{ mass, position: [x, y, z] }` on the last link",
-    ),
-];
-const PAYLOAD_FIELDS: &[FieldSpec] = &[
-    field("mass", "the payload's mass in kg"),
-    field(
-        "position",
-        "the payload's position relative to the last joint in m",
-    ),
-];
-const TRAJECTORY_FIELDS: &[FieldSpec] = &[
-    field("start", "the start position of each joint (default 0)"),
-    field("goal", "the goal position of each joint"),
-    field(
-        "start_velocity",
-        "the start velocity of each joint (default 0)",
-    ),
-    field(
-        "goal_velocity",
-        "the goal velocity of each joint (default 0)",
-    ),
-    field(
-        "start_acceleration",
-        "the start acceleration of each joint (default 0)",
-    ),
-    field(
-        "goal_acceleration",
-        "the goal acceleration of each joint (default 0)",
-    ),
-];
-const FEEDBACK_FIELDS: &[FieldSpec] = &[
-    field("kp", "the position gain, one or one per joint"),
-    field("kv", "the velocity gain, one or one per joint"),
-];
-const LEARNING_FIELDS: &[FieldSpec] = &[
-    field("law", "`sign_d`, `d`, `p` or `pd`"),
-    field(
-        "proportional",
-        "the P part of a `pd` law, one or one per joint",
-    ),
-];
-const DIVERGENCE_FIELDS: &[FieldSpec] = &[
-    field("max_position", "the largest |q_i| of a sane trial"),
-    field("max_velocity", "the largest |qd_i| of a sane trial"),
-];
-const PSO_FIELDS: &[FieldSpec] = &[
-    field("particles", "the swarm size, a whole number >= 1"),
-    field("iterations", "the swarm's iterations per trial"),
-    field("inertia", "the inertia weight w"),
-    field("c1", "the cognitive coefficient"),
-    field("c2", "the social coefficient"),
-    field("topology", "`gbest` or `lbest`"),
-    field("lower", "the lower bound of each learning gain"),
-    field("upper", "the upper bound of each learning gain"),
-    field("w_u", "the weight of the input change in the cost"),
-    field("w_e", "the weight of the error in the cost"),
-    field("w_max", "the weight of the max-norm error in the cost"),
-];
-const CASE_FIELDS: &[FieldSpec] = &[
-    field("name", "a name for the case, e.g. `pso`"),
-    field("schedule", "`pso` or `constant`"),
-    field("gains", "the constant learning gains, one or one per joint"),
-];
+use super::fields::{
+    CASE_FIELDS, DIVERGENCE_FIELDS, FEEDBACK_FIELDS, INTEGRATOR_FIELDS, LEARNING_FIELDS,
+    MAX_CASE_NAME, PAYLOAD_FIELDS, PSO_FIELDS, TOP_FIELDS, TRAJECTORY_FIELDS, UNCERTAINTY_FIELDS,
+};
 
 /// Reads experiment `text` from the file `source`, with `overrides` applied.
 pub(super) fn read_experiment(
