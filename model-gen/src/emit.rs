@@ -78,6 +78,12 @@ pub fn type_name(robot_name: &str) -> String {
 }
 
 fn float(x: f64) -> TokenStream {
+    if !x.is_finite() {
+        // unreachable for a robot without a `driver::overflow_problem`;
+        // a compile error names the problem instead of a panic in proc-macro2
+        let message = format!("model-gen: a folded constant is not finite ({x})");
+        return quote!(compile_error!(#message));
+    }
     let lit = Literal::f64_unsuffixed(x.abs());
     if x.is_sign_negative() && x != 0.0 {
         quote!(-#lit)

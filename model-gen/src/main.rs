@@ -65,6 +65,9 @@ fn load(file: &Path) -> anyhow::Result<(robot::model::Robot, String)> {
     // the loader reads the file itself, so an unreadable or non-UTF-8 file gets the
     // same `error: FILE[:LINE:COL]: ...` diagnostic as any other problem
     let robot = robot::load::load_robot_file(file).map_err(|e| anyhow::anyhow!("{e}"))?;
+    if let Some(problem) = model_gen::driver::overflow_problem(&robot) {
+        anyhow::bail!("{problem}");
+    }
     let text = std::fs::read_to_string(file)
         .with_context(|| format!("error: cannot read {}", file.display()))?;
     Ok((robot, text))

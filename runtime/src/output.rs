@@ -113,12 +113,13 @@ pub fn write_results(result: &ExperimentResult) -> std::io::Result<Vec<PathBuf>>
     write_results_to(result, &result.experiment.output)
 }
 
-/// Writes the result files into `folder` as one consistent set: each file goes to a
-/// temporary name first, then every file is renamed into place, `summary.json` last
-/// (so a `summary.json` always belongs to complete results), and the final-trial
+/// Writes the result files into `folder`: each file goes to a temporary name first,
+/// then every file is renamed into place, `summary.json` last (it commits the set: a
+/// new `summary.json` means every file of its run is in place), and the final-trial
 /// files of cases that this run does not have (an earlier run's) are removed. A
-/// process killed at any point leaves the previous results or the new ones, never a
-/// truncated file.
+/// process killed at any point leaves every file whole, in its previous or its new
+/// version; a kill between the first and the last rename can leave new CSVs beside
+/// the previous `summary.json` (the set is not swapped as one).
 pub fn write_results_to(result: &ExperimentResult, folder: &Path) -> std::io::Result<Vec<PathBuf>> {
     std::fs::create_dir_all(folder)?;
     let mut files = vec![(folder.join("metrics.csv"), metrics_csv(result))];

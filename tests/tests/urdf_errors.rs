@@ -164,7 +164,7 @@ fn floating_planar_and_mimic_are_refused_together() {
 fn a_branching_tree_without_tip_lists_the_candidates() {
     assert_eq!(
         error_of("branching_tree.urdf", &default()),
-        "branching_tree.urdf: robot: the kinematic tree branches below `base`, so the chain is ambiguous; choose it with --tip, candidate tips are `left_fore`, `right_fore`"
+        "branching_tree.urdf: robot: the kinematic tree branches at `torso`, so the chain is ambiguous; choose it with --tip, candidate tips are `left_fore`, `right_fore`"
     );
     let message = error_of("branching_tree.urdf", &tip("hand"));
     assert!(
@@ -296,7 +296,8 @@ fn bad_values_are_named() {
     );
     let message = inline_error(&flat, &default()).to_string();
     assert!(
-        message.starts_with("inline.urdf: link `link2` (moved by joint `j2`): the converted robot is invalid: links[1].body.inertia: inertia breaks the triangle inequality"),
+        // at link2's <inertial>: line 4, after `  <link name="link2">`
+        message.starts_with("inline.urdf:4:22: link `link2` (moved by joint `j2`): the converted robot is invalid: links[1].body.inertia: inertia breaks the triangle inequality"),
         "{message}"
     );
     assert!(
@@ -404,4 +405,36 @@ fn deeply_nested_elements_are_refused() {
         "{err}"
     );
     assert_eq!(p.line(), Some(1));
+}
+
+/// Mimic, floating and planar joints off the chosen chain are held at q = 0 with a
+/// note (a gripper finger mimicking its twin, beside an arm imported up to the hand);
+/// on the chain they are refused.
+#[test]
+fn unsupported_joints_off_the_chain_are_merged_with_a_note() {
+    let extra = format!(
+        r#"<link name="finger">{INERTIAL}</link>
+  <link name="camera">{INERTIAL}</link>
+  <joint name="finger_joint" type="prismatic"><parent link="link1"/><child link="finger"/><axis xyz="0 1 0"/><limit lower="0" upper="0.04" effort="1" velocity="1"/><mimic joint="j1"/></joint>
+  <joint name="camera_mount" type="floating"><parent link="link1"/><child link="camera"/></joint>
+"#
+    );
+    let text = chain_with(INERTIAL, JOINT2, &extra);
+    let imported = import_urdf_str(&text, Path::new("inline.urdf"), &tip("link2")).unwrap();
+    assert_eq!(imported.joint_names, ["j1", "j2"]);
+    let notes = imported.notes.join("\n");
+    assert!(
+        notes.contains("the mimic joint `finger_joint` is off the chain from `base` to `link2`: it is held at its zero position"),
+        "{notes}"
+    );
+    assert!(
+        notes.contains("the floating joint `camera_mount` is off the chain"),
+        "{notes}"
+    );
+    // the same mimic joint on the chain is refused
+    let message = inline_error(&text, &tip("finger")).to_string();
+    assert!(
+        message.contains("joint `finger_joint` <mimic>: mimic joints are not supported"),
+        "{message}"
+    );
 }

@@ -25,8 +25,9 @@
 //! moving body whose merged mass is zero is an error.
 //!
 //! Joints: `revolute` and `continuous` become revolute, `prismatic` stays
-//! prismatic, `fixed` is merged; `floating`, `planar`, `spherical`, `mimic` and
-//! anything else are refused. Limits written in `<limit>` are kept (a
+//! prismatic, `fixed` is merged; on the chain, `floating`, `planar`, `spherical`,
+//! `mimic` and anything else are refused, off it they are held at q = 0 like every
+//! joint off the chain (with a note). Limits written in `<limit>` are kept (a
 //! continuous joint has no position limits; velocity or effort `0`, the usual
 //! placeholder, means "not given"). Armature (reflected rotor inertia) is read
 //! from Drake's transmission extension: `rotor_inertia * gear_ratio^2` of the
@@ -174,7 +175,7 @@ pub fn import_urdf_str(
             let problems = e
                 .diagnostics()
                 .iter()
-                .map(|d| loader_problem(&imported, d))
+                .map(|d| loader_problem(&imported, &doc, d))
                 .collect();
             return Err(invalid(problems));
         }
@@ -183,7 +184,14 @@ pub fn import_urdf_str(
 }
 
 /// A loader diagnostic about the converted robot, named by the URDF elements it came from.
-fn loader_problem(imported: &ImportedRobot, d: &crate::diagnostic::Diagnostic) -> Diagnostic {
+///
+/// A problem of a link's body points at that link's `<inertial>` (or at the link when
+/// it has none), so an inertia error names the file's line.
+fn loader_problem(
+    imported: &ImportedRobot,
+    doc: &ScannedDocument,
+    d: &crate::diagnostic::Diagnostic,
+) -> Diagnostic {
     let field = d.field_path();
     let link = field
         .strip_prefix("links[")
@@ -198,10 +206,21 @@ fn loader_problem(imported: &ImportedRobot, d: &crate::diagnostic::Diagnostic) -
     if let Some(help) = d.help() {
         message.push_str(&format!("; {help}"));
     }
+    let at = link.and_then(|(link, _)| {
+        let scanned = doc
+            .links
+            .iter()
+            .find(|l| l.name.as_deref() == Some(link.name.as_str()))?;
+        if field.contains(".body") {
+            scanned.inertial.or(scanned.at)
+        } else {
+            scanned.at
+        }
+    });
     if field.contains(".body") {
         message.push_str("; check the <inertial> of this link and of the links fixed to it");
     }
-    problem(None, element, message)
+    problem(at, element, message)
 }
 
 fn lowercase_first(s: &str) -> String {
@@ -369,7 +388,7 @@ impl<'a> Converter<'a> {
     fn convert(&self) -> Result<ImportedRobot, Vec<Diagnostic>> {
         let chain = self.chain()?;
         let mut problems = Vec::new();
-        let mut notes = Vec::new();
+        let mut notes = chain.notes.clone();
         let placement = self.place_links(&chain, &mut problems, &mut notes);
         let parts = self.body_parts(&chain, &placement, &mut problems, &mut notes);
         let links = self.chain_links(&chain, &placement, &parts, &mut problems, &mut notes);
@@ -521,13 +540,11 @@ impl<'a> Converter<'a> {
         links
     }
 
-    /// Checks that every joint below the given links is one we can model.
-    fn check_joints_supported(&self, links: &[usize]) -> Result<(), Vec<Diagnostic>> {
+    /// Checks that every joint of the chain is one we can model.
+    fn check_joints_supported(&self, joints: &[usize]) -> Result<(), Vec<Diagnostic>> {
         let mut problems = Vec::new();
-        for &l in links {
-            for &j in &self.child_joints[l] {
-                self.check_joint_supported(j, &mut problems);
-            }
+        for &j in joints {
+            self.check_joint_supported(j, &mut problems);
         }
         all_ok(problems)
     }

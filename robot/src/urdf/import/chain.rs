@@ -13,28 +13,34 @@ pub(super) struct Chain {
     pub(super) below_base: Vec<usize>,
     /// The moving joints from the base to the tip, in chain order.
     pub(super) moving: Vec<usize>,
+    /// Joints below the base but off the chain that could not be on it (floating,
+    /// planar, spherical, mimic): they are held at q = 0 like every joint off the chain.
+    pub(super) notes: Vec<String>,
 }
 
 impl Converter<'_> {
-    /// The chain to import: the base and the tip, given or found, every joint
-    /// below the base one we can model, and at least one moving joint between them.
+    /// The chain to import: the base and the tip, given or found, every joint on
+    /// the path between them one we can model, and at least one moving joint. Joints
+    /// off the path are held at q = 0, whatever their type.
     pub(super) fn chain(&self) -> Result<Chain, Vec<Diagnostic>> {
         let base = self.choose_base()?;
         let tip = self.choose_tip(base)?;
         let below_base = self.subtree(base);
-        self.check_joints_supported(&below_base)?;
-        let moving = self.moving_joints(base, tip)?;
+        let path = self.path_joints(base, tip);
+        self.check_joints_supported(&path)?;
+        let notes = self.off_chain_notes(&below_base, &path, base, tip);
+        let moving = self.moving_joints(&path, base, tip)?;
         Ok(Chain {
             base,
             tip,
             below_base,
             moving,
+            notes,
         })
     }
 
-    /// The moving joints on the path from `base` down to `tip`, in chain order;
-    /// an error if there are none.
-    fn moving_joints(&self, base: usize, tip: usize) -> Result<Vec<usize>, Vec<Diagnostic>> {
+    /// Every joint on the path from `base` down to `tip`, in chain order.
+    fn path_joints(&self, base: usize, tip: usize) -> Vec<usize> {
         let mut path_joints = Vec::new();
         let mut link = tip;
         while link != base {
@@ -43,6 +49,51 @@ impl Converter<'_> {
             link = self.link_index[self.urdf.joints[j].parent.link.as_str()];
         }
         path_joints.reverse();
+        path_joints
+    }
+
+    /// Notes on the joints below the base and off `path` that the chain could not
+    /// hold (floating, planar, spherical or mimic): they are merged at q = 0.
+    fn off_chain_notes(
+        &self,
+        below_base: &[usize],
+        path: &[usize],
+        base: usize,
+        tip: usize,
+    ) -> Vec<String> {
+        let mut notes = Vec::new();
+        for &l in below_base {
+            for &j in &self.child_joints[l] {
+                if path.contains(&j) {
+                    continue;
+                }
+                let joint = &self.urdf.joints[j];
+                let kind = match joint.joint_type {
+                    urdf_rs::JointType::Floating => "floating",
+                    urdf_rs::JointType::Planar => "planar",
+                    urdf_rs::JointType::Spherical => "spherical",
+                    _ if self.doc.joints[j].mimic.is_some() => "mimic",
+                    _ => continue,
+                };
+                notes.push(format!(
+                    "the {kind} joint `{}` is off the chain from `{}` to `{}`: it is held at its zero position and its child merged",
+                    joint.name,
+                    self.link_name(base),
+                    self.link_name(tip)
+                ));
+            }
+        }
+        notes
+    }
+
+    /// The moving joints of `path`, in chain order; an error if there are none.
+    fn moving_joints(
+        &self,
+        path: &[usize],
+        base: usize,
+        tip: usize,
+    ) -> Result<Vec<usize>, Vec<Diagnostic>> {
+        let path_joints = path;
         let moving: Vec<usize> = path_joints
             .iter()
             .copied()
@@ -220,12 +271,39 @@ impl Converter<'_> {
                 None,
                 "robot",
                 format!(
-                    "the kinematic tree branches below `{}`, so the chain is ambiguous; choose it with --tip, candidate tips are {}",
-                    self.link_name(base),
+                    "the kinematic tree branches at `{}`, so the chain is ambiguous; choose it with --tip, candidate tips are {}",
+                    self.link_name(self.branch_point(base, &candidates)),
                     self.tip_list(base)
                 ),
             )]),
         }
+    }
+
+    /// The links from `base` down to `link`, base first (`link` lies below `base`).
+    fn path_from(&self, base: usize, link: usize) -> Vec<usize> {
+        let mut path = vec![link];
+        let mut at = link;
+        while at != base {
+            let Some(j) = self.parent_joint[at] else {
+                break;
+            };
+            at = self.link_index[self.urdf.joints[j].parent.link.as_str()];
+            path.push(at);
+        }
+        path.reverse();
+        path
+    }
+
+    /// Where the chains to `tips` part: the deepest link on the path to every tip.
+    pub(super) fn branch_point(&self, base: usize, tips: &[usize]) -> usize {
+        let paths: Vec<Vec<usize>> = tips.iter().map(|&t| self.path_from(base, t)).collect();
+        let Some(first) = paths.first() else {
+            return base;
+        };
+        let common = (0..first.len())
+            .take_while(|&i| paths.iter().all(|p| p.get(i) == Some(&first[i])))
+            .count();
+        first[common.saturating_sub(1)]
     }
 
     pub(super) fn tip_list(&self, base: usize) -> String {
