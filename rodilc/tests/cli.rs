@@ -336,13 +336,11 @@ fn the_thread_count_is_bounded() {
     }
 }
 
-/// SIGKILL at any point of a run never leaves a truncated file: each result file is
-/// its previous or its new version, `summary.json` is the previous or the new complete
-/// summary, and it is renamed last, so a new `summary.json` means the whole new set is
-/// in place. (A kill between the first and the last rename can leave new CSVs beside
-/// the previous summary: the set as a whole is not yet replaced atomically.)
+/// SIGKILL at any point of a run leaves the folder with the previous complete results
+/// or the new complete ones: never a truncated file, never a mix of two runs (the set
+/// is swapped into place with one folder exchange).
 #[test]
-fn a_killed_run_never_leaves_a_truncated_file_and_the_summary_commits_the_set() {
+fn a_killed_run_leaves_the_previous_or_the_new_results() {
     let files = [
         "summary.json",
         "metrics.csv",
@@ -397,15 +395,10 @@ fn a_killed_run_never_leaves_a_truncated_file_and_the_summary_commits_the_set() 
         let _ = child.kill(); // SIGKILL
         child.wait().unwrap();
         let now = contents(&target);
-        for (i, file) in files.iter().enumerate() {
-            assert!(
-                now[i] == old[i] || now[i] == new[i],
-                "after a kill at {delay_ms} ms {file} is neither its old nor its new version"
-            );
-        }
-        if now[0] == new[0] {
-            assert!(now == new, "after a kill at {delay_ms} ms the new summary.json is in place before the rest of its set");
-        }
+        assert!(
+            now == old || now == new,
+            "after a kill at {delay_ms} ms the folder holds neither complete result set"
+        );
         seen_new |= now == new;
         let summary = String::from_utf8(now[0].clone()).unwrap();
         serde_json::from_str::<serde_json::Value>(&summary).unwrap();
@@ -414,6 +407,14 @@ fn a_killed_run_never_leaves_a_truncated_file_and_the_summary_commits_the_set() 
         seen_new,
         "no run finished within 4 s; the test saw only the old results"
     );
+    // a run killed while staging leaves its hidden staging folder beside the target
+    let parent = target.parent().unwrap();
+    let prefix = format!(".{}.", target.file_name().unwrap().to_string_lossy());
+    for entry in std::fs::read_dir(parent).unwrap().flatten() {
+        if entry.file_name().to_string_lossy().starts_with(&prefix) {
+            let _ = std::fs::remove_dir_all(entry.path());
+        }
+    }
     for dir in [old_dir, new_dir, target] {
         std::fs::remove_dir_all(dir).unwrap();
     }

@@ -113,34 +113,117 @@ pub fn write_results(result: &ExperimentResult) -> std::io::Result<Vec<PathBuf>>
     write_results_to(result, &result.experiment.output)
 }
 
-/// Writes the result files into `folder`: each file goes to a temporary name first,
-/// then every file is renamed into place, `summary.json` last (it commits the set: a
-/// new `summary.json` means every file of its run is in place), and the final-trial
-/// files of cases that this run does not have (an earlier run's) are removed. A
-/// process killed at any point leaves every file whole, in its previous or its new
-/// version; a kill between the first and the last rename can leave new CSVs beside
-/// the previous `summary.json` (the set is not swapped as one).
+/// Writes the result files into `folder` as one set, replacing the previous run's.
+///
+/// Where the system can swap two folders in one step (Linux's
+/// `renameat2(RENAME_EXCHANGE)`), a staging folder beside `folder` receives the new
+/// files and a hard link to every other entry of `folder` (the recording, the lock,
+/// the user's files), and one exchange puts it in place: a process killed at any
+/// point leaves the previous set or the new one, never a mix. The previous results
+/// (now under the staging name) are then removed, `*_final_trial.csv` of cases this
+/// run does not have included.
+///
+/// Elsewhere, or when `folder` holds subfolders (which cannot be hard-linked), each
+/// file is written under a temporary name and renamed into place, `summary.json`
+/// last: every file is always whole, and a new `summary.json` means its whole set is
+/// in place, but a kill between the renames can leave new CSVs beside the previous
+/// summary.
 pub fn write_results_to(result: &ExperimentResult, folder: &Path) -> std::io::Result<Vec<PathBuf>> {
     std::fs::create_dir_all(folder)?;
-    let mut files = vec![(folder.join("metrics.csv"), metrics_csv(result))];
+    let mut files = vec![("metrics.csv".to_string(), metrics_csv(result))];
     for case in &result.cases {
-        files.push((
-            folder.join(format!("{}{FINAL_TRIAL_SUFFIX}", case.info.name)),
-            final_trial_csv(case),
-        ));
+        let name = format!("{}{FINAL_TRIAL_SUFFIX}", case.info.name);
+        files.push((name, final_trial_csv(case)));
     }
-    files.push((folder.join("summary.json"), summary_json(result)));
-    for (path, text) in &files {
-        std::fs::write(temporary_sibling(path), text)?;
-    }
-    remove_stale_final_trials(folder, &files)?;
-    for (path, _) in &files {
-        std::fs::rename(temporary_sibling(path), path)?;
+    files.push(("summary.json".to_string(), summary_json(result)));
+    if !swap_in(folder, &files)? {
+        rename_each(folder, &files)?;
     }
     // listed as a reader looks for them: the summary first
-    let mut written: Vec<PathBuf> = files.into_iter().map(|(p, _)| p).collect();
+    let mut written: Vec<PathBuf> = files.iter().map(|(name, _)| folder.join(name)).collect();
     written.rotate_right(1);
     Ok(written)
+}
+
+/// Whether `name` is one of the files a run writes, and so replaces.
+fn is_result_file(name: &str) -> bool {
+    name == "summary.json" || name == "metrics.csv" || name.ends_with(FINAL_TRIAL_SUFFIX)
+}
+
+/// Puts `files` into `folder` with one folder exchange (see [`write_results_to`]);
+/// `false` when the exchange cannot be used here and nothing was changed.
+fn swap_in(folder: &Path, files: &[(String, String)]) -> std::io::Result<bool> {
+    let Some(name) = folder.file_name() else {
+        return Ok(false);
+    };
+    let staging = folder.with_file_name(format!(
+        ".{}.{}.staging",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    let _ = std::fs::remove_dir_all(&staging);
+    let prepared = stage(folder, &staging, files);
+    let swapped = match prepared {
+        Ok(true) => exchange(&staging, folder),
+        Ok(false) => Ok(false),
+        Err(e) => Err(e),
+    };
+    // after an exchange the staging name holds the previous results; otherwise the
+    // unused staging folder (hard links only: the originals stay)
+    let _ = std::fs::remove_dir_all(&staging);
+    swapped
+}
+
+/// Fills `staging` with the new files and a hard link to every other entry of
+/// `folder`; `false` when `folder` holds an entry that cannot be linked.
+fn stage(folder: &Path, staging: &Path, files: &[(String, String)]) -> std::io::Result<bool> {
+    std::fs::create_dir(staging)?;
+    for entry in std::fs::read_dir(folder)? {
+        let entry = entry?;
+        let name = entry.file_name();
+        if is_result_file(&name.to_string_lossy()) {
+            continue;
+        }
+        if entry.file_type()?.is_dir()
+            || std::fs::hard_link(entry.path(), staging.join(&name)).is_err()
+        {
+            return Ok(false);
+        }
+    }
+    for (name, text) in files {
+        std::fs::write(staging.join(name), text)?;
+    }
+    Ok(true)
+}
+
+/// Swaps the folders `a` and `b` in one step; `false` where the system cannot.
+#[cfg(target_os = "linux")]
+fn exchange(a: &Path, b: &Path) -> std::io::Result<bool> {
+    use rustix::fs::{renameat_with, RenameFlags, CWD};
+    match renameat_with(CWD, a, CWD, b, RenameFlags::EXCHANGE) {
+        Ok(()) => Ok(true),
+        Err(e) if e == rustix::io::Errno::INVAL || e == rustix::io::Errno::NOSYS => Ok(false),
+        Err(e) => Err(e.into()),
+    }
+}
+
+#[cfg(not(target_os = "linux"))]
+fn exchange(_a: &Path, _b: &Path) -> std::io::Result<bool> {
+    Ok(false)
+}
+
+/// The fallback of [`write_results_to`]: temporary names renamed one by one,
+/// `summary.json` last.
+fn rename_each(folder: &Path, files: &[(String, String)]) -> std::io::Result<()> {
+    for (name, text) in files {
+        std::fs::write(temporary_sibling(&folder.join(name)), text)?;
+    }
+    let paths: Vec<PathBuf> = files.iter().map(|(name, _)| folder.join(name)).collect();
+    remove_stale_final_trials(folder, &paths)?;
+    for path in &paths {
+        std::fs::rename(temporary_sibling(path), path)?;
+    }
+    Ok(())
 }
 
 /// Where a result file is written before it is renamed into place: a hidden sibling
@@ -155,11 +238,11 @@ pub fn temporary_sibling(path: &Path) -> PathBuf {
 pub const FINAL_TRIAL_SUFFIX: &str = "_final_trial.csv";
 
 /// Removes `*_final_trial.csv` files of `folder` that are not among `files`.
-fn remove_stale_final_trials(folder: &Path, files: &[(PathBuf, String)]) -> std::io::Result<()> {
+fn remove_stale_final_trials(folder: &Path, files: &[PathBuf]) -> std::io::Result<()> {
     for entry in std::fs::read_dir(folder)? {
         let path = entry?.path();
         let name = path.file_name().unwrap_or_default().to_string_lossy();
-        let ours = files.iter().any(|(p, _)| *p == path);
+        let ours = files.contains(&path);
         if name.ends_with(FINAL_TRIAL_SUFFIX) && !name.starts_with('.') && !ours {
             std::fs::remove_file(&path)?;
         }
@@ -252,4 +335,84 @@ pub fn case_table(case: &CaseResult) -> String {
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scratch(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("rodilc-output-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    /// On Linux the set goes in with one exchange: the user's files (and the lock,
+    /// the recording) stay, the previous results go, no staging folder is left.
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn the_set_is_swapped_in_with_one_exchange() {
+        let folder = scratch("swap");
+        std::fs::write(folder.join("summary.json"), "old").unwrap();
+        std::fs::write(folder.join("gone_final_trial.csv"), "old").unwrap();
+        std::fs::write(folder.join("notes.txt"), "mine").unwrap();
+        let held = lock_output(&folder).unwrap();
+        let files = vec![
+            ("metrics.csv".to_string(), "m".to_string()),
+            ("summary.json".to_string(), "new".to_string()),
+        ];
+        assert!(
+            swap_in(&folder, &files).unwrap(),
+            "the exchange was not used"
+        );
+        let mut names: Vec<String> = std::fs::read_dir(&folder)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        assert_eq!(
+            names,
+            [".rodilc.lock", "metrics.csv", "notes.txt", "summary.json"]
+        );
+        assert_eq!(
+            std::fs::read_to_string(folder.join("summary.json")).unwrap(),
+            "new"
+        );
+        assert_eq!(
+            std::fs::read_to_string(folder.join("notes.txt")).unwrap(),
+            "mine"
+        );
+        // the lock moved with the folder: it is still held
+        assert!(lock_output(&folder).is_err());
+        drop(held);
+        let parent = folder.parent().unwrap();
+        let staging_left = std::fs::read_dir(parent).unwrap().flatten().any(|e| {
+            e.file_name().to_string_lossy().starts_with(&format!(
+                ".{}.",
+                folder.file_name().unwrap().to_string_lossy()
+            ))
+        });
+        assert!(!staging_left);
+        std::fs::remove_dir_all(&folder).unwrap();
+    }
+
+    /// A folder with a subfolder cannot be staged by hard links: the files are
+    /// renamed one by one instead, with the same result.
+    #[test]
+    fn a_folder_with_subfolders_falls_back_to_renames() {
+        let folder = scratch("fallback");
+        std::fs::create_dir(folder.join("plots")).unwrap();
+        std::fs::write(folder.join("old_final_trial.csv"), "old").unwrap();
+        let files = vec![("summary.json".to_string(), "new".to_string())];
+        assert!(!swap_in(&folder, &files).unwrap());
+        rename_each(&folder, &files).unwrap();
+        let mut names: Vec<String> = std::fs::read_dir(&folder)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        assert_eq!(names, ["plots", "summary.json"]);
+        std::fs::remove_dir_all(&folder).unwrap();
+    }
 }
