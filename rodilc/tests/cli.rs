@@ -371,9 +371,9 @@ fn a_killed_run_leaves_the_previous_or_the_new_results() {
             .collect()
     };
     let old_dir = common::cli::scratch("rodilc-kill", "old");
-    assert!(run("1", &old_dir).status().unwrap().success());
+    assert!(run("1", &old_dir).output().unwrap().status.success());
     let new_dir = common::cli::scratch("rodilc-kill", "new");
-    assert!(run("2", &new_dir).status().unwrap().success());
+    assert!(run("2", &new_dir).output().unwrap().status.success());
     let (old, new) = (contents(&old_dir), contents(&new_dir));
     assert_ne!(
         old[0], new[0],
