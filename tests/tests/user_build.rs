@@ -592,14 +592,45 @@ fn duplicate_robot_names_both_files(ws: &Workspace, robots_rs: &Path) {
         std::fs::read(robots_rs).unwrap() == before,
         "robots.rs was changed"
     );
+    std::fs::remove_file(ws.robot("paper_arm_again.yaml")).unwrap();
 }
 
-/// (f) A built checkout copied elsewhere, its `target/` with it, notices a robot
+/// A valid chain of `n` revolute joints with general bodies (no structural zeros
+/// beyond the one-axis joints), the kind of robot that used to overflow rustc's stack
+/// in the generated crate's debug info from 10 joints on.
+fn chain_robot(n: usize) -> String {
+    let mut yaml = format!("name: e2e_chain{n}\ngravity: [0.0, 0.0, -9.81]\nlinks:\n");
+    let axes = ["[0, 0, 1]", "[0, 1, 0]", "[1, 0, 0]"];
+    for i in 0..n {
+        let origin = if i == 0 {
+            "[0, 0, 0]"
+        } else {
+            "[0.1, 0, 0.02]"
+        };
+        yaml.push_str(&format!(
+            "  - name: link{}\n    joint: {{ type: revolute, axis: {}, origin: {origin} }}\n    armature: 0.1\n    body: {{ mass: {:.1}, com: [0.05, 0.01, 0.0], inertia: {{ xx: 0.01, yy: 0.02, zz: 0.02, xy: 0.001 }} }}\n",
+            i + 1,
+            axes[i % 3],
+            1.0 + 0.1 * i as f64
+        ));
+    }
+    yaml
+}
+
+/// (f) A 12-joint robot builds, with no environment variables (the generated crate
+/// carries no debug info).
+fn twelve_joints_build(ws: &Workspace) {
+    std::fs::write(ws.robot("e2e_chain12.yaml"), chain_robot(12)).unwrap();
+    let out = ws.build();
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    std::fs::remove_file(ws.robot("e2e_chain12.yaml")).unwrap();
+}
+
+/// (g) A built checkout copied elsewhere, its `target/` with it, notices a robot
 /// added to the copy: the build script declares its inputs relative to the package,
 /// so the copy watches its own robot files, not the original's (cargo keeps
 /// everything else fresh across the move).
 fn moved_checkout_rebuilds(ws: &Workspace) {
-    std::fs::remove_file(ws.robot("paper_arm_again.yaml")).unwrap();
     let with_suffix = |suffix: &str| {
         let name = ws.root.file_name().unwrap().to_string_lossy();
         let root = ws.root.with_file_name(format!("{name}-{suffix}"));
@@ -682,6 +713,7 @@ fn cargo_build_of_generated_as_a_user_runs_it() {
     bad_robot_fails_cleanly(&ws, &robots_rs);
     unchanged_input_keeps_the_file(&ws, &robots_rs);
     duplicate_robot_names_both_files(&ws, &robots_rs);
+    twelve_joints_build(&ws);
     moved_checkout_rebuilds(&ws);
     eprintln!("[{:5.1} s] done", started.elapsed().as_secs_f64());
 }
