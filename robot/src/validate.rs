@@ -158,6 +158,20 @@ pub fn validate(raw: &RawRobot, source: &Path, diags: &mut Diagnostics) -> Optio
     let mut links = Vec::new();
     let mut links_ok = true;
     if let Some(raw_links) = &raw.links {
+        if raw_links.value.len() > MAX_JOINTS {
+            diags.error_help(
+                raw_links.pos,
+                &raw_links.path,
+                format!(
+                    "robot has {} joints, more than the {MAX_JOINTS} the generator supports",
+                    raw_links.value.len()
+                ),
+                format!(
+                    "the generated dynamics grow quickly with the joints (a {MAX_JOINTS}-joint chain takes about a minute and 1.3 GB to compile); split the robot or lock joints"
+                ),
+            );
+            links_ok = false;
+        }
         if raw_links.value.is_empty() {
             diags.error_help(
                 raw_links.pos,
@@ -252,6 +266,11 @@ fn validate_link(raw: &RawLink, diags: &mut Diagnostics) -> Option<Link> {
         shape,
     })
 }
+
+/// Most joints of a robot: a 20-joint chain's generated crate compiles in about a
+/// minute and 1.3 GB (release, 2-core machine); the code grows much faster than the
+/// joint count beyond.
+pub const MAX_JOINTS: usize = 20;
 
 /// Largest magnitude of any number in a robot file, in its SI unit (m, kg, kg m²,
 /// kg/m³, rad, m/s², N m): a million of each is beyond any arm, and keeps every
