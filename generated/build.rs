@@ -22,6 +22,15 @@ fn main() {
     }
     match model_gen::driver::generate_dir(&robots, &root) {
         Ok(generated) => {
+            // e.g. geometry snapped to exact zeros: shown by cargo, the build goes on
+            for warning in &generated.warnings {
+                for line in warning.to_string().lines() {
+                    println!(
+                        "cargo::warning={}",
+                        line.strip_prefix("warning: ").unwrap_or(line)
+                    );
+                }
+            }
             if let Err(e) = model_gen::driver::write_if_changed(&out, &generated.code) {
                 println!("cargo::error=cannot write {}: {e}", out.display());
             }

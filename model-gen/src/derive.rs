@@ -740,6 +740,7 @@ pub(crate) mod tests {
                     [[0.001, 0.0, 0.0], [0.0, 0.004, 0.0], [0.0, 0.0, 0.004]],
                 ),
             ],
+            snap_tolerance: robot::canonical::DEFAULT_SNAP_TOLERANCE,
         }
     }
 

@@ -18,6 +18,8 @@ pub struct GeneratedSource {
     pub code: String,
     /// Every file read (for `cargo:rerun-if-changed`).
     pub inputs: Vec<PathBuf>,
+    /// The warnings of the loads (geometry snapped to exact zeros), file by file.
+    pub warnings: Vec<Diagnostic>,
 }
 
 /// Generates the code of every robot in `dir`. Paths in the output are given
@@ -56,9 +58,15 @@ pub fn generate_dir(dir: &Path, workspace_root: &Path) -> Result<GeneratedSource
         })
         .collect();
     let code = generate_file(&sources);
+    let warnings = loaded
+        .robots
+        .iter()
+        .flat_map(|r| r.warnings.iter().cloned())
+        .collect();
     Ok(GeneratedSource {
         code,
         inputs: loaded.files,
+        warnings,
     })
 }
 

@@ -35,6 +35,15 @@ macro_rules! out {
     }};
 }
 
+/// `eprintln!` that never panics: a message that cannot be written is lost, the
+/// exit code still tells.
+macro_rules! errln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
+
 #[derive(Parser)]
 #[command(
     name = "model-gen",
@@ -64,7 +73,11 @@ enum Command {
 fn load(file: &Path) -> anyhow::Result<(robot::model::Robot, String)> {
     // the loader reads the file itself, so an unreadable or non-UTF-8 file gets the
     // same `error: FILE[:LINE:COL]: ...` diagnostic as any other problem
-    let robot = robot::load::load_robot_file(file).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let (robot, warnings) =
+        robot::load::load_robot_file_with_warnings(file).map_err(|e| anyhow::anyhow!("{e}"))?;
+    for warning in warnings {
+        errln!("{warning}");
+    }
     if let Some(problem) = model_gen::driver::overflow_problem(&robot) {
         anyhow::bail!("{problem}");
     }
@@ -183,7 +196,7 @@ fn main() -> ExitCode {
     match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("{e:#}");
+            errln!("{e:#}");
             ExitCode::FAILURE
         }
     }

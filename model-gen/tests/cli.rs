@@ -405,3 +405,35 @@ fn emit_into_a_closed_pipe_stops_quietly() {
     assert!(!stderr.contains("panicked"), "{stderr}");
     assert!(out.status.success(), "{:?}: {stderr}", out.status);
 }
+
+#[test]
+fn check_warns_at_each_value_it_snaps_to_zero_and_still_succeeds() {
+    let dir = scratch("snap");
+    let file = dir.join("noisy.yaml");
+    let text = "\
+name: noisy
+gravity: [0.0, 0.0, -9.81]
+links:
+  - name: link1
+    joint: { type: revolute, axis: [0, 4.9e-12, 1], origin: [0, 0, 0.3] }
+    body: { mass: 1.0, com: [0.1, 0.0, 0.0], inertia: { xx: 0.1, yy: 0.1, zz: 0.1 } }
+";
+    std::fs::write(&file, text).unwrap();
+    let out = model_gen(&["check", file.to_str().unwrap()]);
+    assert_no_panic(&out);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let (line, column) = position_of(text, "[0, 4.9e-12, 1]");
+    assert_eq!(
+        stderr(&out).lines().next().unwrap(),
+        format!(
+            "warning: {}:{line}:{column}: links[0].joint.axis: set 1 component of the joint axis to 0 (y = 4.9e-12; each within 1.0e-9 of zero)",
+            file.display()
+        )
+    );
+    assert!(stdout(&out).starts_with("ok: "), "{}", stdout(&out));
+    // with snapping off the value is kept and nothing is said
+    std::fs::write(&file, text.replace("links:", "snap_tolerance: 0\nlinks:")).unwrap();
+    let out = model_gen(&["check", file.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(stderr(&out), "");
+}

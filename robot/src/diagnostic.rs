@@ -56,10 +56,33 @@ pub enum Origin {
     Override { argument: String },
 }
 
+/// Whether a diagnostic stops the load or only tells the user something.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Severity {
+    /// The input is refused.
+    #[default]
+    Error,
+    /// The input is accepted as changed or read in a way the user should know about
+    /// (e.g. geometry snapped to exact zeros).
+    Warning,
+}
+
+impl Severity {
+    /// The prefix of the rendered diagnostic: `error` or `warning`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Severity::Error => "error",
+            Severity::Warning => "warning",
+        }
+    }
+}
+
 /// One problem found in a robot, experiment or URDF file, or in a `--set` override.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 #[error("{}", render_diagnostic(self))]
 pub struct Diagnostic {
+    /// An error (the default) or a warning.
+    pub severity: Severity,
     /// The file the problem is in, or that the override applies to (as given).
     pub file: PathBuf,
     /// Where in it: a position, or an override.
@@ -83,6 +106,7 @@ impl Diagnostic {
         message: impl Into<String>,
     ) -> Self {
         Diagnostic {
+            severity: Severity::Error,
             file: file.to_path_buf(),
             origin: Origin::File {
                 line: Some(pos.line),
@@ -97,6 +121,7 @@ impl Diagnostic {
     /// A diagnostic about a whole file (no line or column), e.g. an I/O error.
     pub fn file_level(file: &Path, message: impl Into<String>) -> Self {
         Diagnostic {
+            severity: Severity::Error,
             file: file.to_path_buf(),
             origin: Origin::File {
                 line: None,
@@ -116,6 +141,7 @@ impl Diagnostic {
         message: impl Into<String>,
     ) -> Self {
         Diagnostic {
+            severity: Severity::Error,
             file: file.to_path_buf(),
             origin: Origin::Override {
                 argument: argument.to_owned(),
@@ -124,6 +150,12 @@ impl Diagnostic {
             message: message.into(),
             help: None,
         }
+    }
+
+    /// The same diagnostic as a warning.
+    pub fn as_warning(mut self) -> Self {
+        self.severity = Severity::Warning;
+        self
     }
 
     /// The same diagnostic with a help line.
@@ -180,7 +212,8 @@ impl Diagnostic {
         }
     }
 
-    /// `LOCATION: FIELD: MESSAGE`, the first line without its `error: ` prefix.
+    /// `LOCATION: FIELD: MESSAGE`, the first line without its `error: ` (or
+    /// `warning: `) prefix.
     pub fn headline(&self) -> String {
         if self.field_path.is_empty() {
             format!("{}: {}", self.location(), self.message)
@@ -191,9 +224,10 @@ impl Diagnostic {
 }
 
 fn render_diagnostic(d: &Diagnostic) -> String {
+    let severity = d.severity.as_str();
     match &d.help {
-        Some(help) => format!("error: {}\n  help: {help}", d.headline()),
-        None => format!("error: {}", d.headline()),
+        Some(help) => format!("{severity}: {}\n  help: {help}", d.headline()),
+        None => format!("{severity}: {}", d.headline()),
     }
 }
 
@@ -282,6 +316,7 @@ pub struct Diagnostics {
     file: PathBuf,
     overrides: Vec<String>,
     list: Vec<Diagnostic>,
+    warnings: Vec<Diagnostic>,
 }
 
 impl Diagnostics {
@@ -296,6 +331,7 @@ impl Diagnostics {
             file: file.to_path_buf(),
             overrides: overrides.to_vec(),
             list: Vec::new(),
+            warnings: Vec::new(),
         }
     }
 
@@ -337,18 +373,47 @@ impl Diagnostics {
         self.list.push(d);
     }
 
-    pub fn push(&mut self, diagnostic: Diagnostic) {
-        self.list.push(diagnostic);
+    /// Records a warning at `mark` with a help line; warnings never fail a load.
+    pub fn warning_help(
+        &mut self,
+        mark: impl Into<Mark>,
+        path: &str,
+        message: impl Into<String>,
+        help: impl Into<String>,
+    ) {
+        let d = self.diagnostic(mark, path, message).with_help(help);
+        self.warnings.push(d.as_warning());
     }
 
+    /// Records `diagnostic`: a problem, or a warning by its severity.
+    pub fn push(&mut self, diagnostic: Diagnostic) {
+        match diagnostic.severity {
+            Severity::Error => self.list.push(diagnostic),
+            Severity::Warning => self.warnings.push(diagnostic),
+        }
+    }
+
+    /// The warnings recorded so far.
+    pub fn warnings(&self) -> &[Diagnostic] {
+        &self.warnings
+    }
+
+    /// Takes the warnings, leaving none.
+    pub fn take_warnings(&mut self) -> Vec<Diagnostic> {
+        std::mem::take(&mut self.warnings)
+    }
+
+    /// No problem recorded (warnings do not count).
     pub fn is_empty(&self) -> bool {
         self.list.is_empty()
     }
 
+    /// The number of problems (warnings do not count).
     pub fn len(&self) -> usize {
         self.list.len()
     }
 
+    /// The problems (without the warnings).
     pub fn into_vec(self) -> Vec<Diagnostic> {
         self.list
     }

@@ -6,11 +6,13 @@
 //! - [`yaml`]: the one span-keeping YAML reader (YAML 1.2 core schema) and the
 //!   field reader built on it, shared by robot files, experiment files and `--set`;
 //! - [`parse`] → [`validate`]: robot YAML → raw document → [`model::Robot`];
+//! - [`canonical`]: geometry snapped to exact zeros within a tolerance;
 //! - [`input`]: reading an input file as text, with a size limit;
 //! - [`load`]: the loader API (text, file, directory); [`write`]: a robot back to YAML;
 //! - [`shapes`]: closed forms of link shapes (docs/method.md §1);
 //! - [`urdf`]: URDF import and export.
 
+pub mod canonical;
 pub mod diagnostic;
 pub mod input;
 pub mod load;

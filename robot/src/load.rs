@@ -21,13 +21,27 @@ use crate::validate::{camel_case, validate};
 /// Loads one robot from YAML text; `path` names it in messages and becomes
 /// [`Robot::source`].
 pub fn load_robot_str(text: &str, path: &Path) -> Result<Robot, LoadError> {
-    load_with_name_pos(text, path).map(|(robot, _)| robot)
+    load_robot_str_with_warnings(text, path).map(|(robot, _)| robot)
 }
 
 /// Loads one robot from a file.
 pub fn load_robot_file(path: &Path) -> Result<Robot, LoadError> {
+    load_robot_file_with_warnings(path).map(|(robot, _)| robot)
+}
+
+/// As [`load_robot_str`], with the warnings of the load (e.g. geometry snapped to
+/// exact zeros, docs/method.md §1.16), in file order.
+pub fn load_robot_str_with_warnings(
+    text: &str,
+    path: &Path,
+) -> Result<(Robot, Vec<Diagnostic>), LoadError> {
+    load_with_name_pos(text, path).map(|(robot, _, warnings)| (robot, warnings))
+}
+
+/// As [`load_robot_file`], with the warnings of the load.
+pub fn load_robot_file_with_warnings(path: &Path) -> Result<(Robot, Vec<Diagnostic>), LoadError> {
     let text = read_text(path)?;
-    load_robot_str(&text, path)
+    load_robot_str_with_warnings(&text, path)
 }
 
 /// Loads every `*.yaml` / `*.yml` file of `dir` (not recursing), sorted by file name.
@@ -40,6 +54,8 @@ pub fn load_robot_dir(dir: &Path) -> Result<Vec<Robot>, LoadError> {
 pub struct RobotWithText {
     pub robot: Robot,
     pub text: String,
+    /// The warnings of its load, in file order.
+    pub warnings: Vec<Diagnostic>,
 }
 
 /// What [`load_robot_sources`] read from a directory.
@@ -60,10 +76,22 @@ pub fn load_robot_sources(dir: &Path) -> Result<LoadedDir, LoadError> {
     let mut diagnostics = Vec::new();
     for file in &files {
         let loaded = read_text(file)
-            .and_then(|text| load_with_name_pos(&text, file).map(|(robot, pos)| (robot, pos, text)))
+            .and_then(|text| {
+                load_with_name_pos(&text, file).map(|(robot, pos, warnings)| {
+                    (
+                        RobotWithText {
+                            robot,
+                            text,
+                            warnings,
+                        },
+                        pos,
+                    )
+                })
+            })
             .map_err(LoadError::into_diagnostics);
         match loaded {
-            Ok((robot, name_pos, text)) => {
+            Ok((loaded, name_pos)) => {
+                let robot = &loaded.robot;
                 let clash = robots
                     .iter()
                     .map(|(o, pos)| (&o.robot, pos))
@@ -93,7 +121,7 @@ pub fn load_robot_sources(dir: &Path) -> Result<LoadedDir, LoadError> {
                         "robot names must be unique across the directory; rename one of them",
                     ));
                 } else {
-                    robots.push((RobotWithText { robot, text }, name_pos));
+                    robots.push((loaded, name_pos));
                 }
             }
             Err(mut ds) => diagnostics.append(&mut ds),
@@ -171,14 +199,19 @@ fn read_text(path: &Path) -> Result<String, LoadError> {
     Err(LoadError::new(vec![diagnostic]))
 }
 
-fn load_with_name_pos(text: &str, path: &Path) -> Result<(Robot, SourcePos), LoadError> {
+fn load_with_name_pos(
+    text: &str,
+    path: &Path,
+) -> Result<(Robot, SourcePos, Vec<Diagnostic>), LoadError> {
     let mut diags = Diagnostics::new(path);
     let raw = parse_robot(text, &mut diags);
     let robot = raw.as_ref().and_then(|raw| validate(raw, path, &mut diags));
     match (robot, raw) {
         (Some(robot), Some(raw)) if diags.is_empty() => {
             let name_pos = raw.name.map_or(raw.pos, |n| n.pos);
-            Ok((robot, name_pos))
+            let mut warnings = diags.take_warnings();
+            warnings.sort_by_key(|w| (w.line(), w.column()));
+            Ok((robot, name_pos, warnings))
         }
         _ => {
             let mut list = diags.into_vec();

@@ -89,6 +89,10 @@ pub struct Robot {
     pub gravity: [f64; 3],
     /// Links in chain order, base first. Never empty.
     pub links: Vec<Link>,
+    /// The relative tolerance its geometry was snapped to exact zeros with
+    /// (docs/method.md §1.16): the file's `snap_tolerance`, by default
+    /// [`crate::canonical::DEFAULT_SNAP_TOLERANCE`].
+    pub snap_tolerance: f64,
 }
 
 impl Robot {

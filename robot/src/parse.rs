@@ -39,6 +39,8 @@ pub struct RawRobot {
     pub name: Option<Spanned<String>>,
     pub gravity: Option<RawVec3>,
     pub links: Option<Spanned<Vec<RawLink>>>,
+    /// Absent means [`crate::canonical::DEFAULT_SNAP_TOLERANCE`].
+    pub snap_tolerance: Option<Spanned<f64>>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -130,6 +132,10 @@ pub const ROBOT_FIELDS: &[FieldSpec] = &[
         "the gravity vector in m/s^2, e.g. `gravity: [0.0, 0.0, -9.81]`",
     ),
     field("links", "the list of links, base first"),
+    field(
+        "snap_tolerance",
+        "relative tolerance below which geometry is set to exact zeros (docs/method.md §1.16), default 1e-9, 0 turns it off",
+    ),
 ];
 pub const LINK_FIELDS: &[FieldSpec] = &[
     field("name", "the link's name, e.g. `name: link1`"),
@@ -389,12 +395,16 @@ pub fn parse_robot(text: &str, diags: &mut Diagnostics) -> Option<RawRobot> {
     let links = fields
         .required("links", diags)
         .and_then(|n| read_links(n, diags));
+    let snap_tolerance = fields
+        .optional("snap_tolerance")
+        .and_then(|n| read_number(n, "snap_tolerance", diags));
     fields.finish(diags);
     Some(RawRobot {
         pos: root.pos,
         name,
         gravity,
         links,
+        snap_tolerance,
     })
 }
 

@@ -6,10 +6,13 @@
 //! a file. A [`Robot`] is returned only when the whole document is valid; then every
 //! number in it is finite, axes and frustum directions are unit vectors, masses are
 //! positive, inertia tensors are symmetric positive definite and satisfy the triangle
-//! inequality, armatures are non-negative and joint limits are ordered.
+//! inequality, armatures are non-negative and joint limits are ordered. Its geometry is
+//! then canonicalised ([`crate::canonical`], docs/method.md §1.16): each value snapped
+//! to zero is reported as a warning at its position.
 
 use std::path::Path;
 
+use crate::canonical::{snap_geometry, SnapField, DEFAULT_SNAP_TOLERANCE, MAX_SNAP_TOLERANCE};
 use crate::diagnostic::{Diagnostics, SourcePos};
 use crate::model::{Body, Joint, JointLimits, Link, Robot, Shape};
 use crate::parse::{
@@ -219,15 +222,79 @@ pub fn validate(raw: &RawRobot, source: &Path, diags: &mut Diagnostics) -> Optio
         }
     }
 
+    let tolerance = snap_tolerance(raw, diags);
     if !diags.is_empty() || !links_ok {
         return None;
     }
-    Some(Robot {
+    let mut robot = Robot {
         name: name?,
         source: source.to_path_buf(),
         gravity: gravity?,
         links,
-    })
+        snap_tolerance: tolerance?,
+    };
+    for snap in snap_geometry(&mut robot) {
+        let (pos, path) = snap_location(raw, snap.field);
+        diags.warning_help(
+            pos,
+            &path,
+            snap.message(),
+            "write exact zeros in the file to silence this, or set `snap_tolerance` (0 turns snapping off; docs/method.md §1.16)",
+        );
+    }
+    Some(robot)
+}
+
+/// The file's `snap_tolerance`, or the default; `None` (with a diagnostic) when it is
+/// out of range.
+fn snap_tolerance(raw: &RawRobot, diags: &mut Diagnostics) -> Option<f64> {
+    let Some(t) = &raw.snap_tolerance else {
+        return Some(DEFAULT_SNAP_TOLERANCE);
+    };
+    if (0.0..=MAX_SNAP_TOLERANCE).contains(&t.value) {
+        return Some(t.value);
+    }
+    diags.error_help(
+        t.pos,
+        &t.path,
+        format!(
+            "snap tolerance must be between 0 and {MAX_SNAP_TOLERANCE:e}, found {}",
+            fmt_number(t.value)
+        ),
+        format!("leave it out for the default {DEFAULT_SNAP_TOLERANCE:e}, or give 0 to turn snapping off"),
+    );
+    None
+}
+
+/// Where the value a snap changed is written: the field itself, or the frustum that
+/// a link's centre of mass and inertia are computed from.
+fn snap_location(raw: &RawRobot, field: SnapField) -> (SourcePos, String) {
+    let whole = || (raw.pos, String::new());
+    let Some(link) = field.link().and_then(|i| raw.links.as_ref()?.value.get(i)) else {
+        return match (&raw.gravity, field) {
+            (Some(g), SnapField::Gravity) => (g.pos, g.path.clone()),
+            _ => whole(),
+        };
+    };
+    let at_vec = |v: &Option<RawVec3>| v.as_ref().map(|v| (v.pos, v.path.clone()));
+    let frustum = link.frustum.as_ref().map(|f| (f.pos, f.path.clone()));
+    let joint = link.joint.as_ref();
+    let body = link.body.as_ref();
+    let found = match field {
+        SnapField::Gravity => None,
+        SnapField::Axis(_) => joint.and_then(|j| at_vec(&j.axis)),
+        SnapField::Origin(_) => joint.and_then(|j| at_vec(&j.origin)),
+        SnapField::Com(_) => body.and_then(|b| at_vec(&b.com)).or(frustum),
+        SnapField::Inertia(_) => body
+            .and_then(|b| b.inertia.as_ref().map(|j| (j.pos, j.path.clone())))
+            .or(frustum),
+        SnapField::FrustumDirection(_) => link
+            .frustum
+            .as_ref()
+            .and_then(|f| at_vec(&f.direction))
+            .or(frustum),
+    };
+    found.unwrap_or((link.pos, link.path.clone()))
 }
 
 fn validate_link(raw: &RawLink, diags: &mut Diagnostics) -> Option<Link> {

@@ -18,6 +18,7 @@
 
 use std::fmt::Write as _;
 
+use crate::canonical::DEFAULT_SNAP_TOLERANCE;
 use crate::model::{Body, Link, Robot, Shape};
 use crate::shapes::Frustum;
 use crate::yaml::{fmt_number, parse_core_number};
@@ -32,6 +33,9 @@ pub fn robot_to_yaml(robot: &Robot) -> String {
     );
     let _ = writeln!(out, "name: {}", yaml_string(&robot.name));
     let _ = writeln!(out, "gravity: {}", vec3(&robot.gravity));
+    if robot.snap_tolerance != DEFAULT_SNAP_TOLERANCE {
+        let _ = writeln!(out, "snap_tolerance: {}", fmt_number(robot.snap_tolerance));
+    }
     let _ = writeln!(out, "links:");
     for link in &robot.links {
         write_link(&mut out, link);

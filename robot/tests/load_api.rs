@@ -344,3 +344,61 @@ fn non_utf8_file_points_at_the_bad_byte() {
     assert_eq!((d.line(), d.column()), (Some(4), Some(13)), "{err}");
     assert_eq!(d.message(), "file is not valid utf-8");
 }
+
+/// What a URDF's rounded `π/2` leaves in rotated values: `cos(1.5707963268)`.
+const NOISY: &str = "\
+name: noisy_arm
+gravity: [0.0, 0.0, -9.81]
+links:
+  - name: link1
+    joint: { type: revolute, axis: [0, 0, 1], origin: [0, 0, 0] }
+    body:
+      mass: 2.0
+      com: [0.1, -5.1e-12, 0.0]
+      inertia: { xx: 0.01, yy: 0.02, zz: 0.02, xy: 1e-14, xz: 0.0, yz: 0.0 }
+  - name: link2
+    joint: { type: revolute, axis: [-5.1e-12, 1, 0], origin: [0.4, 0, 2e-12] }
+    frustum: { direction: [1, 0, 0], length: 0.4, base_radius: 0.04, tip_radius: 0.03, mass: 3.0 }
+";
+
+#[test]
+fn near_zero_geometry_is_snapped_with_a_warning_at_each_field() {
+    let (robot, warnings) =
+        robot::load::load_robot_str_with_warnings(NOISY, Path::new("mem.yaml")).unwrap();
+    assert_eq!(robot.links[0].body.com, [0.1, 0.0, 0.0]);
+    assert_eq!(robot.links[0].body.inertia[0][1], 0.0);
+    assert_eq!(robot.links[0].body.inertia[1][0], 0.0);
+    assert_eq!(robot.links[1].joint.axis, [0.0, 1.0, 0.0]);
+    assert_eq!(robot.links[1].joint.origin, [0.4, 0.0, 0.0]);
+    let rendered: Vec<String> = warnings.iter().map(ToString::to_string).collect();
+    let headlines: Vec<String> = warnings.iter().map(|w| w.headline()).collect();
+    assert_eq!(
+        headlines,
+        [
+            "mem.yaml:8:12: links[0].body.com: set 1 component of the centre of mass to 0 (y = -5.1e-12; each within 4.0e-10 of zero)",
+            "mem.yaml:9:16: links[0].body.inertia: set 1 component of the products of inertia to 0 (xy = 1e-14; each within 2.0e-11 of zero)",
+            "mem.yaml:11:36: links[1].joint.axis: set 1 component of the joint axis to 0 (x = -5.1e-12; each within 1.0e-9 of zero)",
+            "mem.yaml:11:62: links[1].joint.origin: set 1 component of the joint origin to 0 (z = 2e-12; each within 4.0e-10 of zero)",
+        ],
+        "{rendered:#?}"
+    );
+    assert!(
+        rendered[0].starts_with("warning: mem.yaml:8:12: "),
+        "{}",
+        rendered[0]
+    );
+    assert!(
+        rendered[0].contains("\n  help: write exact zeros"),
+        "{}",
+        rendered[0]
+    );
+    // the plain loader gives the same robot; a zero tolerance keeps the file's values
+    assert_eq!(load_ok(NOISY), robot);
+    let kept = load_ok(&NOISY.replace("links:", "snap_tolerance: 0\nlinks:"));
+    assert_eq!(kept.links[1].joint.origin, [0.4, 0.0, 2e-12]);
+    assert_eq!(kept.links[0].body.com, [0.1, -5.1e-12, 0.0]);
+    // exact files load without warnings
+    let (_, none) =
+        robot::load::load_robot_str_with_warnings(VALID, Path::new("mem.yaml")).unwrap();
+    assert!(none.is_empty(), "{none:?}");
+}

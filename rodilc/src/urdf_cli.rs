@@ -24,6 +24,10 @@ pub struct ImportUrdfArgs {
     /// file's <rodilc:gravity>, else 0,0,-9.81: URDF is z up)
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true, num_args = 1)]
     gravity: Option<Vec<f64>>,
+    /// Relative tolerance below which axis components, offsets and products of inertia
+    /// are set to exact zeros (docs/method.md §1.16); 0 turns it off
+    #[arg(long, value_name = "TOL", default_value_t = robot::canonical::DEFAULT_SNAP_TOLERANCE)]
+    snap_tolerance: f64,
     /// Write the robot file here (e.g. robots/NAME.yaml) instead of standard output
     #[arg(short, long, value_name = "FILE")]
     output: Option<PathBuf>,
@@ -51,10 +55,15 @@ pub fn import_urdf(args: &ImportUrdfArgs) -> Result<()> {
         tip: args.tip.clone(),
         name: args.name.clone(),
         gravity,
+        snap_tolerance: Some(args.snap_tolerance),
     };
     let imported = import_urdf_file(&args.file, &options)?;
     for note in &imported.notes {
         errln!("note: {note}");
+    }
+    if let Some(summary) = imported.snapped_summary() {
+        errln!("warning: {summary}");
+        errln!("  help: each value is listed in the robot file's header; `--snap-tolerance 0` keeps them as they are");
     }
     let yaml = imported.to_yaml();
     match &args.output {

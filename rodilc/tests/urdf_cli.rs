@@ -137,3 +137,82 @@ fn export_writes_any_registered_robot() {
     assert!(text(&out.stdout).contains("<robot name=\"scara_rrp\""));
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+/// Two joints behind a URDF-style rounded right angle (`rpy="1.5707963268 0 0"`).
+const ROUNDED_RIGHT_ANGLE: &str = r#"<?xml version="1.0"?>
+<robot name="rounded">
+  <link name="base"/>
+  <joint name="j1" type="revolute">
+    <parent link="base"/><child link="l1"/>
+    <origin xyz="0 0 0.3" rpy="0 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="10" velocity="2"/>
+  </joint>
+  <link name="l1">
+    <inertial><origin xyz="0 0 0.1"/><mass value="2"/>
+      <inertia ixx="0.02" iyy="0.02" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
+  </link>
+  <joint name="j2" type="revolute">
+    <parent link="l1"/><child link="l2"/>
+    <origin xyz="0 0 0.2" rpy="1.5707963268 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="10" velocity="2"/>
+  </joint>
+  <link name="l2">
+    <inertial><origin xyz="0.1 0 0.05"/><mass value="1"/>
+      <inertia ixx="0.01" iyy="0.02" izz="0.03" ixy="0" ixz="0" iyz="0"/></inertial>
+  </link>
+</robot>
+"#;
+
+#[test]
+fn import_snaps_rounding_noise_to_exact_zeros_and_says_so() {
+    let dir = common::cli::scratch("rodilc-urdf-cli", "snap");
+    let urdf = dir.join("rounded.urdf");
+    std::fs::write(&urdf, ROUNDED_RIGHT_ANGLE).unwrap();
+    let import = |extra: &[&str]| {
+        let mut args = vec!["import-urdf", urdf.to_str().unwrap()];
+        args.extend(extra);
+        rodilc(&args)
+    };
+    let out = import(&[]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let err = text(&out.stderr);
+    assert!(
+        err.starts_with("warning: set 3 near-zero values of 3 fields in 1 links to exact zeros (largest 5.1e-12"),
+        "{err}"
+    );
+    let yaml = text(&out.stdout);
+    assert!(yaml.contains("# snapped: link `l2` (joint `j2`): set 1 component of the joint axis to 0 (z = -5.10341"), "{yaml}");
+    let (robot, warnings) =
+        robot::load::load_robot_str_with_warnings(&yaml, Path::new("snapped.yaml")).unwrap();
+    assert!(warnings.is_empty(), "{warnings:?}");
+    // z up, then x turned by the right angle: the second axis is -y exactly
+    assert_eq!(robot.links[1].joint.axis, [0.0, -1.0, 0.0]);
+    assert_eq!(robot.links[1].body.com, [0.1, -0.05, 0.0]);
+    assert!(
+        !yaml.contains("snap_tolerance"),
+        "the default is not written"
+    );
+
+    // `--snap-tolerance 0` keeps the noise, and the file says so for the next load
+    let out = import(&["--snap-tolerance", "0"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(
+        !text(&out.stderr).contains("warning"),
+        "{}",
+        text(&out.stderr)
+    );
+    let yaml = text(&out.stdout);
+    assert!(yaml.contains("\nsnap_tolerance: 0.0\n"), "{yaml}");
+    let kept = robot::load::load_robot_str(&yaml, Path::new("kept.yaml")).unwrap();
+    assert_eq!(kept.snap_tolerance, 0.0);
+    let axis = kept.links[1].joint.axis;
+    assert!(axis[2] != 0.0 && axis[2].abs() < 1e-11, "{axis:?}");
+
+    let out = import(&["--snap-tolerance", "0.01"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        text(&out.stderr).contains("snap tolerance must be between 0 and 1e-3, found 0.01"),
+        "{}",
+        text(&out.stderr)
+    );
+}

@@ -117,6 +117,7 @@ pub fn random_robot(rng: &mut ChaCha8Rng, dof: usize, name: &str) -> Robot {
         source: PathBuf::from(format!("random/{name}.yaml")),
         gravity,
         links,
+        snap_tolerance: robot::canonical::DEFAULT_SNAP_TOLERANCE,
     }
 }
 

@@ -50,6 +50,7 @@ fn robot(gravity: [f64; 3], links: Vec<Link>) -> Robot {
         source: PathBuf::from("closed_form.yaml"),
         gravity,
         links,
+        snap_tolerance: robot::canonical::DEFAULT_SNAP_TOLERANCE,
     }
 }
 

@@ -45,6 +45,7 @@ use super::scan::{self, ScannedDocument};
 mod chain;
 mod extensions;
 mod tree;
+use crate::canonical::{snap_geometry, Snap, DEFAULT_SNAP_TOLERANCE, MAX_SNAP_TOLERANCE};
 use crate::diagnostic::Diagnostic;
 use crate::model::{Body, Joint, JointKind, JointLimits, Link, Robot};
 use crate::validate::{normalise, robot_name_problem, MIN_AXIS_LENGTH};
@@ -71,6 +72,9 @@ pub struct ImportOptions {
     /// Gravity in base axes (default: the file's `<rodilc:gravity>`, else
     /// [`URDF_GRAVITY`]).
     pub gravity: Option<[f64; 3]>,
+    /// Relative tolerance of the snap to exact zeros (docs/method.md §1.16; default
+    /// [`DEFAULT_SNAP_TOLERANCE`], `0` turns it off, at most [`MAX_SNAP_TOLERANCE`]).
+    pub snap_tolerance: Option<f64>,
 }
 
 /// An imported robot, with remarks about what the conversion did.
@@ -83,6 +87,8 @@ pub struct ImportedRobot {
     pub tip: String,
     /// Things the user should know (locked branches, ignored values), lowercase.
     pub notes: Vec<String>,
+    /// The geometry the import snapped to exact zeros (docs/method.md §1.16).
+    pub snapped: Vec<Snap>,
 }
 
 impl ImportedRobot {
@@ -116,8 +122,52 @@ impl ImportedRobot {
         for note in &self.notes {
             out.push_str(&format!("# note: {}\n", one_line(note)));
         }
+        for line in self.snapped_lines() {
+            out.push_str(&format!("# snapped: {}\n", one_line(&line)));
+        }
         out.push_str(&crate::write::robot_to_yaml(&self.robot));
         out
+    }
+}
+
+impl ImportedRobot {
+    /// One line per value snapped to zero, naming the link and its URDF joint.
+    pub fn snapped_lines(&self) -> Vec<String> {
+        self.snapped
+            .iter()
+            .map(|snap| {
+                let whose = match snap.field.link() {
+                    Some(i) => format!(
+                        "link `{}` (joint `{}`)",
+                        self.robot.links[i].name, self.joint_names[i]
+                    ),
+                    None => "robot".to_string(),
+                };
+                format!("{whose}: {}", snap.message())
+            })
+            .collect()
+    }
+
+    /// What was snapped, in one sentence (`None` when nothing was).
+    pub fn snapped_summary(&self) -> Option<String> {
+        if self.snapped.is_empty() {
+            return None;
+        }
+        let values: Vec<f64> = self
+            .snapped
+            .iter()
+            .flat_map(|s| s.components.iter().map(|(_, v)| v.abs()))
+            .collect();
+        let largest = values.iter().fold(0.0_f64, |m, v| m.max(*v));
+        let mut links: Vec<usize> = self.snapped.iter().filter_map(|s| s.field.link()).collect();
+        links.dedup();
+        Some(format!(
+            "set {} near-zero values of {} fields in {} links to exact zeros (largest {largest:.1e}, relative tolerance {:e}; docs/method.md §1.16): rounding noise, e.g. of a rounded π/2, that would otherwise cost generated code",
+            values.len(),
+            self.snapped.len(),
+            links.len(),
+            self.robot.snap_tolerance
+        ))
     }
 }
 
@@ -162,9 +212,20 @@ pub fn import_urdf_str(
             ),
         )]));
     }
+    let tolerance = options.snap_tolerance.unwrap_or(DEFAULT_SNAP_TOLERANCE);
+    if !(0.0..=MAX_SNAP_TOLERANCE).contains(&tolerance) {
+        return Err(invalid(vec![problem(
+            None,
+            "robot",
+            format!(
+                "snap tolerance must be between 0 and {MAX_SNAP_TOLERANCE:e}, found {tolerance}"
+            ),
+        )]));
+    }
     let mut imported = Converter::new(&doc, &urdf, path, options)
         .and_then(|c| c.convert())
         .map_err(invalid)?;
+    imported.snapped = snap_geometry(&mut imported.robot);
     // The robot file we would write must load: run it through the loader, which
     // checks what the conversion cannot (positive definite inertia, triangle
     // inequality, name rules) and gives the canonical robot.
@@ -401,6 +462,10 @@ impl<'a> Converter<'a> {
                 source: PathBuf::from(self.path),
                 gravity,
                 links,
+                snap_tolerance: self
+                    .options
+                    .snap_tolerance
+                    .unwrap_or(DEFAULT_SNAP_TOLERANCE),
             },
             joint_names: chain
                 .moving
@@ -410,6 +475,7 @@ impl<'a> Converter<'a> {
             base: self.link_name(chain.base).to_string(),
             tip: self.link_name(chain.tip).to_string(),
             notes,
+            snapped: Vec::new(),
         })
     }
 
