@@ -408,28 +408,48 @@ fn deeply_nested_elements_are_refused() {
 }
 
 /// Mimic, floating and planar joints off the chosen chain are held at q = 0 with a
-/// note (a gripper finger mimicking its twin, beside an arm imported up to the hand);
-/// on the chain they are refused.
+/// note, one per joint (a gripper finger mimicking its twin, beside an arm imported
+/// up to the hand; a mimic joint on the fixed base); on the chain they are refused.
 #[test]
 fn unsupported_joints_off_the_chain_are_merged_with_a_note() {
     let extra = format!(
         r#"<link name="finger">{INERTIAL}</link>
   <link name="camera">{INERTIAL}</link>
+  <link name="flap">{INERTIAL}</link>
   <joint name="finger_joint" type="prismatic"><parent link="link1"/><child link="finger"/><axis xyz="0 1 0"/><limit lower="0" upper="0.04" effort="1" velocity="1"/><mimic joint="j1"/></joint>
   <joint name="camera_mount" type="floating"><parent link="link1"/><child link="camera"/></joint>
+  <joint name="flap_joint" type="revolute"><parent link="base"/><child link="flap"/><axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/><mimic joint="j1"/></joint>
 "#
     );
     let text = chain_with(INERTIAL, JOINT2, &extra);
     let imported = import_urdf_str(&text, Path::new("inline.urdf"), &tip("link2")).unwrap();
     assert_eq!(imported.joint_names, ["j1", "j2"]);
-    let notes = imported.notes.join("\n");
-    assert!(
-        notes.contains("the mimic joint `finger_joint` is off the chain from `base` to `link2`: it is held at its zero position"),
-        "{notes}"
+    let notes_on = |joint: &str| -> Vec<&String> {
+        let quoted = format!("`{joint}`");
+        imported
+            .notes
+            .iter()
+            .filter(|n| n.contains(&quoted))
+            .collect()
+    };
+    assert_eq!(
+        notes_on("finger_joint"),
+        ["the mimic joint `finger_joint` is off the chain from `base` to `link2`: it is held at its zero position and link `finger` is merged into the body of `link1`"],
+        "{:?}",
+        imported.notes
     );
+    assert_eq!(
+        notes_on("flap_joint"),
+        ["the mimic joint `flap_joint` is off the chain from `base` to `link2`: it is held at its zero position and link `flap` belongs to the fixed base"],
+        "{:?}",
+        imported.notes
+    );
+    let camera = notes_on("camera_mount");
     assert!(
-        notes.contains("the floating joint `camera_mount` is off the chain"),
-        "{notes}"
+        camera.len() == 1
+            && camera[0].starts_with("the floating joint `camera_mount` is off the chain"),
+        "{:?}",
+        imported.notes
     );
     // the same mimic joint on the chain is refused
     let message = inline_error(&text, &tip("finger")).to_string();

@@ -421,7 +421,7 @@ impl<'a> Converter<'a> {
         problems: &mut Vec<Diagnostic>,
         notes: &mut Vec<String>,
     ) -> Placement {
-        let (base, tip, moving) = (chain.base, chain.tip, &chain.moving);
+        let (base, moving) = (chain.base, &chain.moving);
         let mut pose: HashMap<usize, Transform> = HashMap::new();
         let mut segment: HashMap<usize, usize> = HashMap::new();
         pose.insert(base, Transform::IDENTITY);
@@ -440,16 +440,7 @@ impl<'a> Converter<'a> {
                 let seg = match moving.iter().position(|&m| m == j) {
                     Some(k) => k + 1,
                     None => {
-                        if is_moving(&joint.joint_type) && segment[&l] > 0 {
-                            notes.push(format!(
-                                "joint `{}` is not on the chain from `{}` to `{}`: it is held at its zero position and link `{}` is merged into the body of `{}`",
-                                joint.name,
-                                self.link_name(base),
-                                self.link_name(tip),
-                                joint.child.link,
-                                self.link_name(self.child_of(moving[segment[&l] - 1]))
-                            ));
-                        }
+                        notes.extend(self.held_joint_note(j, chain, segment[&l]));
                         segment[&l]
                     }
                 };
@@ -457,6 +448,35 @@ impl<'a> Converter<'a> {
             }
         }
         Placement { pose, segment }
+    }
+
+    /// The note for moving joint `j`, off the chain and held at q = 0, whose parent
+    /// link belongs to body `body` (0: the fixed base): one note per joint. Mimic
+    /// joints are noted wherever they hang, like the floating, planar and spherical
+    /// joints of [`Chain::notes`]; other moving joints only on a moving body.
+    fn held_joint_note(&self, j: usize, chain: &Chain, body: usize) -> Option<String> {
+        let joint = &self.urdf.joints[j];
+        let mimic = self.doc.joints[j].mimic.is_some();
+        if !is_moving(&joint.joint_type) || (body == 0 && !mimic) {
+            return None;
+        }
+        let (base, tip) = (self.link_name(chain.base), self.link_name(chain.tip));
+        let child = &joint.child.link;
+        let held = match body {
+            0 => format!("link `{child}` belongs to the fixed base"),
+            k => format!(
+                "link `{child}` is merged into the body of `{}`",
+                self.link_name(self.child_of(chain.moving[k - 1]))
+            ),
+        };
+        let joint_is_off = if mimic {
+            format!("the mimic joint `{}` is off the chain", joint.name)
+        } else {
+            format!("joint `{}` is not on the chain", joint.name)
+        };
+        Some(format!(
+            "{joint_is_off} from `{base}` to `{tip}`: it is held at its zero position and {held}"
+        ))
     }
 
     /// Mass properties of the links of each body, indexed like

@@ -14,7 +14,7 @@ pub(super) struct Chain {
     /// The moving joints from the base to the tip, in chain order.
     pub(super) moving: Vec<usize>,
     /// Joints below the base but off the chain that could not be on it (floating,
-    /// planar, spherical, mimic): they are held at q = 0 like every joint off the chain.
+    /// planar, spherical): they are held at q = 0 like every joint off the chain.
     pub(super) notes: Vec<String>,
 }
 
@@ -53,7 +53,7 @@ impl Converter<'_> {
     }
 
     /// Notes on the joints below the base and off `path` that the chain could not
-    /// hold (floating, planar, spherical or mimic): they are merged at q = 0.
+    /// hold (floating, planar or spherical): they are merged at q = 0.
     fn off_chain_notes(
         &self,
         below_base: &[usize],
@@ -68,11 +68,12 @@ impl Converter<'_> {
                     continue;
                 }
                 let joint = &self.urdf.joints[j];
+                // a mimic joint moves: its note comes with the other moving joints held
+                // at q = 0, naming the body it is merged into
                 let kind = match joint.joint_type {
                     urdf_rs::JointType::Floating => "floating",
                     urdf_rs::JointType::Planar => "planar",
                     urdf_rs::JointType::Spherical => "spherical",
-                    _ if self.doc.joints[j].mimic.is_some() => "mimic",
                     _ => continue,
                 };
                 notes.push(format!(
