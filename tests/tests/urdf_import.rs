@@ -10,6 +10,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use robot::model::{JointKind, Robot};
 use robot::urdf::{import_urdf_file, ImportOptions, ImportedRobot};
+use std::path::Path;
 use urdf_reference::{assert_close, fixture, max_relative_difference, Tree};
 
 const TOLERANCE: f64 = 1e-9;
@@ -67,6 +68,245 @@ const CASES: &[Case] = &[
         chain: &["left_shoulder", "left_elbow"],
         armature: &[],
     },
+    KUKA_IIWA,
+    UR5,
+    PANDA_TO_HAND,
+    PANDA_TO_FINGER,
+];
+
+// Third-party files (tests/fixtures/urdf/third_party), imported as a user would.
+
+/// The KUKA LBR iiwa of bullet3, to its last link (the only chain).
+const KUKA_IIWA: Case = Case {
+    file: "third_party/kuka_iiwa.urdf",
+    base: None,
+    tip: Some("lbr_iiwa_link_7"),
+    reference_base: "lbr_iiwa_link_0",
+    chain: &[
+        "lbr_iiwa_joint_1",
+        "lbr_iiwa_joint_2",
+        "lbr_iiwa_joint_3",
+        "lbr_iiwa_joint_4",
+        "lbr_iiwa_joint_5",
+        "lbr_iiwa_joint_6",
+        "lbr_iiwa_joint_7",
+    ],
+    armature: &[],
+};
+
+/// The UR5 of example-robot-data, from `base_link` (below the `world` link) to the
+/// tool flange `tool0`.
+const UR5: Case = Case {
+    file: "third_party/ur5_robot.urdf",
+    base: Some("base_link"),
+    tip: Some("tool0"),
+    reference_base: "base_link",
+    chain: &[
+        "shoulder_pan_joint",
+        "shoulder_lift_joint",
+        "elbow_joint",
+        "wrist_1_joint",
+        "wrist_2_joint",
+        "wrist_3_joint",
+    ],
+    armature: &[],
+};
+
+const PANDA_ARM: [&str; 7] = [
+    "panda_joint1",
+    "panda_joint2",
+    "panda_joint3",
+    "panda_joint4",
+    "panda_joint5",
+    "panda_joint6",
+    "panda_joint7",
+];
+
+/// The Panda of example-robot-data to its hand: both fingers (one a `<mimic>` of the
+/// other) are held closed and merged into the last body.
+const PANDA_TO_HAND: Case = Case {
+    file: "third_party/panda.urdf",
+    base: None,
+    tip: Some("panda_hand"),
+    reference_base: "panda_link0",
+    chain: &PANDA_ARM,
+    armature: &[],
+};
+
+/// The Panda to its left finger: the finger slide is the eighth joint, its mimic
+/// twin is held closed.
+const PANDA_TO_FINGER: Case = Case {
+    file: "third_party/panda.urdf",
+    base: None,
+    tip: Some("panda_leftfinger"),
+    reference_base: "panda_link0",
+    chain: &[
+        "panda_joint1",
+        "panda_joint2",
+        "panda_joint3",
+        "panda_joint4",
+        "panda_joint5",
+        "panda_joint6",
+        "panda_joint7",
+        "panda_finger_joint1",
+    ],
+    armature: &[],
+};
+
+/// A third-party robot as its file describes it, every value read off the file.
+struct RealRobot {
+    case: &'static Case,
+    name: &'static str,
+    base: &'static str,
+    links: &'static [&'static str],
+    kinds: &'static [JointKind],
+    /// The `<mass>` of the link each joint moves, plus those of the links fixed to it
+    /// and of the branches held on it.
+    masses: &'static [f64],
+    /// `<limit lower upper velocity effort>` of each joint.
+    limits: &'static [[f64; 4]],
+    /// Every note of the import.
+    notes: &'static [&'static str],
+}
+
+const R: JointKind = JointKind::Revolute;
+
+// the UR5's limits are 2 pi and pi to 12 digits, as its file writes them
+#[allow(clippy::approx_constant)]
+const REAL_ROBOTS: &[RealRobot] = &[
+    RealRobot {
+        case: &KUKA_IIWA,
+        name: "lbr_iiwa",
+        base: "lbr_iiwa_link_0",
+        links: &[
+            "lbr_iiwa_link_1",
+            "lbr_iiwa_link_2",
+            "lbr_iiwa_link_3",
+            "lbr_iiwa_link_4",
+            "lbr_iiwa_link_5",
+            "lbr_iiwa_link_6",
+            "lbr_iiwa_link_7",
+        ],
+        kinds: &[R; 7],
+        masses: &[4.0, 4.0, 3.0, 2.7, 1.7, 1.8, 0.3],
+        limits: &[
+            [-2.96705972839, 2.96705972839, 10.0, 300.0],
+            [-2.09439510239, 2.09439510239, 10.0, 300.0],
+            [-2.96705972839, 2.96705972839, 10.0, 300.0],
+            [-2.09439510239, 2.09439510239, 10.0, 300.0],
+            [-2.96705972839, 2.96705972839, 10.0, 300.0],
+            [-2.09439510239, 2.09439510239, 10.0, 300.0],
+            [-3.05432619099, 3.05432619099, 10.0, 300.0],
+        ],
+        // lbr_iiwa_link_0 has <mass value="0.0"/>: nothing is dropped
+        notes: &[],
+    },
+    RealRobot {
+        case: &UR5,
+        name: "ur5",
+        base: "base_link",
+        links: &[
+            "shoulder_link",
+            "upper_arm_link",
+            "forearm_link",
+            "wrist_1_link",
+            "wrist_2_link",
+            "wrist_3_link",
+        ],
+        kinds: &[R; 6],
+        // ee_link and tool0, fixed to wrist_3_link, have no <inertial>
+        masses: &[3.7, 8.393, 2.275, 1.219, 1.219, 0.1879],
+        limits: &[
+            [-6.28318530718, 6.28318530718, 3.15, 150.0],
+            [-6.28318530718, 6.28318530718, 3.15, 150.0],
+            [-3.14159265359, 3.14159265359, 3.15, 150.0],
+            [-6.28318530718, 6.28318530718, 3.2, 28.0],
+            [-6.28318530718, 6.28318530718, 3.2, 28.0],
+            [-6.28318530718, 6.28318530718, 3.2, 28.0],
+        ],
+        notes: &["links `base_link` belong to the fixed base; their inertia does not enter the model"],
+    },
+    RealRobot {
+        case: &PANDA_TO_HAND,
+        name: "panda",
+        base: "panda_link0",
+        links: &[
+            "panda_link1",
+            "panda_link2",
+            "panda_link3",
+            "panda_link4",
+            "panda_link5",
+            "panda_link6",
+            "panda_link7",
+        ],
+        kinds: &[R; 7],
+        // panda_link7 + panda_hand + both fingers (panda_link8 and panda_hand_tcp: mass 0)
+        masses: &[
+            4.970684,
+            0.646926,
+            3.228604,
+            3.587895,
+            1.225946,
+            1.666555,
+            0.735522 + 0.73 + 0.015 + 0.015,
+        ],
+        limits: &PANDA_ARM_LIMITS,
+        notes: &[
+            "joint `panda_finger_joint1` is not on the chain from `panda_link0` to `panda_hand`: it is held at its zero position and link `panda_leftfinger` is merged into the body of `panda_link7`",
+            "the mimic joint `panda_finger_joint2` is off the chain from `panda_link0` to `panda_hand`: it is held at its zero position and link `panda_rightfinger` is merged into the body of `panda_link7`",
+            "links `panda_link0` belong to the fixed base; their inertia does not enter the model",
+        ],
+    },
+    RealRobot {
+        case: &PANDA_TO_FINGER,
+        name: "panda",
+        base: "panda_link0",
+        links: &[
+            "panda_link1",
+            "panda_link2",
+            "panda_link3",
+            "panda_link4",
+            "panda_link5",
+            "panda_link6",
+            "panda_link7",
+            "panda_leftfinger",
+        ],
+        kinds: &[R, R, R, R, R, R, R, JointKind::Prismatic],
+        masses: &[
+            4.970684,
+            0.646926,
+            3.228604,
+            3.587895,
+            1.225946,
+            1.666555,
+            0.735522 + 0.73 + 0.015,
+            0.015,
+        ],
+        limits: &[
+            PANDA_ARM_LIMITS[0],
+            PANDA_ARM_LIMITS[1],
+            PANDA_ARM_LIMITS[2],
+            PANDA_ARM_LIMITS[3],
+            PANDA_ARM_LIMITS[4],
+            PANDA_ARM_LIMITS[5],
+            PANDA_ARM_LIMITS[6],
+            [0.0, 0.04, 0.2, 100.0],
+        ],
+        notes: &[
+            "the mimic joint `panda_finger_joint2` is off the chain from `panda_link0` to `panda_leftfinger`: it is held at its zero position and link `panda_rightfinger` is merged into the body of `panda_link7`",
+            "links `panda_link0` belong to the fixed base; their inertia does not enter the model",
+        ],
+    },
+];
+
+const PANDA_ARM_LIMITS: [[f64; 4]; 7] = [
+    [-2.8973, 2.8973, 2.175, 87.0],
+    [-1.7628, 1.7628, 2.175, 87.0],
+    [-2.8973, 2.8973, 2.175, 87.0],
+    [-3.0718, -0.0698, 2.175, 87.0],
+    [-2.8973, 2.8973, 2.61, 12.0],
+    [-0.0175, 3.7525, 2.61, 12.0],
+    [-2.8973, 2.8973, 2.61, 12.0],
 ];
 
 fn import(case: &Case) -> ImportedRobot {
@@ -426,4 +666,85 @@ fn off_chain_branches_are_held_and_reported() {
         "{:?}",
         from_torso.notes
     );
+}
+
+/// The third-party files import with the links, joints, masses, limits and notes
+/// their text gives (their dynamics are checked with every case above).
+#[test]
+fn third_party_robots_import_as_their_files_describe() {
+    for real in REAL_ROBOTS {
+        let case = real.case;
+        let imported = import(case);
+        let what = format!("{} (tip {:?})", case.file, case.tip);
+        let robot = &imported.robot;
+        assert_eq!(robot.name, real.name, "{what}");
+        assert_eq!(imported.base, real.base, "{what}");
+        assert_eq!(Some(imported.tip.as_str()), case.tip, "{what}");
+        assert_eq!(robot.dof(), case.chain.len(), "{what}");
+        assert_eq!(imported.joint_names, case.chain, "{what}");
+        let names: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
+        assert_eq!(names, real.links, "{what}");
+        let kinds: Vec<JointKind> = robot.links.iter().map(|l| l.joint.kind).collect();
+        assert_eq!(kinds, real.kinds, "{what}");
+        let masses: Vec<f64> = robot.links.iter().map(|l| l.body.mass).collect();
+        assert_close(&format!("{what} masses"), &masses, real.masses, 1e-12);
+        assert_eq!(robot.links.len(), real.limits.len(), "{what}");
+        for (link, limits) in robot.links.iter().zip(real.limits) {
+            let l = &link.joint.limits;
+            assert_eq!(
+                [l.lower, l.upper, l.velocity, l.effort],
+                limits.map(Some),
+                "{what}: limits of {}",
+                link.name
+            );
+        }
+        // URDF is z up; none of these files has a transmission with rotor inertia
+        assert_eq!(robot.gravity, [0.0, 0.0, -9.81], "{what}");
+        assert!(robot.links.iter().all(|l| l.armature == 0.0), "{what}");
+        let mut notes: Vec<&str> = imported.notes.iter().map(String::as_str).collect();
+        let mut expected = real.notes.to_vec();
+        notes.sort_unstable();
+        expected.sort_unstable();
+        assert_eq!(notes, expected, "{what}");
+    }
+}
+
+/// What a user runs: `rodilc import-urdf FILE --tip LINK -o robots/NAME.yaml`, then
+/// `model-gen check robots/NAME.yaml`; here through the library calls those commands
+/// make (`import_urdf_file`, `ImportedRobot::to_yaml`; `load_robot_file`,
+/// `overflow_problem`). The file written is accepted, and the robot it describes has
+/// the dynamics of the URDF.
+#[test]
+fn third_party_robot_files_pass_model_gen_check() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("urdf-import-robot-files");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    for (c, real) in REAL_ROBOTS.iter().enumerate() {
+        let file = dir.join(format!("{}_{c}.yaml", real.name));
+        std::fs::write(&file, import(real.case).to_yaml()).unwrap();
+        let check = |e: &dyn std::fmt::Display| panic!("model-gen check {}: {e}", file.display());
+        let robot = robot::load::load_robot_file(&file).unwrap_or_else(|e| check(&e));
+        if let Some(problem) = model_gen::driver::overflow_problem(&robot) {
+            check(&problem);
+        }
+        assert_eq!(
+            (robot.name.as_str(), robot.dof()),
+            (real.name, real.links.len())
+        );
+        let urdf = reference(real.case);
+        let model = Tree::from_robot(&robot);
+        for (q, qd, qdd) in random_states(&robot, 300 + c as u64).into_iter().take(5) {
+            let what = |name: &str| format!("{} {name} at q = {q:?}", file.display());
+            let m = model.mass_matrix(&q);
+            let m_ref = urdf.mass_matrix(&q);
+            assert_close(&what("a(q)"), m.as_slice(), m_ref.as_slice(), TOLERANCE);
+            let g = model.gravity_force(&q);
+            let g_ref = urdf.gravity_force(&q);
+            assert_close(&what("Qg"), g.as_slice(), g_ref.as_slice(), TOLERANCE);
+            let tau = model.inverse_dynamics(&q, &qd, &qdd, true);
+            let tau_ref = urdf.inverse_dynamics(&q, &qd, &qdd, true);
+            assert_close(&what("Qu"), tau.as_slice(), tau_ref.as_slice(), TOLERANCE);
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
 }
