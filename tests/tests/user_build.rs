@@ -1,7 +1,8 @@
 //! The build as a user runs it: a copy of the workspace's
 //! generator crates and robots in a temporary directory, built with a real
 //! `cargo build --offline`, then changed the way a user changes it: a new robot, a
-//! bad robot, a touched file, two files defining the same robot.
+//! bad robot, a touched file, two files defining the same robot, a robot imported from a
+//! real URDF.
 //!
 //! The copy is a minimal workspace (members `robot`, `model-gen` and `generated`) whose
 //! `Cargo.toml` is the real one with only the member list changed, with the real
@@ -10,9 +11,12 @@
 //! every artifact of `robot`, `model-gen` and `generated` is deleted from the cache first and
 //! the test checks that cargo really compiled them (`"fresh": false`).
 //!
-//! Cold (registry crates not yet in the cache) this takes about a minute on a 2-core
-//! machine, warm about 15 s. Run it alone with
+//! Warm (registry crates already in the cache) this takes about a minute on a 2-core
+//! machine, most of it the 12-joint and KUKA iiwa builds; cold, the registry crates are
+//! compiled first. Run it alone with
 //! `cargo test -p rodilc-tests --test user_build -- --nocapture` (prints the steps).
+
+mod urdf_reference;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -158,6 +162,8 @@ impl Workspace {
             .env("CARGO_TERM_COLOR", "never")
             // a panic anywhere would print a backtrace, which the test looks for
             .env("RUST_BACKTRACE", "1")
+            // a user's build needs no bigger rustc stack than the default
+            .env_remove("RUST_MIN_STACK")
             .output()
             .expect("cargo runs");
         eprintln!(
@@ -626,7 +632,68 @@ fn twelve_joints_build(ws: &Workspace) {
     std::fs::remove_file(ws.robot("e2e_chain12.yaml")).unwrap();
 }
 
-/// (g) A built checkout copied elsewhere, its `target/` with it, notices a robot
+/// (g) A real third-party robot: the KUKA iiwa URDF of bullet3, imported into the
+/// copy's `robots/` as `rodilc import-urdf FILE --tip lbr_iiwa_link_7 -o
+/// robots/lbr_iiwa.yaml` does, builds with no environment variables (with debug info,
+/// its kernels overflow rustc's stack); the built registry gives the mass matrix and
+/// gravity of Newton-Euler on the URDF's own frames.
+fn kuka_iiwa_from_urdf_builds(ws: &Workspace, robots_rs: &Path) {
+    let urdf = urdf_reference::fixture("third_party/kuka_iiwa.urdf");
+    let options = robot::urdf::ImportOptions {
+        tip: Some("lbr_iiwa_link_7".to_string()),
+        ..Default::default()
+    };
+    let imported = robot::urdf::import_urdf_file(&urdf, &options).unwrap();
+    std::fs::write(ws.robot("lbr_iiwa.yaml"), imported.to_yaml()).unwrap();
+    let out = ws.build();
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert_no_panic(&out);
+    let code = std::fs::read_to_string(robots_rs).unwrap();
+    assert!(
+        code.contains("pub struct LbrIiwa;"),
+        "no `pub struct LbrIiwa;`"
+    );
+    let out = ws.cargo(&[
+        "run",
+        "-q",
+        "-p",
+        "generated",
+        "--example",
+        "registry_probe",
+        "lbr_iiwa",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    assert!(
+        stdout.contains("robot lbr_iiwa 7 robots/lbr_iiwa.yaml\n"),
+        "{stdout}"
+    );
+    // the probe evaluates at q = 0.3 for every joint
+    let chain: Vec<String> = (1..=7).map(|i| format!("lbr_iiwa_joint_{i}")).collect();
+    let chain: Vec<&str> = chain.iter().map(String::as_str).collect();
+    let reference = urdf_reference::Tree::from_urdf(
+        &urdf_rs::read_file(&urdf).unwrap(),
+        "lbr_iiwa_link_0",
+        &chain,
+        &[],
+    );
+    let q = [0.3; 7];
+    urdf_reference::assert_close(
+        "lbr_iiwa mass matrix at q = 0.3",
+        &values_after(&stdout, "mass_matrix "),
+        reference.mass_matrix(&q).transpose().as_slice(),
+        1e-9,
+    );
+    urdf_reference::assert_close(
+        "lbr_iiwa gravity at q = 0.3",
+        &values_after(&stdout, "gravity "),
+        reference.gravity_force(&q).as_slice(),
+        1e-9,
+    );
+    std::fs::remove_file(ws.robot("lbr_iiwa.yaml")).unwrap();
+}
+
+/// (h) A built checkout copied elsewhere, its `target/` with it, notices a robot
 /// added to the copy: the build script declares its inputs relative to the package,
 /// so the copy watches its own robot files, not the original's (cargo keeps
 /// everything else fresh across the move).
@@ -714,6 +781,7 @@ fn cargo_build_of_generated_as_a_user_runs_it() {
     unchanged_input_keeps_the_file(&ws, &robots_rs);
     duplicate_robot_names_both_files(&ws, &robots_rs);
     twelve_joints_build(&ws);
+    kuka_iiwa_from_urdf_builds(&ws, &robots_rs);
     moved_checkout_rebuilds(&ws);
     eprintln!("[{:5.1} s] done", started.elapsed().as_secs_f64());
 }
