@@ -748,3 +748,37 @@ fn third_party_robot_files_pass_model_gen_check() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The KUKA file writes its right angles as `1.57079632679`, which leaves `5e-12`
+/// of noise in every rotated axis, offset and inertia; the import snaps it
+/// (docs/method.md §1.16), so each axis is a signed unit vector of the base axes and
+/// every product of inertia (zero in the file, the links turned by right angles) is
+/// exactly zero again, and says what it changed.
+#[test]
+fn the_kuka_iiwa_keeps_its_structural_zeros() {
+    let imported = import(&KUKA_IIWA);
+    for link in &imported.robot.links {
+        let axis = link.joint.axis;
+        let zeros = axis.iter().filter(|x| **x == 0.0).count();
+        let ones = axis.iter().filter(|x| x.abs() == 1.0).count();
+        assert_eq!((zeros, ones), (2, 1), "{}: axis {axis:?}", link.name);
+        let j = link.body.inertia;
+        assert_eq!([j[0][1], j[0][2], j[1][2]], [0.0; 3], "{}", link.name);
+    }
+    assert!(!imported.snapped.is_empty());
+    let largest = imported
+        .snapped
+        .iter()
+        .flat_map(|s| s.components.iter().map(|(_, v)| v.abs()))
+        .fold(0.0_f64, f64::max);
+    assert!(largest > 1e-13 && largest < 1e-11, "{largest:e}");
+    // with snapping off the noise is kept
+    let options = ImportOptions {
+        tip: KUKA_IIWA.tip.map(str::to_string),
+        snap_tolerance: Some(0.0),
+        ..ImportOptions::default()
+    };
+    let noisy = import_urdf_file(&fixture(KUKA_IIWA.file), &options).unwrap();
+    assert!(noisy.snapped.is_empty());
+    assert!(noisy.robot.links[1].joint.axis.iter().all(|x| *x != 0.0));
+}

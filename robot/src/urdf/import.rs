@@ -610,14 +610,14 @@ impl<'a> Converter<'a> {
                 joint: Joint {
                     kind,
                     axis,
-                    origin: snap_vector(sub(point, previous_point)),
+                    origin: sub(point, previous_point),
                     limits,
                 },
                 armature: armature.get(joint.name.as_str()).copied().unwrap_or(0.0),
                 body: Body {
                     mass: body.mass,
-                    com: snap_vector(sub(body.com, point)),
-                    inertia: snap_tensor(body.inertia),
+                    com: sub(body.com, point),
+                    inertia: body.inertia,
                 },
                 shape: None,
             });
@@ -697,7 +697,7 @@ impl<'a> Converter<'a> {
         // The loader's normalisation keeps unit vectors to the bit, so an axis
         // written by the exporter comes back unchanged.
         let world = mat_vec(&frame.rotation, normalise(local));
-        Some(normalise(snap_vector(world)))
+        Some(normalise(world))
     }
 
     /// The link's mass properties in base axes; `None` if it has no `<inertial>` or no mass.
@@ -856,18 +856,6 @@ impl<'a> Converter<'a> {
     }
 }
 
-/// Sets components that are rounding noise (below 1e-14 of the largest) to exactly zero,
-/// so axes such as `(6e-17, 0, 1)` read `(0, 0, 1)` and structural zeros survive.
-fn snap_vector(v: Vec3) -> Vec3 {
-    let largest = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    v.map(|x| if x.abs() <= 1e-14 * largest { 0.0 } else { x })
-}
-
-fn snap_tensor(t: Mat3) -> Mat3 {
-    let largest = t.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
-    t.map(|row| row.map(|x| if x.abs() <= 1e-14 * largest { 0.0 } else { x }))
-}
-
 /// The registry name for a URDF robot name: its snake_case form, with `_robot`
 /// appended when that is a Rust keyword or a reserved type name.
 pub fn registry_name(urdf_name: &str) -> String {
@@ -919,12 +907,5 @@ mod tests {
         for name in ["KukaIiwa-14", "a__b", "x--", "Type", "UR5e_"] {
             assert!(robot_name_problem(&registry_name(name)).is_none(), "{name}");
         }
-    }
-
-    #[test]
-    fn snapping_removes_rounding_noise_only() {
-        assert_eq!(snap_vector([6e-17, 0.0, 1.0]), [0.0, 0.0, 1.0]);
-        assert_eq!(snap_vector([1e-3, 0.0, 1.0]), [1e-3, 0.0, 1.0]);
-        assert_eq!(snap_vector([1e-20, 0.0, 0.0]), [1e-20, 0.0, 0.0]);
     }
 }
