@@ -31,6 +31,7 @@ mod observer;
 pub mod plot2d;
 #[cfg(feature = "readback")]
 pub mod readback;
+mod rrd_sink;
 mod sinks;
 mod style;
 

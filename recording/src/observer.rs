@@ -69,12 +69,12 @@ pub struct ExperimentDocument {
 
 #[derive(Debug, thiserror::Error)]
 pub enum RecordingError {
-    #[error("cannot create the recording file {path}: {source}")]
-    File {
-        path: PathBuf,
-        #[source]
-        source: rerun::sink::FileSinkError,
-    },
+    #[error("cannot create the recording file {}: {}", path.display(), os_reason(io))]
+    File { path: PathBuf, io: std::io::Error },
+    /// The recording could not be written completely (a full disk, an I/O error):
+    /// the partial file is removed.
+    #[error("cannot write the recording {}: {}", path.display(), os_reason(io))]
+    Write { path: PathBuf, io: std::io::Error },
     #[error(
         "the rerun viewer (`rerun`) was not found on PATH; install it with \
          `pip install rerun-sdk==0.36.3` or `cargo install rerun-cli --version 0.36.3 --locked`, \
@@ -89,12 +89,8 @@ pub enum RecordingError {
         example: &'static str,
         reason: String,
     },
-    #[error("cannot put the finished recording in place at {}: {source}", path.display())]
-    Finish {
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
+    #[error("cannot put the finished recording in place at {}: {}", path.display(), os_reason(io))]
+    Finish { path: PathBuf, io: std::io::Error },
     #[error("nothing to record to: give an .rrd file, --spawn or --connect")]
     NoDestination,
     #[error("rerun: {0}")]
@@ -107,6 +103,35 @@ pub enum RecordingError {
     Flush(String),
     #[error("{count} recording step(s) failed, the first: {first}")]
     Logging { count: usize, first: String },
+}
+
+impl RecordingError {
+    /// The file system's error, when the recording file could not be created,
+    /// written or put in place.
+    pub fn io_error(&self) -> Option<&std::io::Error> {
+        match self {
+            Self::File { io, .. } | Self::Write { io, .. } | Self::Finish { io, .. } => Some(io),
+            _ => None,
+        }
+    }
+}
+
+/// An operating-system error as a message reads it: `no space left on device`
+/// rather than `No space left on device (os error 28)`.
+fn os_reason(err: &std::io::Error) -> String {
+    let text = err.to_string();
+    let text = match err.raw_os_error() {
+        Some(code) => text
+            .strip_suffix(&format!(" (os error {code})"))
+            .unwrap_or(&text)
+            .to_string(),
+        None => text,
+    };
+    let mut chars = text.chars();
+    match chars.next() {
+        Some(first) => first.to_lowercase().chain(chars).collect(),
+        None => text,
+    }
 }
 
 /// What was recorded.
@@ -156,9 +181,14 @@ pub struct RerunObserver {
     errors: Vec<String>,
     trial_timeline: Timeline,
     time_timeline: Timeline,
-    finalized: Option<RecordingSummary>,
-    /// Whether the destinations are closed (see [`RerunObserver::close`]).
-    closed: bool,
+    /// The `.rrd` file until it is completed (see [`RerunObserver::close`]).
+    file: Option<sinks::RrdFile>,
+    /// Whether the run stopped before every case it started finished.
+    interrupted: bool,
+    /// Whether the recording has ended (see [`RerunObserver::end`]).
+    ended: bool,
+    /// The first problem of ending the recording, until it is reported.
+    failure: Option<RecordingError>,
 }
 
 /// Rerun's `Mat3x3` is column-major; `Pose::rotation` is row-major.
@@ -193,6 +223,7 @@ impl RerunObserver {
     ) -> Result<Self, RecordingError> {
         let sinks::Destinations {
             sinks,
+            file,
             has_grpc,
             warnings,
         } = sinks::open(&config)?;
@@ -211,8 +242,10 @@ impl RerunObserver {
             errors: Vec::new(),
             trial_timeline: Timeline::new_sequence(TRIAL_TIMELINE),
             time_timeline: Timeline::new_duration(TIME_TIMELINE),
-            finalized: None,
-            closed: false,
+            file,
+            interrupted: false,
+            ended: false,
+            failure: None,
         };
         observer.log_preamble()?;
         Ok(observer)
@@ -753,45 +786,61 @@ impl RerunObserver {
     }
 
     /// Finishes the recording: logs each unfinished case's last trial in full,
-    /// flushes every destination and closes the file. Call it also after an
+    /// flushes every destination and completes the file. Call it also after an
     /// interrupted run; the file is readable with all trials logged so far.
-    /// (As an [`Observer`], the recording finishes in `run_finished`, or when
-    /// dropped.)
+    ///
+    /// As an [`Observer`], the recording ends in `run_finished` (or when dropped);
+    /// `finish` then returns how that went. A file that could not be written
+    /// completely is [`RecordingError::Write`] (or [`RecordingError::Finish`]): it
+    /// is removed, and an earlier recording at its path stays as it was.
     pub fn finish(mut self) -> Result<RecordingSummary, RecordingError> {
-        let summary = self.finalize(false);
-        self.close()?;
-        summary
+        self.end(false);
+        match self.failure.take() {
+            Some(err) => Err(err),
+            None => Ok(self.summary()),
+        }
     }
 
-    /// Closes the destinations (the file sink writes the rest of its buffer and the
-    /// `.rrd` footer when closed, so the file is then complete) and renames the file
-    /// from its temporary name into place. Only the first call does anything.
-    fn close(&mut self) -> Result<(), RecordingError> {
-        if std::mem::replace(&mut self.closed, true) {
-            return Ok(());
+    /// Ends the recording once (see [`Self::finish`]): its first problem is kept
+    /// in `failure` until reported. A file that could not be written is the problem
+    /// reported over steps that failed to log (a flush of the failed file is one).
+    fn end(&mut self, interrupted: bool) {
+        if std::mem::replace(&mut self.ended, true) {
+            return;
         }
+        let logged = self.finalize(interrupted);
+        let closed = self.close();
+        self.failure = closed.and(logged).err();
+    }
+
+    /// Closes the destinations (the stream lets go of its sinks) and completes the
+    /// file: its footer, then the rename from its temporary name into place.
+    fn close(&mut self) -> Result<(), RecordingError> {
         self.rec.disconnect();
-        match &self.config.rrd {
-            Some(path) => {
-                std::fs::rename(runtime::output::temporary_sibling(path), path).map_err(|source| {
-                    RecordingError::Finish {
-                        path: path.clone(),
-                        source,
-                    }
-                })
-            }
+        match self.file.take() {
+            Some(file) => file.finish(),
             None => Ok(()),
         }
     }
 
-    fn finalize(&mut self, interrupted: bool) -> Result<RecordingSummary, RecordingError> {
-        if let Some(summary) = &self.finalized {
-            return Ok(summary.clone());
+    fn summary(&self) -> RecordingSummary {
+        RecordingSummary {
+            rrd: self.config.rrd.clone(),
+            trials: self
+                .cases
+                .iter()
+                .map(|c| (c.info.name.clone(), c.trials_logged))
+                .collect(),
+            interrupted: self.interrupted,
         }
-        let mut interrupted = interrupted;
+    }
+
+    /// Logs what an unfinished case still needs and flushes the stream.
+    fn finalize(&mut self, interrupted: bool) -> Result<(), RecordingError> {
+        self.interrupted = interrupted;
         for ci in 0..self.cases.len() {
             if !self.cases[ci].finished {
-                interrupted = true;
+                self.interrupted = true;
                 let result = self.log_last_trial(ci);
                 self.record_error(result);
                 let point = self.trial_point(self.cases[ci].trials_logged.saturating_sub(1));
@@ -816,35 +865,28 @@ impl RerunObserver {
             self.errors
                 .push(format!("flushing the recording failed: {err}"));
         }
-        let summary = RecordingSummary {
-            rrd: self.config.rrd.clone(),
-            trials: self
-                .cases
-                .iter()
-                .map(|c| (c.info.name.clone(), c.trials_logged))
-                .collect(),
-            interrupted,
-        };
-        self.finalized = Some(summary.clone());
-        if let Some(first) = self.errors.first() {
-            return Err(RecordingError::Logging {
+        match self.errors.first() {
+            Some(first) => Err(RecordingError::Logging {
                 count: self.errors.len(),
                 first: first.clone(),
-            });
+            }),
+            None => Ok(()),
         }
-        Ok(summary)
     }
 }
 
+/// A warning on standard error; an unwritable stderr loses it, nothing else.
+fn warn(err: &RecordingError) {
+    use std::io::Write as _;
+    let _ = writeln!(std::io::stderr(), "warning: recording: {err}");
+}
+
 impl Drop for RerunObserver {
+    /// Ends the recording if nobody did; a problem nobody asked for is a warning.
     fn drop(&mut self) {
-        if self.finalized.is_none() {
-            if let Err(err) = self.finalize(false) {
-                eprintln!("warning: recording: {err}");
-            }
-        }
-        if let Err(err) = self.close() {
-            eprintln!("warning: recording: {err}");
+        self.end(false);
+        if let Some(err) = self.failure.take() {
+            warn(&err);
         }
     }
 }
@@ -926,24 +968,24 @@ impl Observer for RerunObserver {
         self.record_error(result);
     }
 
+    /// Ends the recording (the file is then complete, footer included, so the size
+    /// printed is the finished file's). A problem is kept for [`RerunObserver::finish`],
+    /// or printed as a warning when the observer is dropped without it.
     fn run_finished(&mut self, interrupted: bool) {
-        let finalized = self.finalize(interrupted);
-        // Close the destinations now: the file sink writes the .rrd footer (its
-        // index) when it is closed, so the size below is the finished file's.
-        let closed = self.close();
-        match finalized.and_then(|summary| closed.map(|()| summary)) {
-            Ok(summary) => {
-                if let Some(path) = &summary.rrd {
-                    let size = std::fs::metadata(path).map(|m| m.len()).unwrap_or(0);
-                    eprintln!(
-                        "recording: {} ({:.1} MB); open it with `rerun {}`",
-                        path.display(),
-                        size as f64 / 1e6,
-                        path.display()
-                    );
-                }
-            }
-            Err(err) => eprintln!("warning: recording: {err}"),
+        self.end(interrupted);
+        if self.failure.is_some() {
+            return;
+        }
+        if let Some(path) = &self.config.rrd {
+            use std::io::Write as _;
+            let size = std::fs::metadata(path).map(|m| m.len()).unwrap_or(0);
+            let _ = writeln!(
+                std::io::stderr(),
+                "recording: {} ({:.1} MB); open it with `rerun {}`",
+                path.display(),
+                size as f64 / 1e6,
+                path.display()
+            );
         }
     }
 }

@@ -6,8 +6,8 @@ use generated::{LinkShape, Pose};
 use recording::arm::{ArmKinematics, RobotDrawing};
 use recording::readback::Recording;
 use recording::{
-    decimated_indices, paths, ExperimentDocument, RecordingConfig, RerunObserver, SIGNALS,
-    TRIAL_SIGNALS,
+    decimated_indices, paths, ExperimentDocument, RecordingConfig, RecordingError, RerunObserver,
+    SIGNALS, TRIAL_SIGNALS,
 };
 use runtime::experiment::ScheduleKind;
 use runtime::observer::{CaseInfo, Observer, SwarmSnapshot, TrialRecord, TrialSeries};
@@ -527,6 +527,55 @@ fn an_interrupted_run_leaves_a_readable_recording_of_the_trials_so_far() {
         .contains("interrupted"));
 }
 
+/// A disk that refuses every write: the recording's temporary file is made a link to
+/// `/dev/full` (Linux), where every write fails with ENOSPC.
+#[cfg(target_os = "linux")]
+#[test]
+fn a_recording_that_cannot_be_written_is_an_error_and_an_earlier_one_stays() {
+    let path = temp_rrd("full.rrd");
+    std::fs::write(&path, "an earlier run's recording").unwrap();
+    let temporary = runtime::output::temporary_sibling(&path);
+    let _ = std::fs::remove_file(&temporary);
+    std::os::unix::fs::symlink("/dev/full", &temporary).unwrap();
+    let mut observer = RerunObserver::with_robot_lookup(
+        RecordingConfig::file("synthetic", &path),
+        ExperimentDocument::default(),
+        planar_lookup(),
+    )
+    .unwrap();
+    let fake = FakeRun {
+        stop_after: None,
+        samples: 501,
+        trials: 3,
+        particles: 4,
+        iterations: 2,
+    };
+    run(&mut observer, &fake);
+    // as the runner ends a run: the observer keeps the problem for `finish`
+    observer.run_finished(false);
+    let err = observer.finish().err().unwrap();
+    assert_eq!(
+        err.to_string(),
+        format!(
+            "cannot write the recording {}: no space left on device",
+            path.display()
+        )
+    );
+    assert!(
+        matches!(&err, RecordingError::Write { io, .. } if io.kind() == std::io::ErrorKind::StorageFull),
+        "{err:?}"
+    );
+    assert!(
+        std::fs::symlink_metadata(&temporary).is_err(),
+        "the temporary file is left"
+    );
+    assert_eq!(
+        std::fs::read_to_string(&path).unwrap(),
+        "an earlier run's recording"
+    );
+    std::fs::remove_file(&path).unwrap();
+}
+
 #[test]
 fn missing_destinations_and_bad_urls_are_clear_errors() {
     let mut config = RecordingConfig::file("x", temp_rrd("unused.rrd"));
@@ -540,7 +589,7 @@ fn missing_destinations_and_bad_urls_are_clear_errors() {
         "nothing to record to: give an .rrd file, --spawn or --connect"
     );
     config.connect = Some("http://localhost:9876".into());
-    let err = RerunObserver::new(config, ExperimentDocument::default())
+    let err = RerunObserver::new(config.clone(), ExperimentDocument::default())
         .err()
         .unwrap()
         .to_string();
@@ -548,6 +597,12 @@ fn missing_destinations_and_bad_urls_are_clear_errors() {
         err.starts_with("--connect expects a viewer url like rerun+http://127.0.0.1:9876/proxy"),
         "{err}"
     );
+    // with a file as well: refused before the file is created
+    let path = temp_rrd("bad-url.rrd");
+    config.rrd = Some(path.clone());
+    assert!(RerunObserver::new(config, ExperimentDocument::default()).is_err());
+    assert!(!runtime::output::temporary_sibling(&path).exists());
+    assert!(!path.exists());
 }
 
 /// The generated paper arm (docs/method.md §2): the end effector drawn from
