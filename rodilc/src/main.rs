@@ -4,6 +4,7 @@
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, Parser, Subcommand};
+use recording::RerunObserver;
 use runtime::experiment::{registered_robots, Experiment};
 use runtime::observer::Observer;
 use runtime::output::{case_table, write_results};
@@ -193,22 +194,23 @@ fn default_run_args() -> RunArgs {
     }
 }
 
+/// The observers of a run: the progress bar and such, and the recorder apart (its
+/// outcome is asked for when the run is over).
+type RunObservers = (Vec<Box<dyn Observer>>, Option<RerunObserver>);
+
 /// The observers of a run, from the command-line options.
-fn build_observers(args: &RunArgs, experiment: &Experiment) -> Result<Vec<Box<dyn Observer>>> {
+fn build_observers(args: &RunArgs, experiment: &Experiment) -> Result<RunObservers> {
     let mut observers: Vec<Box<dyn Observer>> = Vec::new();
     if !args.quiet {
         observers.push(Box::new(ProgressObserver::new(experiment)));
     }
-    if let Some(recorder) = rerun_recorder(args, experiment)? {
-        observers.push(recorder);
-    }
-    Ok(observers)
+    Ok((observers, rerun_recorder(args, experiment)?))
 }
 
 /// The Rerun recording the options ask for: by default a `.rrd` file in the
 /// output folder.
-fn rerun_recorder(args: &RunArgs, experiment: &Experiment) -> Result<Option<Box<dyn Observer>>> {
-    use recording::{ExperimentDocument, RerunObserver};
+fn rerun_recorder(args: &RunArgs, experiment: &Experiment) -> Result<Option<RerunObserver>> {
+    use recording::ExperimentDocument;
     let plan = args.recording.plan(&experiment.output);
     if !plan.is_active() {
         return Ok(None);
@@ -225,10 +227,12 @@ fn rerun_recorder(args: &RunArgs, experiment: &Experiment) -> Result<Option<Box<
     for warning in recorder.warnings() {
         errln!("warning: {warning}");
     }
-    Ok(Some(Box::new(recorder)))
+    Ok(Some(recorder))
 }
 
-fn run(args: RunArgs) -> Result<()> {
+/// The experiment `args` ask for, checked, with the command line's output folder
+/// and worker threads applied.
+fn load_experiment(args: &RunArgs) -> Result<Experiment> {
     let mut experiment = match Experiment::load(&args.file, &args.overrides, &registered_robots()) {
         Ok(experiment) => experiment,
         Err(errors) => {
@@ -269,6 +273,11 @@ fn run(args: RunArgs) -> Result<()> {
             .build_global()
             .context("cannot start the worker threads")?;
     }
+    Ok(experiment)
+}
+
+fn run(args: RunArgs) -> Result<()> {
+    let experiment = load_experiment(&args)?;
     // the output folder is created, checked writable and held before any work
     let _lock = runtime::output::lock_output(&experiment.output).map_err(anyhow::Error::msg)?;
     let mut observers = build_observers(&args, &experiment)?;
@@ -277,15 +286,46 @@ fn run(args: RunArgs) -> Result<()> {
     let started = Instant::now();
     let result = run_experiment(&experiment, &mut observers)?;
     let elapsed = started.elapsed();
-    // Dropping the observers closes the recording file.
-    drop(observers);
+    let (progress, recorder) = observers;
+    drop(progress);
+    // The recording ended with the run: complete and in place, or, when its file
+    // could not be written, removed (which frees its space for the result files).
+    let recording_failure = recorder.and_then(|r| recording_args::failure(r.finish()));
     // The result files first: the printed report may go to a closed or full stdout.
-    let files = write_results(&result).with_context(|| {
-        format!(
+    let files = write_results(&result).map_err(|e| {
+        if let Some(failure) = &recording_failure {
+            errln!("error: {}", failure.message(false));
+        }
+        anyhow::Error::new(e).context(format!(
             "cannot write the results to {}",
             experiment.output.display()
-        )
+        ))
     })?;
+    report(&args, &experiment, &result, elapsed, &files);
+    if result.interrupted {
+        let kept = match recording_failure {
+            Some(_) => "the results hold",
+            None => "the results and the recording hold",
+        };
+        errln!("interrupted: {kept} the trials finished before Ctrl-C");
+    }
+    if let Some(failure) = recording_failure {
+        bail!("{}", failure.message(true));
+    }
+    if result.interrupted {
+        std::process::exit(runtime::interrupt::EXIT_CODE);
+    }
+    Ok(())
+}
+
+/// The printed report of a run: the tables, each case's outcome, the files written.
+fn report(
+    args: &RunArgs,
+    experiment: &Experiment,
+    result: &runtime::run::ExperimentResult,
+    elapsed: std::time::Duration,
+    files: &[PathBuf],
+) {
     if !args.no_table {
         for case in &result.cases {
             outln!("{}", case_table(case));
@@ -313,11 +353,6 @@ fn run(args: RunArgs) -> Result<()> {
     for f in files {
         outln!("  {}", f.display());
     }
-    if result.interrupted {
-        errln!("interrupted: the results and the recording hold the trials finished before Ctrl-C");
-        std::process::exit(runtime::interrupt::EXIT_CODE);
-    }
-    Ok(())
 }
 
 fn robots() -> Result<()> {

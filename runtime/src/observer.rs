@@ -105,5 +105,59 @@ impl Observer for Vec<Box<dyn Observer>> {
     }
 }
 
+/// Two observers, each hook called on the first, then the second (the CLI's: the
+/// progress bars and such, then the recorder it asks for the outcome at the end).
+impl<A: Observer, B: Observer> Observer for (A, B) {
+    fn case_started(&mut self, case: &CaseInfo) {
+        self.0.case_started(case);
+        self.1.case_started(case);
+    }
+    fn swarm_iteration(&mut self, case: &CaseInfo, swarm: &SwarmSnapshot<'_>) {
+        self.0.swarm_iteration(case, swarm);
+        self.1.swarm_iteration(case, swarm);
+    }
+    fn trial_finished(&mut self, case: &CaseInfo, record: &TrialRecord, series: &TrialSeries) {
+        self.0.trial_finished(case, record, series);
+        self.1.trial_finished(case, record, series);
+    }
+    fn case_finished(&mut self, case: &CaseInfo, first_converged_trial: Option<usize>) {
+        self.0.case_finished(case, first_converged_trial);
+        self.1.case_finished(case, first_converged_trial);
+    }
+    fn run_finished(&mut self, interrupted: bool) {
+        self.0.run_finished(interrupted);
+        self.1.run_finished(interrupted);
+    }
+}
+
+/// An observer that may not be there.
+impl<O: Observer> Observer for Option<O> {
+    fn case_started(&mut self, case: &CaseInfo) {
+        if let Some(o) = self {
+            o.case_started(case);
+        }
+    }
+    fn swarm_iteration(&mut self, case: &CaseInfo, swarm: &SwarmSnapshot<'_>) {
+        if let Some(o) = self {
+            o.swarm_iteration(case, swarm);
+        }
+    }
+    fn trial_finished(&mut self, case: &CaseInfo, record: &TrialRecord, series: &TrialSeries) {
+        if let Some(o) = self {
+            o.trial_finished(case, record, series);
+        }
+    }
+    fn case_finished(&mut self, case: &CaseInfo, first_converged_trial: Option<usize>) {
+        if let Some(o) = self {
+            o.case_finished(case, first_converged_trial);
+        }
+    }
+    fn run_finished(&mut self, interrupted: bool) {
+        if let Some(o) = self {
+            o.run_finished(interrupted);
+        }
+    }
+}
+
 /// An observer that ignores everything.
 impl Observer for () {}
