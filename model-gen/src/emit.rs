@@ -18,6 +18,7 @@ use robot::model::{JointKind, Robot, Shape};
 use robot::validate::GENERATED_CRATE_ITEMS;
 
 mod kernels;
+mod split;
 
 /// Operation counts of one generated function (docs/method.md §1 kernels).
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
@@ -136,7 +137,12 @@ fn var_tokens(var: Var) -> TokenStream {
 
 /// The statements computing a kernel's roots and their op counts.
 struct Body {
-    statements: Vec<TokenStream>,
+    /// The binding of the joint angles' sin/cos, when the kernel uses any.
+    trig: Option<TokenStream>,
+    /// One `let` per operation node, in arena order, with the node it binds.
+    lets: Vec<(Id, TokenStream)>,
+    /// The products fused into the sums that use them (no `let` of their own).
+    fused: Vec<bool>,
     ops: OpCounts,
 }
 
@@ -214,15 +220,13 @@ fn trig_statement(angles: &BTreeSet<u16>, trig: Trig) -> Option<TokenStream> {
 /// Emits the statements computing `roots`, in arena order.
 fn body(g: &Graph, roots: &[Id], trig: Trig) -> Body {
     let reach = g.reachable(roots.iter().copied());
-    let mut statements = Vec::new();
+    let mut lets = Vec::new();
     let mut ops = OpCounts::default();
     // sin/cos of joint angles, once per joint
     let angles = angles_used(g, roots);
-    if let Some(statement) = trig_statement(&angles, trig) {
-        statements.push(statement);
-        if trig == Trig::Compute {
-            ops.trig += angles.len();
-        }
+    let trig_binding = trig_statement(&angles, trig);
+    if trig_binding.is_some() && trig == Trig::Compute {
+        ops.trig += angles.len();
     }
     let fused = fused_products(g, &reach, roots);
     for (i, node) in g.nodes().iter().enumerate() {
@@ -234,9 +238,14 @@ fn body(g: &Graph, roots: &[Id], trig: Trig) -> Body {
             continue;
         };
         ops.temporaries += 1;
-        statements.push(quote!(let #name = #expr;));
+        lets.push((Id::from_index(i), quote!(let #name = #expr;)));
     }
-    Body { statements, ops }
+    Body {
+        trig: trig_binding,
+        lets,
+        fused,
+        ops,
+    }
 }
 
 /// Marks the products fused into the sum that uses them: a product used once,

@@ -23,6 +23,11 @@ impl Id {
     pub fn index(self) -> usize {
         self.0 as usize
     }
+
+    /// The id of the node at `index` of an arena being walked in order.
+    pub(crate) fn from_index(index: usize) -> Self {
+        Id(u32::try_from(index).expect("arena indices are u32"))
+    }
 }
 
 /// An input of the generated code.

@@ -170,7 +170,7 @@ pub fn validate(raw: &RawRobot, source: &Path, diags: &mut Diagnostics) -> Optio
                     raw_links.value.len()
                 ),
                 format!(
-                    "the generated dynamics grow quickly with the joints (a {MAX_JOINTS}-joint chain takes about a minute and 1.3 GB to compile); split the robot or lock joints"
+                    "the generated dynamics grow quickly with the joints (a {MAX_JOINTS}-joint chain takes about 40 s and 0.9 GB to compile); split the robot or lock joints"
                 ),
             );
             links_ok = false;
@@ -334,9 +334,9 @@ fn validate_link(raw: &RawLink, diags: &mut Diagnostics) -> Option<Link> {
     })
 }
 
-/// Most joints of a robot: a 20-joint chain's generated crate compiles in about a
-/// minute and 1.3 GB (release, 2-core machine); the code grows much faster than the
-/// joint count beyond.
+/// Most joints of a robot: a 20-joint chain's generated crate compiles in 35–45 s and
+/// 0.9 GB (its giant kernels in parts; 2-core machine, loaded); the code grows much
+/// faster than the joint count beyond (its Christoffel symbols as `n³`).
 pub const MAX_JOINTS: usize = 20;
 
 /// Largest magnitude of any number in a robot file, in its SI unit (m, kg, kg m²,

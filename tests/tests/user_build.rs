@@ -153,8 +153,31 @@ struct Workspace {
 impl Workspace {
     fn cargo(&self, args: &[&str]) -> Output {
         let cargo = std::env::var_os("CARGO").unwrap_or_else(|| env!("CARGO").into());
+        self.run_cargo(Command::new(cargo), args)
+    }
+
+    /// `cargo ARGS` under `/usr/bin/time`: its output and the largest resident set
+    /// of any process of the build, in bytes.
+    fn cargo_measured(&self, args: &[&str]) -> (Output, u64) {
+        let cargo = std::env::var_os("CARGO").unwrap_or_else(|| env!("CARGO").into());
+        let report = self.target.join("time-report.txt");
+        let mut time = Command::new("/usr/bin/time");
+        time.arg("-o").arg(&report).args(["-f", "%M"]).arg(cargo);
+        let out = self.run_cargo(time, args);
+        let kib: u64 = std::fs::read_to_string(&report)
+            .unwrap_or_else(|e| {
+                panic!("/usr/bin/time (Debian package `time`) wrote no report: {e}")
+            })
+            .trim()
+            .parse()
+            .unwrap();
+        eprintln!("    max resident set: {:.2} GB", kib as f64 * 1024.0 / 1e9);
+        (out, kib * 1024)
+    }
+
+    fn run_cargo(&self, mut command: Command, args: &[&str]) -> Output {
         let start = Instant::now();
-        let out = Command::new(cargo)
+        let out = command
             .args(args)
             .arg("--offline")
             .current_dir(&self.root)
@@ -274,17 +297,22 @@ fn robot_names(dir: &Path) -> Vec<(String, String)> {
 /// A program a user might write against the crate: lists the registry and
 /// evaluates one robot through its `f64` interface.
 const REGISTRY_PROBE: &str = r#"
+fn line(key: &str, values: &[f64]) {
+    println!("{key} {}", values.iter().map(|x| format!("{x:e}")).collect::<Vec<_>>().join(" "));
+}
+
 fn main() {
     for robot in generated::ROBOTS {
         println!("robot {} {} {}", robot.name, robot.dof, robot.source);
     }
     if let Some(name) = std::env::args().nth(1) {
         let robot = generated::ROBOTS.iter().find(|r| r.name == name).expect("registered");
-        let q = vec![0.3; robot.dof];
-        let m = robot.dynamics.mass_matrix(&q).unwrap();
-        let g = robot.dynamics.gravity(&q).unwrap();
-        println!("mass_matrix {}", m.concat().iter().map(|x| format!("{x:e}")).collect::<Vec<_>>().join(" "));
-        println!("gravity {}", g.iter().map(|x| format!("{x:e}")).collect::<Vec<_>>().join(" "));
+        let d = robot.dynamics;
+        let (q, qd, tau) = (vec![0.3; robot.dof], vec![0.2; robot.dof], vec![0.1; robot.dof]);
+        line("mass_matrix", &d.mass_matrix(&q).unwrap().concat());
+        line("gravity", &d.gravity(&q).unwrap());
+        line("christoffel", &d.christoffel(&q).unwrap().concat().concat());
+        line("forward_dynamics", &d.forward_dynamics(&q, &qd, &tau).unwrap());
     }
 }
 "#;
@@ -632,6 +660,94 @@ fn twelve_joints_build(ws: &Workspace) {
     std::fs::remove_file(ws.robot("e2e_chain12.yaml")).unwrap();
 }
 
+/// The most memory any process of the 20-joint build may take (it measured 0.83 GB in
+/// release on the 2-core machine; the limit leaves room for other machines' rustc).
+const TWENTY_JOINT_MEMORY_BUDGET: u64 = 2_000_000_000;
+
+/// The longest the 20-joint build may take: a guard against a build that has gone
+/// quadratic again (it measured 44 s in release, 2 cores, the machine loaded), not a
+/// benchmark.
+const TWENTY_JOINT_TIME_BUDGET: Duration = Duration::from_secs(600);
+
+/// (f') The largest robot the generator accepts, a 20-joint chain, builds with no
+/// environment variables within [`TWENTY_JOINT_MEMORY_BUDGET`] and
+/// [`TWENTY_JOINT_TIME_BUDGET`]: its giant kernels (a Christoffel kernel of ~36,000
+/// `let`s) are emitted in parts (`model_gen::emit::split`). The split kernels give the
+/// values of the independent reference (CRBA, RNEA polarised, Cholesky).
+fn twenty_joints_build_within_budget(ws: &Workspace, robots_rs: &Path) {
+    let yaml = chain_robot(20);
+    std::fs::write(ws.robot("e2e_chain20.yaml"), &yaml).unwrap();
+    let start = Instant::now();
+    let (out, max_rss) = ws.cargo_measured(&["build", "-p", "generated"]);
+    let elapsed = start.elapsed();
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(
+        max_rss <= TWENTY_JOINT_MEMORY_BUDGET,
+        "the 20-joint build took {:.2} GB, more than its budget of {:.2} GB",
+        max_rss as f64 / 1e9,
+        TWENTY_JOINT_MEMORY_BUDGET as f64 / 1e9
+    );
+    assert!(
+        elapsed <= TWENTY_JOINT_TIME_BUDGET,
+        "the 20-joint build took {elapsed:?}, more than {TWENTY_JOINT_TIME_BUDGET:?}"
+    );
+    let code = std::fs::read_to_string(robots_rs).unwrap();
+    assert!(code.contains("pub struct E2eChain20;"));
+    assert!(
+        code.contains("fn part8<S: Scalar>"),
+        "the christoffel kernel is split"
+    );
+    let out = ws.cargo(&[
+        "run",
+        "-q",
+        "-p",
+        "generated",
+        "--example",
+        "registry_probe",
+        "e2e_chain20",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    let robot = robot::load::load_robot_str(&yaml, Path::new("robots/e2e_chain20.yaml")).unwrap();
+    let reference = rodilc_tests::ReferenceModel::new(&robot);
+    let params = robot.nominal_params();
+    let (q, qd, tau) = ([0.3; 20], [0.2; 20], [0.1; 20]);
+    let expected = [
+        (
+            "mass_matrix ",
+            reference.mass_matrix(&params, &q).as_slice().to_vec(),
+        ),
+        (
+            "gravity ",
+            reference.gravity(&params, &q).as_slice().to_vec(),
+        ),
+        (
+            "christoffel ",
+            reference
+                .christoffel_polarized(&params, &q)
+                .concat()
+                .concat(),
+        ),
+        (
+            "forward_dynamics ",
+            reference
+                .forward_dynamics(&params, &q, &qd, &tau)
+                .unwrap()
+                .as_slice()
+                .to_vec(),
+        ),
+    ];
+    for (key, values) in expected {
+        urdf_reference::assert_close(
+            &format!("chain20 {key}"),
+            &values_after(&stdout, key),
+            &values,
+            1e-9,
+        );
+    }
+    std::fs::remove_file(ws.robot("e2e_chain20.yaml")).unwrap();
+}
+
 /// (g) A real third-party robot: the KUKA iiwa URDF of bullet3, imported into the
 /// copy's `robots/` as `rodilc import-urdf FILE --tip lbr_iiwa_link_7 -o
 /// robots/lbr_iiwa.yaml` does, builds with no environment variables (with debug info,
@@ -781,6 +897,7 @@ fn cargo_build_of_generated_as_a_user_runs_it() {
     unchanged_input_keeps_the_file(&ws, &robots_rs);
     duplicate_robot_names_both_files(&ws, &robots_rs);
     twelve_joints_build(&ws);
+    twenty_joints_build_within_budget(&ws, &robots_rs);
     kuka_iiwa_from_urdf_builds(&ws, &robots_rs);
     moved_checkout_rebuilds(&ws);
     eprintln!("[{:5.1} s] done", started.elapsed().as_secs_f64());

@@ -9,8 +9,8 @@ use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
 use super::{
-    angles_used, body, index, matrix, operand, trig_statement, vector, FunctionStats, OpCounts,
-    Trig,
+    angles_used, body, index, matrix, operand, split, trig_statement, vector, FunctionStats,
+    OpCounts, Trig,
 };
 use crate::derive::Outputs;
 use crate::expr::{Graph, Id};
@@ -38,6 +38,18 @@ impl Arg {
             Arg::Qd => quote!(qd: &[S; #n]),
             Arg::Qdd => quote!(qdd: &[S; #n]),
             Arg::Tau => quote!(tau: &[S; #n]),
+        }
+    }
+
+    /// The parameter's name, as a part of a split kernel is passed it.
+    fn name(self) -> TokenStream {
+        match self {
+            Arg::Params => quote!(p),
+            Arg::JointTrig => quote!(t),
+            Arg::Q => quote!(q),
+            Arg::Qd => quote!(qd),
+            Arg::Qdd => quote!(qdd),
+            Arg::Tau => quote!(tau),
         }
     }
 
@@ -306,7 +318,9 @@ fn emit_kernel(
     let code = match forward_to {
         Some(twin) => twin.forwarding_call(),
         None => {
-            let statements = b.statements;
+            let parameters: Vec<TokenStream> = spec.args.iter().map(|a| a.parameter(n)).collect();
+            let arguments: Vec<TokenStream> = spec.args.iter().map(|a| a.name()).collect();
+            let statements = split::statements(g, &b, &roots, &parameters, &arguments);
             let value = spec.output.value(g, o);
             quote!(#(#statements)* #value)
         }
