@@ -14,6 +14,7 @@ use rerun::time::TimeInt;
 use rerun::{
     AsComponents, RecordingStream, RecordingStreamBuilder, TimeColumn, TimePoint, Timeline,
 };
+use robot::diagnostic::io_reason;
 use runtime::experiment::ScheduleKind;
 use runtime::observer::{CaseInfo, Observer, SwarmSnapshot, TrialRecord, TrialSeries};
 use std::collections::HashSet;
@@ -69,11 +70,11 @@ pub struct ExperimentDocument {
 
 #[derive(Debug, thiserror::Error)]
 pub enum RecordingError {
-    #[error("cannot create the recording file {}: {}", path.display(), os_reason(io))]
+    #[error("cannot create the recording file {}: {}", path.display(), io_reason(io))]
     File { path: PathBuf, io: std::io::Error },
     /// The recording could not be written completely (a full disk, an I/O error):
     /// the partial file is removed.
-    #[error("cannot write the recording {}: {}", path.display(), os_reason(io))]
+    #[error("cannot write the recording {}: {}", path.display(), io_reason(io))]
     Write { path: PathBuf, io: std::io::Error },
     #[error(
         "the rerun viewer (`rerun`) was not found on PATH; install it with \
@@ -89,7 +90,7 @@ pub enum RecordingError {
         example: &'static str,
         reason: String,
     },
-    #[error("cannot put the finished recording in place at {}: {}", path.display(), os_reason(io))]
+    #[error("cannot put the finished recording in place at {}: {}", path.display(), io_reason(io))]
     Finish { path: PathBuf, io: std::io::Error },
     #[error("nothing to record to: give an .rrd file, --spawn or --connect")]
     NoDestination,
@@ -113,24 +114,6 @@ impl RecordingError {
             Self::File { io, .. } | Self::Write { io, .. } | Self::Finish { io, .. } => Some(io),
             _ => None,
         }
-    }
-}
-
-/// An operating-system error as a message reads it: `no space left on device`
-/// rather than `No space left on device (os error 28)`.
-fn os_reason(err: &std::io::Error) -> String {
-    let text = err.to_string();
-    let text = match err.raw_os_error() {
-        Some(code) => text
-            .strip_suffix(&format!(" (os error {code})"))
-            .unwrap_or(&text)
-            .to_string(),
-        None => text,
-    };
-    let mut chars = text.chars();
-    match chars.next() {
-        Some(first) => first.to_lowercase().chain(chars).collect(),
-        None => text,
     }
 }
 

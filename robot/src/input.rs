@@ -14,7 +14,7 @@ pub const MAX_INPUT_BYTES: u64 = 16 * 1024 * 1024;
 /// Why an input file could not be read as text.
 #[derive(Debug, thiserror::Error)]
 pub enum InputError {
-    #[error("{0}")]
+    #[error("{}", crate::diagnostic::io_reason(.0))]
     Io(#[from] std::io::Error),
     #[error("the file is larger than {} MiB", MAX_INPUT_BYTES / (1024 * 1024))]
     TooLarge,

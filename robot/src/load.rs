@@ -12,7 +12,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::diagnostic::{Diagnostic, Diagnostics, LoadError, SourcePos};
+use crate::diagnostic::{io_reason, Diagnostic, Diagnostics, LoadError, SourcePos};
 use crate::input::InputError;
 use crate::model::Robot;
 use crate::parse::parse_robot;
@@ -143,7 +143,7 @@ pub fn robot_files(dir: &Path) -> Result<Vec<PathBuf>, LoadError> {
         .map_err(|e| {
             Diagnostic::file_level(
                 dir,
-                format!("cannot read robot directory: {}", io_message(&e)),
+                format!("cannot read robot directory: {}", io_reason(&e)),
             )
             .with_help("check that the directory exists and is readable")
         })
@@ -154,7 +154,7 @@ pub fn robot_files(dir: &Path) -> Result<Vec<PathBuf>, LoadError> {
             .map_err(|e| {
                 Diagnostic::file_level(
                     dir,
-                    format!("cannot read robot directory: {}", io_message(&e)),
+                    format!("cannot read robot directory: {}", io_reason(&e)),
                 )
             })
             .map_err(|d| LoadError::new(vec![d]))?;
@@ -171,21 +171,11 @@ pub fn robot_files(dir: &Path) -> Result<Vec<PathBuf>, LoadError> {
     Ok(files)
 }
 
-fn io_message(e: &std::io::Error) -> String {
-    // The OS message starts with a capital letter ("No such file or directory").
-    let text = e.to_string();
-    let mut chars = text.chars();
-    match chars.next() {
-        Some(c) => c.to_lowercase().chain(chars).collect(),
-        None => text,
-    }
-}
-
 fn read_text(path: &Path) -> Result<String, LoadError> {
     let diagnostic = match crate::input::read_text(path) {
         Ok(text) => return Ok(text),
         Err(InputError::Io(e)) => {
-            Diagnostic::file_level(path, format!("cannot read robot file: {}", io_message(&e)))
+            Diagnostic::file_level(path, format!("cannot read robot file: {}", io_reason(&e)))
                 .with_help("check the path; robot files live in robots/")
         }
         Err(InputError::TooLarge) => Diagnostic::file_level(

@@ -150,7 +150,10 @@ fn main() -> std::process::ExitCode {
                 std::process::ExitCode::SUCCESS
             }
             Some(e) => {
-                errln!("error: cannot write to standard output: {e}");
+                errln!(
+                    "error: cannot write to standard output: {}",
+                    robot::diagnostic::io_reason(&e)
+                );
                 std::process::ExitCode::FAILURE
             }
         },
@@ -296,10 +299,11 @@ fn run(args: RunArgs) -> Result<()> {
         if let Some(failure) = &recording_failure {
             errln!("error: {}", failure.message(false));
         }
-        anyhow::Error::new(e).context(format!(
-            "cannot write the results to {}",
-            experiment.output.display()
-        ))
+        anyhow::anyhow!(
+            "cannot write the results to {}: {}",
+            experiment.output.display(),
+            robot::diagnostic::io_reason(&e)
+        )
     })?;
     report(&args, &experiment, &result, elapsed, &files);
     if result.interrupted {

@@ -297,7 +297,7 @@ fn results_survive_a_closed_or_full_output_stream() {
     assert_eq!(out.status.code(), Some(1));
     let err = text(&out.stderr);
     assert!(
-        err.contains("error: cannot write to standard output: No space left on device"),
+        err.contains("error: cannot write to standard output: no space left on device"),
         "{err}"
     );
     results_are_there(&dir);

@@ -8,6 +8,7 @@
 //! The runner polls [`requested`] between trials; nothing here touches the
 //! simulation loops.
 
+use std::io::Write as _;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::OnceLock;
 
@@ -23,14 +24,17 @@ pub fn install_handler() -> Result<(), String> {
     INSTALLED
         .get_or_init(|| {
             ctrlc::set_handler(|| {
+                // a message that cannot be written (stderr closed) is lost, never a panic
+                let mut stderr = std::io::stderr();
                 if SIGNALS.fetch_add(1, Ordering::SeqCst) == 0 {
                     REQUESTED.store(true, Ordering::SeqCst);
-                    eprintln!(
+                    let _ = writeln!(
+                        stderr,
                         "\ninterrupted: finishing the current trial, then saving the results \
                          (press Ctrl-C again to abort at once)"
                     );
                 } else {
-                    eprintln!("\naborted");
+                    let _ = writeln!(stderr, "\naborted");
                     std::process::exit(EXIT_CODE);
                 }
             })

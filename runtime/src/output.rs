@@ -10,6 +10,7 @@
 
 use crate::observer::TrialRecord;
 use crate::run::{CaseResult, ExperimentResult};
+use robot::diagnostic::io_reason;
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -266,21 +267,26 @@ pub struct OutputLock {
 pub fn lock_output(folder: &Path) -> Result<OutputLock, String> {
     let shown = folder.display();
     std::fs::create_dir_all(folder)
-        .map_err(|e| format!("cannot create the output folder {shown}: {e}"))?;
+        .map_err(|e| format!("cannot create the output folder {shown}: {}", io_reason(&e)))?;
     let path = folder.join(LOCK_FILE);
     let file = std::fs::OpenOptions::new()
         .create(true)
         .truncate(false)
         .write(true)
         .open(&path)
-        .map_err(|e| format!("cannot write into the output folder {shown}: {e}"))?;
+        .map_err(|e| {
+            format!(
+                "cannot write into the output folder {shown}: {}",
+                io_reason(&e)
+            )
+        })?;
     match file.try_lock() {
         Ok(()) => Ok(OutputLock { _file: file }),
         Err(std::fs::TryLockError::WouldBlock) => Err(format!(
             "another rodilc run is writing into {shown}; wait for it to finish or give another `--output`"
         )),
         Err(std::fs::TryLockError::Error(e)) => {
-            Err(format!("cannot lock the output folder {shown}: {e}"))
+            Err(format!("cannot lock the output folder {shown}: {}", io_reason(&e)))
         }
     }
 }
