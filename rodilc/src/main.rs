@@ -152,7 +152,7 @@ fn main() -> std::process::ExitCode {
             Some(e) => {
                 errln!(
                     "error: cannot write to standard output: {}",
-                    robot::diagnostic::io_reason(&e)
+                    robot::diagnostic::io_reason(e)
                 );
                 std::process::ExitCode::FAILURE
             }
