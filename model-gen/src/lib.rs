@@ -8,9 +8,12 @@
 //! 2. **optimise** (`expr`): hash-consing, constant folding, algebraic simplification, CSE;
 //! 3. **emit** (`emit`): expression graph → `syn::File` → prettyplease text.
 //!
-//! [`driver`] runs robot loading and these stages for the build script of `generated`.
+//! [`driver`] runs robot loading and these stages for the build script of `generated`;
+//! [`evaluate`] (feature `cli`) evaluates a robot file's dynamics with no build.
 
 pub mod derive;
 pub mod driver;
 pub mod emit;
+#[cfg(feature = "cli")]
+pub mod evaluate;
 pub mod expr;

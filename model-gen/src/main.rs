@@ -1,6 +1,8 @@
 //! `model-gen`: inspect what the generator makes of a robot file without building.
 //!
 //! * `model-gen check FILE`: validate (all problems listed, exit 1 when any);
+//! * `model-gen eval FILE --q ... [--qd --qdd --tau]`: the dynamics at one state,
+//!   by the graph interpreter, as the JSON of `rodilc dynamics`;
 //! * `model-gen emit FILE`: print the generated Rust;
 //! * `model-gen stats FILE`: per function, operation counts and generation time.
 
@@ -61,6 +63,28 @@ enum Command {
     Check { file: PathBuf },
     /// Print the Rust code generated for a robot file
     Emit { file: PathBuf },
+    /// Print a robot file's dynamics at one state as JSON, without building it (the
+    /// keys and signs of `rodilc dynamics`)
+    Eval {
+        file: PathBuf,
+        /// Joint positions, comma separated (e.g. `--q 0.1,-0.2,0.3`)
+        #[arg(
+            long,
+            value_delimiter = ',',
+            allow_hyphen_values = true,
+            required = true
+        )]
+        q: Vec<f64>,
+        /// Joint velocities (default zero)
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        qd: Vec<f64>,
+        /// Joint accelerations: also print the inverse dynamics `Qu`
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        qdd: Option<Vec<f64>>,
+        /// Joint torques / forces: also print the forward dynamics `qdd`
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        tau: Option<Vec<f64>>,
+    },
     /// Print per-function operation counts and generation time
     Stats {
         file: PathBuf,
@@ -106,6 +130,19 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 "{}",
                 model_gen::emit::generate_single(&robot, &source, &text)
             );
+        }
+        Command::Eval {
+            file,
+            q,
+            qd,
+            qdd,
+            tau,
+        } => {
+            let (robot, _) = load(&file)?;
+            let state = model_gen::evaluate::State { q, qd, qdd, tau };
+            let out = model_gen::evaluate::dynamics_json(&robot, &state)
+                .map_err(|e| anyhow::anyhow!("error: {e}"))?;
+            outln!("{}", serde_json::to_string_pretty(&out)?);
         }
         Command::Stats { file, json } => {
             let (robot, text) = load(&file)?;

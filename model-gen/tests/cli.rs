@@ -437,3 +437,50 @@ links:
     assert!(out.status.success(), "{}", stderr(&out));
     assert_eq!(stderr(&out), "");
 }
+
+#[test]
+fn eval_prints_the_interpreted_dynamics_as_json_and_refuses_bad_states() {
+    let file = "robots/scara_rrp.yaml";
+    let out = model_gen(&[
+        "eval",
+        file,
+        "--q",
+        "0.1,-0.2,0.05",
+        "--qd",
+        "0.3,0.1,-0.2",
+        "--tau",
+        "1,2,-3",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let robot = robot::load::load_robot_file(&workspace_root().join(file)).unwrap();
+    let state = model_gen::evaluate::State {
+        q: vec![0.1, -0.2, 0.05],
+        qd: vec![0.3, 0.1, -0.2],
+        qdd: None,
+        tau: Some(vec![1.0, 2.0, -3.0]),
+    };
+    let expected = model_gen::evaluate::dynamics_json(&robot, &state).unwrap();
+    assert_eq!(
+        stdout(&out),
+        format!("{}\n", serde_json::to_string_pretty(&expected).unwrap())
+    );
+    assert!(stdout(&out).contains("\"forward_dynamics\""));
+    assert!(!stdout(&out).contains("\"inverse_dynamics\""));
+    for (args, message) in [
+        (
+            vec!["--q", "0.1,0.2"],
+            "error: --q: expected 3 values (one per joint of robot `scara_rrp`), found 2",
+        ),
+        (
+            vec!["--q", "0,0,0", "--qdd", "0,inf,0"],
+            "error: --qdd: inf is not a finite number",
+        ),
+    ] {
+        let mut all = vec!["eval", file];
+        all.extend(args);
+        let out = model_gen(&all);
+        assert_no_panic(&out);
+        assert_eq!(out.status.code(), Some(1));
+        assert!(stderr(&out).starts_with(message), "{}", stderr(&out));
+    }
+}

@@ -419,3 +419,74 @@ fn a_killed_run_leaves_the_previous_or_the_new_results() {
         std::fs::remove_dir_all(dir).unwrap();
     }
 }
+
+/// Every key of `actual` and `expected` holds the same numbers to `tol` (relative to
+/// the largest magnitude of the key, at least 1).
+fn assert_same_numbers(what: &str, actual: &serde_json::Value, expected: &serde_json::Value) {
+    fn flatten(v: &serde_json::Value, out: &mut Vec<f64>) {
+        match v {
+            serde_json::Value::Array(items) => items.iter().for_each(|x| flatten(x, out)),
+            serde_json::Value::Number(n) => out.push(n.as_f64().unwrap()),
+            _ => {}
+        }
+    }
+    let (a, e) = (actual.as_object().unwrap(), expected.as_object().unwrap());
+    let keys =
+        |o: &serde_json::Map<String, serde_json::Value>| o.keys().cloned().collect::<Vec<_>>();
+    assert_eq!(keys(a), keys(e), "{what}: the keys differ");
+    assert_eq!(a["robot"], e["robot"], "{what}");
+    for key in e.keys() {
+        let (mut x, mut y) = (Vec::new(), Vec::new());
+        flatten(&a[key], &mut x);
+        flatten(&e[key], &mut y);
+        assert_eq!(x.len(), y.len(), "{what}: {key}");
+        let scale = y.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
+        for (i, (u, v)) in x.iter().zip(&y).enumerate() {
+            assert!(
+                (u - v).abs() <= 1e-12 * scale,
+                "{what}: {key}[{i}]: {u} vs {v}"
+            );
+        }
+    }
+}
+
+/// `model-gen eval` (the graph interpreter on the robot file, no build) and `rodilc
+/// dynamics` (the compiled kernels) print the same JSON for every shipped robot, to
+/// 1e-12.
+#[test]
+fn dynamics_of_the_compiled_kernels_equal_the_interpreted_robot_file() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    for robot in generated::ROBOTS {
+        let file = robot::load::load_robot_file(&root.join(robot.source)).unwrap();
+        let n = robot.dof;
+        let values = |f: fn(usize) -> f64| (0..n).map(f).collect::<Vec<f64>>();
+        let state = model_gen::evaluate::State {
+            q: values(|i| 0.3 - 0.2 * i as f64),
+            qd: values(|i| 0.5 + 0.1 * i as f64),
+            qdd: Some(values(|i| -0.4 + 0.3 * i as f64)),
+            tau: Some(values(|i| 1.0 - 0.7 * i as f64)),
+        };
+        let list = |v: &[f64]| {
+            v.iter()
+                .map(|x| x.to_string())
+                .collect::<Vec<_>>()
+                .join(",")
+        };
+        let out = rodilc(&[
+            "dynamics",
+            robot.name,
+            "--q",
+            &list(&state.q),
+            "--qd",
+            &list(&state.qd),
+            "--qdd",
+            &list(state.qdd.as_ref().unwrap()),
+            "--tau",
+            &list(state.tau.as_ref().unwrap()),
+        ]);
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        let compiled: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let interpreted = model_gen::evaluate::dynamics_json(&file, &state).unwrap();
+        assert_same_numbers(robot.name, &compiled, &interpreted);
+    }
+}

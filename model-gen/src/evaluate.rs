@@ -1,0 +1,162 @@
+//! A robot file's dynamics at one state, without building it: the derivation
+//! (docs/method.md §1) evaluated by the expression graph's interpreter, as the JSON
+//! that `rodilc dynamics` prints for a compiled robot (same keys, same shapes, same
+//! sign conventions, docs/method.md §1.9).
+
+use serde_json::{json, Value};
+
+use crate::derive::{derive, DeriveOptions};
+use robot::model::Robot;
+
+/// The state to evaluate at: `q` (one value per joint), `qd` (zeros when empty), and
+/// optionally `qdd` (then `inverse_dynamics` is reported) and `tau` (then
+/// `forward_dynamics`).
+#[derive(Clone, Debug, Default)]
+pub struct State {
+    pub q: Vec<f64>,
+    pub qd: Vec<f64>,
+    pub qdd: Option<Vec<f64>>,
+    pub tau: Option<Vec<f64>>,
+}
+
+/// Why a state cannot be evaluated.
+#[derive(Debug, PartialEq, Eq, thiserror::Error)]
+pub enum StateError {
+    #[error("{flag}: expected {dof} values (one per joint of robot `{robot}`), found {found}")]
+    Length {
+        flag: &'static str,
+        dof: usize,
+        found: usize,
+        robot: String,
+    },
+    #[error(
+        "{flag}: {value} is not a finite number; give finite values, e.g. `{flag} 0.1,0.2,0.3`"
+    )]
+    NotFinite { flag: &'static str, value: String },
+}
+
+impl State {
+    /// The state with `qd` filled in, or what is wrong with it.
+    fn checked(&self, robot: &Robot) -> Result<State, StateError> {
+        let dof = robot.dof();
+        let qd = if self.qd.is_empty() {
+            vec![0.0; dof]
+        } else {
+            self.qd.clone()
+        };
+        let given = [
+            ("--q", Some(&self.q)),
+            ("--qd", Some(&qd)),
+            ("--qdd", self.qdd.as_ref()),
+            ("--tau", self.tau.as_ref()),
+        ];
+        for (flag, values) in given {
+            let Some(values) = values else { continue };
+            if let Some(bad) = values.iter().find(|x| !x.is_finite()) {
+                return Err(StateError::NotFinite {
+                    flag,
+                    value: bad.to_string(),
+                });
+            }
+            if values.len() != dof {
+                return Err(StateError::Length {
+                    flag,
+                    dof,
+                    found: values.len(),
+                    robot: robot.name.clone(),
+                });
+            }
+        }
+        Ok(State { qd, ..self.clone() })
+    }
+}
+
+/// The dynamics of `robot` at `state` with its nominal parameters, as the JSON object
+/// `rodilc dynamics` prints: `robot`, `q`, `qd`, `mass_matrix`, `christoffel`
+/// (`[a][b][c] = Γ_ab,c`), `coriolis_centrifugal`, `gravity` (the generalised gravity
+/// force `Qg`), `kinetic_energy`, `potential_energy`, and `qdd` + `inverse_dynamics`,
+/// `tau` + `forward_dynamics` when those are given.
+pub fn dynamics_json(robot: &Robot, state: &State) -> Result<Value, StateError> {
+    let state = state.checked(robot)?;
+    let derivation = derive(robot, &DeriveOptions::default());
+    let params = robot.nominal_params();
+    let qdd = state.qdd.clone().unwrap_or_default();
+    let tau = state.tau.clone().unwrap_or_default();
+    let e = derivation.evaluate(&params, &state.q, &state.qd, &qdd, &tau);
+    let mut out = json!({
+        "robot": robot.name,
+        "q": state.q,
+        "qd": state.qd,
+        "mass_matrix": e.mass_matrix,
+        "christoffel": e.christoffel,
+        "coriolis_centrifugal": e.coriolis_centrifugal,
+        "gravity": e.gravity,
+        "kinetic_energy": e.kinetic_energy,
+        "potential_energy": e.potential_energy,
+    });
+    if let Some(qdd) = state.qdd {
+        out["qdd"] = json!(qdd);
+        out["inverse_dynamics"] = json!(e.inverse_dynamics);
+    }
+    if let Some(tau) = state.tau {
+        out["tau"] = json!(tau);
+        out["forward_dynamics"] = json!(e.forward_dynamics);
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn paper_arm() -> Robot {
+        robot::load::load_robot_file(
+            &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/paper_arm.yaml"),
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn bad_states_are_named_by_their_flag() {
+        let robot = paper_arm();
+        let state = |q: Vec<f64>, tau: Option<Vec<f64>>| State {
+            q,
+            tau,
+            ..State::default()
+        };
+        assert_eq!(
+            dynamics_json(&robot, &state(vec![0.0; 2], None))
+                .unwrap_err()
+                .to_string(),
+            "--q: expected 3 values (one per joint of robot `paper_arm`), found 2"
+        );
+        assert_eq!(
+            dynamics_json(&robot, &state(vec![0.0; 3], Some(vec![0.0, f64::NAN, 0.0])))
+                .unwrap_err()
+                .to_string(),
+            "--tau: NaN is not a finite number; give finite values, e.g. `--tau 0.1,0.2,0.3`"
+        );
+    }
+
+    #[test]
+    fn at_rest_the_motors_carry_the_weight_and_free_fall_is_gravity() {
+        // Qu(q, 0, 0) = -Qg, and with no torque a(q) qdd = Qg
+        let robot = paper_arm();
+        let state = State {
+            q: vec![0.2, -0.5, 0.9],
+            qdd: Some(vec![0.0; 3]),
+            tau: Some(vec![0.0; 3]),
+            ..State::default()
+        };
+        let out = dynamics_json(&robot, &state).unwrap();
+        let v = |key: &str| -> Vec<f64> { serde_json::from_value(out[key].clone()).unwrap() };
+        let a: Vec<Vec<f64>> = serde_json::from_value(out["mass_matrix"].clone()).unwrap();
+        let (qg, qu, qdd) = (v("gravity"), v("inverse_dynamics"), v("forward_dynamics"));
+        for i in 0..3 {
+            assert!((qu[i] + qg[i]).abs() < 1e-12, "{qu:?} {qg:?}");
+            let aq: f64 = (0..3).map(|j| a[i][j] * qdd[j]).sum();
+            assert!((aq - qg[i]).abs() < 1e-12, "{aq} vs {}", qg[i]);
+        }
+        assert_eq!(v("qd"), [0.0; 3]);
+    }
+}
