@@ -1,7 +1,7 @@
 //! `rodilc import-urdf` and `rodilc export-urdf`: thin command-line wrappers around
 //! [`robot::urdf`].
 
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 use clap::Args;
 use robot::urdf::export::robot_to_urdf;
 use robot::urdf::{import_urdf_file, ImportOptions};
@@ -31,6 +31,9 @@ pub struct ImportUrdfArgs {
     /// Write the robot file here (e.g. robots/NAME.yaml) instead of standard output
     #[arg(short, long, value_name = "FILE")]
     output: Option<PathBuf>,
+    /// Replace an existing output file, even one that defines a robot of this name
+    #[arg(long)]
+    force: bool,
 }
 
 #[derive(Args, Debug)]
@@ -69,6 +72,9 @@ pub fn import_urdf(args: &ImportUrdfArgs) -> Result<()> {
     match &args.output {
         None => out!("{yaml}"),
         Some(path) => {
+            if !args.force {
+                check_destination(path, &imported.robot.name)?;
+            }
             write_file(path, &yaml)?;
             errln!(
                 "wrote robot `{}` ({} joints, chain `{}` -> `{}`) to {}; build again (`cargo build`) to generate its dynamics",
@@ -119,10 +125,52 @@ fn registered_robot_urdf(name: &str) -> Result<String> {
     Ok(robot_to_urdf(&robot))
 }
 
+/// Refuses to replace `path`, or to put a second robot named `name` (or with the same
+/// generated type name) into the folder of robot files `path` goes into: the build
+/// would refuse the folder, and the other robot file would be lost or shadowed.
+fn check_destination(path: &Path, name: &str) -> Result<()> {
+    if path.exists() {
+        bail!(
+            "{} exists already; give another `-o` file, or `--force` to replace it",
+            path.display()
+        );
+    }
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let type_name = robot::validate::camel_case(name);
+    for file in robot::load::robot_files(dir).unwrap_or_default() {
+        // a file that does not load fails the build anyway; only names matter here
+        let Ok(other) = robot::load::load_robot_file(&file) else {
+            continue;
+        };
+        if other.name == name || robot::validate::camel_case(&other.name) == type_name {
+            bail!(
+                "robot `{name}` would clash with robot `{}` of {}; give another `--name` (e.g. `--name {name}_urdf`), or `--force` to write it anyway",
+                other.name,
+                file.display()
+            );
+        }
+    }
+    Ok(())
+}
+
 fn write_file(path: &Path, text: &str) -> Result<()> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("cannot create the folder {}", dir.display()))?;
+        std::fs::create_dir_all(dir).map_err(|e| {
+            anyhow::anyhow!(
+                "cannot create the folder {}: {}",
+                dir.display(),
+                robot::diagnostic::io_reason(&e)
+            )
+        })?;
     }
-    std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))
+    std::fs::write(path, text).map_err(|e| {
+        anyhow::anyhow!(
+            "cannot write {}: {}",
+            path.display(),
+            robot::diagnostic::io_reason(&e)
+        )
+    })
 }

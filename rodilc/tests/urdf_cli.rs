@@ -216,3 +216,71 @@ fn import_snaps_rounding_noise_to_exact_zeros_and_says_so() {
         text(&out.stderr)
     );
 }
+
+#[test]
+fn import_refuses_to_replace_a_file_or_clash_with_a_robot_of_the_folder() {
+    let dir = common::cli::scratch("rodilc-urdf-cli", "clash");
+    let robots = dir.join("robots");
+    std::fs::create_dir_all(&robots).unwrap();
+    let paper = std::fs::read_to_string(Path::new(common::cli::ROOT).join("robots/paper_arm.yaml"))
+        .unwrap();
+    std::fs::write(robots.join("paper_arm.yaml"), &paper).unwrap();
+    let import = |name: &str, file: &str, force: bool| {
+        let out = robots.join(file);
+        let mut args = vec![
+            "import-urdf",
+            "tests/fixtures/urdf/serial_rpy.urdf",
+            "--name",
+            name,
+            "-o",
+            out.to_str().unwrap(),
+        ];
+        if force {
+            args.push("--force");
+        }
+        rodilc(&args)
+    };
+    // the same robot name in another file of the folder
+    let out = import("paper_arm", "imported.yaml", false);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out.stderr));
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("robot `paper_arm` would clash with robot `paper_arm` of ")
+            && err.contains("give another `--name` (e.g. `--name paper_arm_urdf`)"),
+        "{err}"
+    );
+    assert!(!robots.join("imported.yaml").exists());
+    // the same generated type name (`planar_2link` and `planar2link` are both `Planar2link`)
+    let planar =
+        std::fs::read_to_string(Path::new(common::cli::ROOT).join("robots/planar_2link.yaml"))
+            .unwrap();
+    std::fs::write(robots.join("planar_2link.yaml"), planar).unwrap();
+    let out = import("planar2link", "imported.yaml", false);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        text(&out.stderr).contains("robot `planar2link` would clash with robot `planar_2link`"),
+        "{}",
+        text(&out.stderr)
+    );
+    // an existing file
+    let out = import("serial", "paper_arm.yaml", false);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        text(&out.stderr).contains(
+            "paper_arm.yaml exists already; give another `-o` file, or `--force` to replace it"
+        ),
+        "{}",
+        text(&out.stderr)
+    );
+    assert_eq!(
+        std::fs::read_to_string(robots.join("paper_arm.yaml")).unwrap(),
+        paper
+    );
+    // a new name in a new file is written; `--force` replaces
+    let out = import("serial", "serial.yaml", false);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let out = import("serial", "paper_arm.yaml", true);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let written = robot::load::load_robot_file(&robots.join("paper_arm.yaml")).unwrap();
+    assert_eq!(written.name, "serial");
+}
