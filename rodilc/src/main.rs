@@ -293,7 +293,12 @@ fn run(args: RunArgs) -> Result<()> {
     drop(progress);
     // The recording ended with the run: complete and in place, or, when its file
     // could not be written, removed (which frees its space for the result files).
-    let recording_failure = recorder.and_then(|r| recording_args::failure(r.finish()));
+    let outcome = recorder.map(|r| r.finish());
+    let recorded = outcome
+        .as_ref()
+        .and_then(|o| o.as_ref().ok())
+        .and_then(|summary| summary.rrd.clone());
+    let recording_failure = outcome.and_then(recording_args::failure);
     // The result files first: the printed report may go to a closed or full stdout.
     let files = write_results(&result).map_err(|e| {
         if let Some(failure) = &recording_failure {
@@ -305,7 +310,14 @@ fn run(args: RunArgs) -> Result<()> {
             robot::diagnostic::io_reason(&e)
         )
     })?;
-    report(&args, &experiment, &result, elapsed, &files);
+    report(
+        &experiment,
+        &args,
+        &result,
+        elapsed,
+        &files,
+        recorded.as_deref(),
+    );
     if result.interrupted {
         let kept = match recording_failure {
             Some(_) => "the results hold",
@@ -324,11 +336,12 @@ fn run(args: RunArgs) -> Result<()> {
 
 /// The printed report of a run: the tables, each case's outcome, the files written.
 fn report(
-    args: &RunArgs,
     experiment: &Experiment,
+    args: &RunArgs,
     result: &runtime::run::ExperimentResult,
     elapsed: std::time::Duration,
     files: &[PathBuf],
+    recorded: Option<&Path>,
 ) {
     if !args.no_table {
         for case in &result.cases {
@@ -356,6 +369,13 @@ fn report(
     );
     for f in files {
         outln!("  {}", f.display());
+    }
+    if let Some(rrd) = recorded {
+        outln!(
+            "  {} (the recording: `rerun {}`)",
+            rrd.display(),
+            rrd.display()
+        );
     }
 }
 

@@ -127,7 +127,22 @@ fn run_writes_the_result_files_and_prints_the_tables() {
         "constant_final_trial.csv",
     ] {
         assert!(dir.join(file).exists(), "{file} missing");
+        assert!(
+            stdout.contains(&format!("\n  {}\n", dir.join(file).display())),
+            "{file} is not listed:\n{stdout}"
+        );
     }
+    // the recording is listed last, with how to open it
+    let rrd = dir.join("recording.rrd");
+    assert!(rrd.exists());
+    assert!(
+        stdout.ends_with(&format!(
+            "  {} (the recording: `rerun {}`)\n",
+            rrd.display(),
+            rrd.display()
+        )),
+        "{stdout}"
+    );
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     assert_eq!(
@@ -489,4 +504,38 @@ fn dynamics_of_the_compiled_kernels_equal_the_interpreted_robot_file() {
         let interpreted = model_gen::evaluate::dynamics_json(&file, &state).unwrap();
         assert_same_numbers(robot.name, &compiled, &interpreted);
     }
+}
+
+/// A trial whose every joint is below the bound is marked `*`, and the mark is
+/// explained under the table (the paper's PSO case gets there at trial 10).
+#[test]
+fn the_table_marks_trials_below_the_bound_and_explains_the_mark() {
+    let dir = common::cli::scratch("rodilc-cli", "marks");
+    let out = rodilc(&[
+        "run",
+        "experiments/paper.yaml",
+        "--set",
+        "trials=11",
+        "--no-rrd",
+        "--quiet",
+        "--output",
+        dir.to_str().unwrap(),
+    ]);
+    let stdout = text(&out.stdout);
+    assert!(out.status.success(), "{stdout}\n{}", text(&out.stderr));
+    let pso: Vec<&str> = stdout
+        .split("case `constant`")
+        .next()
+        .unwrap()
+        .lines()
+        .collect();
+    let marked: Vec<&str> = pso.iter().copied().filter(|l| l.ends_with("  *")).collect();
+    assert_eq!(marked.len(), 2, "trials 10 and 11 are marked:\n{stdout}");
+    assert!(marked[0].trim_start().starts_with("10 "), "{stdout}");
+    let legend = pso
+        .iter()
+        .position(|l| *l == "* every joint below 0.008 in that trial");
+    let last_row = pso.iter().position(|l| l.trim_start().starts_with("11 "));
+    assert_eq!(legend, last_row.map(|i| i + 1), "{stdout}");
+    std::fs::remove_dir_all(dir).unwrap();
 }

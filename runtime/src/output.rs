@@ -308,6 +308,7 @@ pub fn case_table(case: &CaseResult) -> String {
         let _ = write!(out, "  {:>8}", format!("M{i}"));
     }
     let _ = writeln!(out, "  {:>11}", "cost");
+    let mut marked = false;
     for t in &case.trials {
         let _ = write!(out, "{:>5}", t.trial);
         for e in &t.max_abs_error {
@@ -321,8 +322,16 @@ pub fn case_table(case: &CaseResult) -> String {
             out.push_str("  diverged");
         } else if t.max_abs_error.iter().all(|&e| e < case.info.error_bound) {
             out.push_str("  *");
+            marked = true;
         }
         out.push('\n');
+    }
+    if marked {
+        let _ = writeln!(
+            out,
+            "* every joint below {} in that trial",
+            case.info.error_bound
+        );
     }
     match case.first_converged_trial {
         Some(k) => {
