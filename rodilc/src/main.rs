@@ -363,8 +363,9 @@ fn report(
         }
     }
     outln!(
-        "ran in {:.2} s; results in {}",
+        "ran in {:.2} s ({}); results in {}",
         elapsed.as_secs_f64(),
+        runtime::machine::describe(rayon::current_num_threads()),
         experiment.output.display()
     );
     for f in files {

@@ -132,6 +132,14 @@ fn run_writes_the_result_files_and_prints_the_tables() {
             "{file} is not listed:\n{stdout}"
         );
     }
+    // the wall time comes with the machine it was measured on
+    let cores = std::thread::available_parallelism().unwrap().get();
+    assert!(
+        stdout.contains(&format!(" core{}, ", if cores == 1 { "" } else { "s" }))
+            && stdout.contains(" thread")
+            && stdout.contains(&format!("); results in {}\n", dir.display())),
+        "{stdout}"
+    );
     // the recording is listed last, with how to open it
     let rrd = dir.join("recording.rrd");
     assert!(rrd.exists());

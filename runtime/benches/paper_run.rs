@@ -13,6 +13,10 @@ use std::path::Path;
 use std::time::Duration;
 
 fn paper_run(c: &mut Criterion) {
+    eprintln!(
+        "machine: {}",
+        runtime::machine::describe(rayon::current_num_threads())
+    );
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../experiments/paper.yaml");
     let overrides = ["trials=2".to_string()];
     let e = Experiment::load(&path, &overrides, &registered_robots())

@@ -53,6 +53,7 @@ impl RobotVisitor for Bench<'_> {
 }
 
 fn trial(c: &mut Criterion) {
+    eprintln!("machine: {}", runtime::machine::describe(1));
     let e = paper();
     let robot = e.robot.clone();
     if generated::visit_robot(&robot, Bench(c, e)).is_none() {

@@ -7,13 +7,15 @@
 //! trial for a SIMD batch of candidate gains), [`pso`] (the particle swarm),
 //! [`experiment`] (experiment files), [`run`] (the trial loop of each case),
 //! [`output`] (result files and tables) and [`observer`] (hooks for progress
-//! bars and recorders, such as the `recording` crate's Rerun recorder).
+//! bars and recorders, such as the `recording` crate's Rerun recorder); [`machine`]
+//! names the machine beside every timing.
 
 pub mod control;
 pub mod experiment;
 pub mod integrator;
 pub mod interrupt;
 pub mod lanes;
+pub mod machine;
 pub mod observer;
 pub mod output;
 pub mod plant;

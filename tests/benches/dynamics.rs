@@ -190,6 +190,7 @@ impl RobotVisitor for Bench<'_> {
 }
 
 fn dynamics(c: &mut Criterion) {
+    eprintln!("machine: {}", runtime::machine::describe(1));
     for info in generated::ROBOTS {
         generated::visit_robot(info.name, Bench { c })
             .unwrap_or_else(|| panic!("visit_robot does not know {}", info.name));
