@@ -32,10 +32,11 @@ const SHORT: [&str; 14] = [
     "OUTPUT",
 ];
 
-const RESULT_FILES: [&str; 4] = [
+const RESULT_FILES: [&str; 5] = [
     "constant_final_trial.csv",
     "metrics.csv",
     "pso_final_trial.csv",
+    "pso_swarm_history.csv",
     "summary.json",
 ];
 

@@ -2,8 +2,9 @@
 //! must be derivable from them): `summary.json` (per case: `name`, `schedule`,
 //! `trials` with `trial`, `max_abs_error`, `rms_error`, `gains`, `cost`,
 //! `diverged`, and `first_converged_trial`), `metrics.csv` (the same per-trial
-//! metrics, one row per case and trial) and `<case>_final_trial.csv` (the last
-//! trial's `t`, `q_d`, `q`, `e`, `u`, `torque` per joint).
+//! metrics, one row per case and trial), `<case>_final_trial.csv` (the last
+//! trial's `t`, `q_d`, `q`, `e`, `u`, `torque` per joint) and, for a PSO case,
+//! `<case>_swarm_history.csv` (every swarm iteration's best and mean cost and best gains).
 //!
 //! Non-finite numbers (the cost of a diverged trial) are `null` in JSON and
 //! `inf` / `NaN` in CSV.
@@ -108,6 +109,21 @@ pub fn final_trial_csv(case: &CaseResult) -> String {
     out
 }
 
+/// `<case>_swarm_history.csv` as text: one row per PSO iteration of every tuned trial
+/// (`trial`, `iteration`, the swarm's `best_cost` and `best_gain_i` so far, the
+/// iteration's `min_cost` and `mean_cost`).
+pub fn swarm_history_csv(case: &CaseResult) -> String {
+    let mut out = String::from("trial,iteration,best_cost");
+    columns(&mut out, "best_gain", case.info.dof);
+    out.push_str(",min_cost,mean_cost\n");
+    for it in &case.swarm_history {
+        let _ = write!(out, "{},{},{}", it.trial, it.iteration, it.best_cost);
+        values(&mut out, &it.best_gains);
+        let _ = writeln!(out, ",{},{}", it.iteration_min_cost, it.iteration_mean_cost);
+    }
+    out
+}
+
 /// Writes every result file into the experiment's output folder and returns
 /// the paths written.
 pub fn write_results(result: &ExperimentResult) -> std::io::Result<Vec<PathBuf>> {
@@ -135,6 +151,10 @@ pub fn write_results_to(result: &ExperimentResult, folder: &Path) -> std::io::Re
     for case in &result.cases {
         let name = format!("{}{FINAL_TRIAL_SUFFIX}", case.info.name);
         files.push((name, final_trial_csv(case)));
+        if !case.swarm_history.is_empty() {
+            let name = format!("{}{SWARM_HISTORY_SUFFIX}", case.info.name);
+            files.push((name, swarm_history_csv(case)));
+        }
     }
     files.push(("summary.json".to_string(), summary_json(result)));
     if !swap_in(folder, &files)? {
@@ -148,7 +168,12 @@ pub fn write_results_to(result: &ExperimentResult, folder: &Path) -> std::io::Re
 
 /// Whether `name` is one of the files a run writes, and so replaces.
 fn is_result_file(name: &str) -> bool {
-    name == "summary.json" || name == "metrics.csv" || name.ends_with(FINAL_TRIAL_SUFFIX)
+    name == "summary.json" || name == "metrics.csv" || is_case_file(name)
+}
+
+/// Whether `name` is one of the per-case files a run writes.
+fn is_case_file(name: &str) -> bool {
+    name.ends_with(FINAL_TRIAL_SUFFIX) || name.ends_with(SWARM_HISTORY_SUFFIX)
 }
 
 /// Puts `files` into `folder` with one folder exchange (see [`write_results_to`]);
@@ -220,7 +245,7 @@ fn rename_each(folder: &Path, files: &[(String, String)]) -> std::io::Result<()>
         std::fs::write(temporary_sibling(&folder.join(name)), text)?;
     }
     let paths: Vec<PathBuf> = files.iter().map(|(name, _)| folder.join(name)).collect();
-    remove_stale_final_trials(folder, &paths)?;
+    remove_stale_case_files(folder, &paths)?;
     for path in &paths {
         std::fs::rename(temporary_sibling(path), path)?;
     }
@@ -238,13 +263,17 @@ pub fn temporary_sibling(path: &Path) -> PathBuf {
 /// File name ending of a case's final-trial series.
 pub const FINAL_TRIAL_SUFFIX: &str = "_final_trial.csv";
 
-/// Removes `*_final_trial.csv` files of `folder` that are not among `files`.
-fn remove_stale_final_trials(folder: &Path, files: &[PathBuf]) -> std::io::Result<()> {
+/// The file name of a PSO case's iteration history ends in this.
+pub const SWARM_HISTORY_SUFFIX: &str = "_swarm_history.csv";
+
+/// Removes the per-case files (`*_final_trial.csv`, `*_swarm_history.csv`) of `folder`
+/// that are not among `files`.
+fn remove_stale_case_files(folder: &Path, files: &[PathBuf]) -> std::io::Result<()> {
     for entry in std::fs::read_dir(folder)? {
         let path = entry?.path();
         let name = path.file_name().unwrap_or_default().to_string_lossy();
         let ours = files.contains(&path);
-        if name.ends_with(FINAL_TRIAL_SUFFIX) && !name.starts_with('.') && !ours {
+        if is_case_file(&name) && !name.starts_with('.') && !ours {
             std::fs::remove_file(&path)?;
         }
     }

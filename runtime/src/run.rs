@@ -47,6 +47,24 @@ pub struct CaseResult {
     pub first_converged_trial: Option<usize>,
     /// The time series of the last trial.
     pub final_series: TrialSeries,
+    /// Every PSO iteration of every tuned trial, in order (empty for constant gains).
+    pub swarm_history: Vec<SwarmIteration>,
+}
+
+/// One iteration of the swarm that tunes a trial's gains (docs/method.md §3.8): the
+/// cost history a PSO user looks at.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SwarmIteration {
+    pub trial: usize,
+    /// 0 for the initial swarm, then one per update.
+    pub iteration: usize,
+    /// The swarm's best cost so far and the gains that gave it.
+    pub best_cost: f64,
+    pub best_gains: Vec<f64>,
+    /// The lowest and the mean cost of this iteration's particles (diverged ones,
+    /// of infinite cost, left out of the mean; `NaN` when all diverged).
+    pub iteration_min_cost: f64,
+    pub iteration_mean_cost: f64,
 }
 
 #[derive(Clone, Debug)]
@@ -223,6 +241,7 @@ impl<R: RobotModel<N>, const N: usize> CaseRunner<'_, R, N> {
     ) -> Result<CaseResult, RunError> {
         observer.case_started(&self.info);
         let mut rng = ChaCha8Rng::seed_from_u64(self.experiment.seed);
+        let mut swarm_history = Vec::new();
         self.record_trial(0, [0.0; N], observer);
         for trial in 1..=self.experiment.trials {
             // Ctrl-C stops the run between trials (the finished ones are kept).
@@ -231,7 +250,9 @@ impl<R: RobotModel<N>, const N: usize> CaseRunner<'_, R, N> {
             }
             let gains = match schedule {
                 GainSchedule::Constant { gains } => array(gains),
-                GainSchedule::Pso => self.tune_gains(trial, &mut rng, observer)?,
+                GainSchedule::Pso => {
+                    self.tune_gains(trial, &mut rng, observer, &mut swarm_history)?
+                }
             };
             self.record_trial(trial, gains, observer);
         }
@@ -244,6 +265,7 @@ impl<R: RobotModel<N>, const N: usize> CaseRunner<'_, R, N> {
             trials: std::mem::take(&mut self.records),
             first_converged_trial: first,
             final_series: self.series.clone(),
+            swarm_history,
         })
     }
 
@@ -267,12 +289,14 @@ impl<R: RobotModel<N>, const N: usize> CaseRunner<'_, R, N> {
             .learn_from(&self.experiment.learning, &self.series);
     }
 
-    /// Runs the swarm that picks `diag(M^trial)`.
+    /// Runs the swarm that picks `diag(M^trial)`, appending its iterations to
+    /// `history`.
     fn tune_gains(
         &self,
         trial: usize,
         rng: &mut ChaCha8Rng,
         observer: &mut dyn Observer,
+        history: &mut Vec<SwarmIteration>,
     ) -> Result<[f64; N], RunError> {
         let pso = &self.experiment.pso;
         let swarm_error = |error| RunError::Swarm {
@@ -285,6 +309,15 @@ impl<R: RobotModel<N>, const N: usize> CaseRunner<'_, R, N> {
         swarm.minimise(
             |positions, costs| evaluate_swarm(self.simulator, &self.inputs, positions, costs),
             |swarm, costs| {
+                let finite: Vec<f64> = costs.iter().copied().filter(|c| c.is_finite()).collect();
+                history.push(SwarmIteration {
+                    trial,
+                    iteration: swarm.iteration() - 1,
+                    best_cost: swarm.global_best_cost(),
+                    best_gains: swarm.global_best().to_vec(),
+                    iteration_min_cost: costs.iter().copied().fold(f64::INFINITY, f64::min),
+                    iteration_mean_cost: finite.iter().sum::<f64>() / finite.len() as f64,
+                });
                 observer.swarm_iteration(
                     info,
                     &SwarmSnapshot {

@@ -207,9 +207,44 @@ fn result_files_hold_the_records() {
             "summary.json",
             "metrics.csv",
             "swarm_final_trial.csv",
+            "swarm_swarm_history.csv",
             "fixed_final_trial.csv"
         ]
     );
+
+    // the PSO history: every iteration of every tuned trial; the best cost only
+    // falls within a trial, and the last iteration's best gains are the trial's
+    let history = &result.cases[0].swarm_history;
+    assert_eq!(
+        history.len(),
+        4 * (1 + 3),
+        "4 tuned trials: the initial swarm, 3 iterations"
+    );
+    assert!(result.cases[1].swarm_history.is_empty());
+    for trial in 1..=4 {
+        let its: Vec<_> = history.iter().filter(|it| it.trial == trial).collect();
+        assert_eq!(
+            its.iter().map(|it| it.iteration).collect::<Vec<_>>(),
+            [0, 1, 2, 3]
+        );
+        assert!(its.windows(2).all(|w| w[1].best_cost <= w[0].best_cost));
+        assert!(its.iter().all(|it| it.best_cost <= it.iteration_min_cost));
+        assert!(its
+            .iter()
+            .all(|it| it.iteration_min_cost <= it.iteration_mean_cost));
+        assert_eq!(its[3].best_gains, result.cases[0].trials[trial].gains);
+    }
+    let csv = std::fs::read_to_string(&files[3]).unwrap();
+    assert_eq!(csv, runtime::output::swarm_history_csv(&result.cases[0]));
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(
+        lines[0],
+        "trial,iteration,best_cost,best_gain_1,best_gain_2,min_cost,mean_cost"
+    );
+    assert_eq!(lines.len(), 1 + 16);
+    let row: Vec<f64> = lines[16].split(',').map(|x| x.parse().unwrap()).collect();
+    assert_eq!(row[..3], [4.0, 3.0, history[15].best_cost]);
+    assert_eq!(row[3..5], history[15].best_gains[..]);
 
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&files[0]).unwrap()).unwrap();
@@ -318,7 +353,8 @@ fn result_files_are_replaced_as_one_set() {
             "metrics.csv",
             "steady_final_trial.csv",
             "summary.json",
-            "swarm_final_trial.csv"
+            "swarm_final_trial.csv",
+            "swarm_swarm_history.csv"
         ]
     );
     assert_eq!(
