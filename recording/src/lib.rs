@@ -21,7 +21,7 @@
 //! | `/C/summary` | case settings and outcome (markdown) | static |
 //! | `/events` | divergence, convergence, interruption | `trial` |
 //!
-//! Reading a recording back ([`readback`]) is for tests only: it is built with the
+//! Reading a recording back (the `readback` module) is for tests only: it is built with the
 //! `readback` feature, which only dev-dependencies enable.
 
 pub mod arm;

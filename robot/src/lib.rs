@@ -8,7 +8,7 @@
 //! - [`parse`] → [`validate`]: robot YAML → raw document → [`model::Robot`];
 //! - [`canonical`]: geometry snapped to exact zeros within a tolerance;
 //! - [`input`]: reading an input file as text, with a size limit;
-//! - [`load`]: the loader API (text, file, directory); [`write`]: a robot back to YAML;
+//! - [`load`]: the loader API (text, file, directory); [`write`](mod@write): a robot back to YAML;
 //! - [`shapes`]: closed forms of link shapes (docs/method.md §1);
 //! - [`urdf`]: URDF import and export.
 

@@ -1,7 +1,7 @@
 //! Independent numeric references and helpers for the end-to-end tests
 //! (docs/method.md §1.10, §2).
 //!
-//! - [`reference`]: RNEA / CRBA / energies / kinematics / Christoffel symbols in plain
+//! - [`reference`](mod@reference): RNEA / CRBA / energies / kinematics / Christoffel symbols in plain
 //!   nalgebra, sharing no code with model-gen's symbolic derivation;
 //! - [`random`]: seeded random robots, parameter sets and states;
 //! - [`compare`]: relative comparisons that collect every disagreement;
