@@ -1,6 +1,6 @@
 //! `rodilc`: run iterative-learning-control experiments on the generated robots
 //! (docs/method.md §3–§5), list the robots, evaluate their dynamics, and convert
-//! robots to and from URDF.
+//! robots to and from URDF, and run studies (sweeps of an experiment).
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, Parser, Subcommand};
@@ -54,6 +54,7 @@ macro_rules! errln {
 }
 
 mod recording_args;
+mod study_cli;
 mod urdf_cli;
 
 /// The experiment run when `rodilc` is called without arguments.
@@ -79,6 +80,9 @@ struct Cli {
 enum Command {
     /// Run an experiment file and write its results
     Run(RunArgs),
+    /// Run a study: an experiment swept over seeds, robots, uncertainty, laws, ...
+    /// (resumable; `plan`, `run-point` and `collect` run it beyond one machine)
+    Study(study_cli::StudyArgs),
     /// List the generated robots
     Robots,
     /// Print a robot's nominal dynamics at one state as JSON
@@ -168,6 +172,7 @@ fn dispatch(cli: Cli) -> Result<()> {
     match cli.command {
         None => run(default_run_args()),
         Some(Command::Run(args)) => run(args),
+        Some(Command::Study(args)) => study_cli::study(args),
         Some(Command::Robots) => robots(),
         Some(Command::Dynamics(args)) => dynamics(&args),
         Some(Command::ImportUrdf(args)) => urdf_cli::import_urdf(&args),
@@ -263,20 +268,25 @@ fn load_experiment(args: &RunArgs) -> Result<Experiment> {
         experiment.output.clone_from(output);
     }
     if let Some(threads) = args.threads {
-        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-        let most = 4 * cores;
-        if threads == 0 || threads > most {
-            bail!(
-                "--threads {threads}: give 1 to {most} (4 × the {cores} cores of this machine); \
-                 the results are identical for any number"
-            );
-        }
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build_global()
-            .context("cannot start the worker threads")?;
+        configure_threads(threads)?;
     }
     Ok(experiment)
+}
+
+/// Starts the worker pool with `threads` threads (`--threads`).
+fn configure_threads(threads: usize) -> Result<()> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let most = 4 * cores;
+    if threads == 0 || threads > most {
+        bail!(
+            "--threads {threads}: give 1 to {most} (4 × the {cores} cores of this machine); \
+             the results are identical for any number"
+        );
+    }
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build_global()
+        .context("cannot start the worker threads")
 }
 
 fn run(args: RunArgs) -> Result<()> {

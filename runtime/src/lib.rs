@@ -20,5 +20,6 @@ pub mod plant;
 pub mod progress;
 pub mod pso;
 pub mod run;
+pub mod study;
 pub mod trajectory;
 pub mod trial;

@@ -1,0 +1,229 @@
+//! `rodilc study`: points equal `rodilc run --set`, resumability under SIGKILL,
+//! independence of the thread count, failed points, and the errors found before any
+//! point runs.
+
+mod common;
+
+use common::cli::{rodilc, rodilc_command, scratch, text, ROOT};
+use std::path::{Path, PathBuf};
+
+/// A small experiment (3 learning trials, a small swarm, 1 s task) beside the study.
+fn small_experiment(dir: &Path) -> PathBuf {
+    let paper = std::fs::read_to_string(Path::new(ROOT).join("experiments/paper.yaml")).unwrap();
+    let small = paper
+        .replace("trials: 50 ", "trials: 3 ")
+        .replace("duration: 5.0", "duration: 1.0")
+        .replace("particles: 30", "particles: 8")
+        .replace("iterations: 20", "iterations: 3");
+    assert_ne!(small, paper);
+    let path = dir.join("small.yaml");
+    std::fs::write(&path, small).unwrap();
+    path
+}
+
+/// Writes `body` as `study.yaml` (its `experiment` the small experiment) in `dir`.
+fn study_file(dir: &Path, body: &str) -> PathBuf {
+    small_experiment(dir);
+    let path = dir.join("study.yaml");
+    std::fs::write(&path, format!("experiment: small.yaml\n{body}")).unwrap();
+    path
+}
+
+const SWEEP: &str = "axes:\n  uncertainty.mass_scale: [1.0, 1.3]\n  pso.w_u: { from: 0.0, to: 0.01, step: 0.005 }\npoints:\n  - { trials: 2 }\nseeds: { from: 1, to: 2 }\n";
+
+fn run_ok(args: &[&str]) -> String {
+    let out = rodilc(args);
+    assert!(
+        out.status.success(),
+        "rodilc {args:?}\n{}\n{}",
+        text(&out.stdout),
+        text(&out.stderr)
+    );
+    text(&out.stdout)
+}
+
+/// `results.csv` without its wall-time column (the one thing that differs between runs).
+fn results_without_time(dir: &Path) -> String {
+    let csv = std::fs::read_to_string(dir.join("results.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let time = header.iter().position(|h| *h == "wall_time_s").unwrap();
+    csv.lines()
+        .map(|l| {
+            let mut fields: Vec<&str> = l.split(',').collect();
+            fields.remove(time);
+            fields.join(",")
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+#[test]
+fn a_point_is_bit_identical_to_rodilc_run_with_the_same_overrides() {
+    let dir = scratch("rodilc-study", "identical");
+    let study = study_file(&dir, SWEEP);
+    let out = dir.join("out");
+    run_ok(&["study", s(&study), "--output", s(&out), "--quiet"]);
+    let plan = std::fs::read_to_string(out.join("plan.jsonl")).unwrap();
+    assert_eq!(plan.lines().count(), 14, "{plan}");
+    // point 7: mass scale 1.3, w_u 0.0, seed 2
+    let point: serde_json::Value = serde_json::from_str(plan.lines().nth(7).unwrap()).unwrap();
+    let overrides: Vec<String> = point["overrides"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|o| o.as_str().unwrap().to_string())
+        .collect();
+    assert_eq!(
+        overrides,
+        ["uncertainty.mass_scale=1.3", "pso.w_u=0.0", "seed=2"]
+    );
+    let run_dir = dir.join("run");
+    let mut args = vec![
+        "run".to_string(),
+        point["experiment"].as_str().unwrap().into(),
+    ];
+    for o in &overrides {
+        args.extend(["--set".to_string(), o.clone()]);
+    }
+    args.extend(["--output", s(&run_dir), "--no-rrd", "--quiet", "--no-table"].map(String::from));
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    run_ok(&args);
+    let point_dir = out.join("points").join(point["hash"].as_str().unwrap());
+    for file in [
+        "summary.json",
+        "metrics.csv",
+        "pso_final_trial.csv",
+        "constant_final_trial.csv",
+    ] {
+        let a = std::fs::read(point_dir.join(file)).unwrap();
+        let b = std::fs::read(run_dir.join(file)).unwrap();
+        assert!(
+            a == b,
+            "{file} differs between the study's point and rodilc run"
+        );
+    }
+    // the study's summary groups over the two seeds
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["points"], 14);
+    assert_eq!(summary["ok"], 14);
+    assert_eq!(summary["groups"].as_array().unwrap().len(), 14);
+    assert_eq!(summary["groups"][0]["runs"], 2);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_killed_study_resumes_to_the_results_of_an_uninterrupted_one_whatever_the_threads() {
+    let dir = scratch("rodilc-study", "resume");
+    // 40 trials of a larger swarm a point (several seconds in all), so that the kills land mid-study
+    let study = study_file(
+        &dir,
+        &format!("{SWEEP}max_points: 14\n").replace("trials: 2", "trials: 30"),
+    );
+    let heavier = std::fs::read_to_string(dir.join("small.yaml"))
+        .unwrap()
+        .replace("trials: 3 ", "trials: 40 ")
+        .replace("particles: 8", "particles: 24")
+        .replace("iterations: 3", "iterations: 6");
+    std::fs::write(dir.join("small.yaml"), heavier).unwrap();
+    let whole = dir.join("whole");
+    run_ok(&[
+        "study",
+        s(&study),
+        "--output",
+        s(&whole),
+        "--quiet",
+        "--threads",
+        "2",
+    ]);
+    let killed = dir.join("killed");
+    for delay_ms in [300, 700, 1100] {
+        let mut child = rodilc_command(&[
+            "study",
+            s(&study),
+            "--output",
+            s(&killed),
+            "--quiet",
+            "--threads",
+            "1",
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(delay_ms));
+        child.kill().unwrap(); // SIGKILL
+        child.wait().unwrap();
+        // every folder under its real name is a finished point
+        if let Ok(entries) = std::fs::read_dir(killed.join("points")) {
+            for entry in entries.flatten() {
+                let name = entry.file_name().to_string_lossy().into_owned();
+                if !name.starts_with('.') {
+                    assert!(entry.path().join("point.json").exists(), "{name}");
+                    assert!(entry.path().join("summary.json").exists(), "{name}");
+                }
+            }
+        }
+    }
+    let out = run_ok(&[
+        "study",
+        s(&study),
+        "--output",
+        s(&killed),
+        "--quiet",
+        "--threads",
+        "1",
+    ]);
+    let done_before: usize = out
+        .split(" to run, ")
+        .nth(1)
+        .and_then(|rest| rest.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("{out}"));
+    assert!(
+        done_before > 0 && done_before < 14,
+        "the kills did not land mid-study: {out}"
+    );
+    assert_eq!(results_without_time(&killed), results_without_time(&whole));
+    let leftovers: Vec<String> = std::fs::read_dir(killed.join("points"))
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with('.'))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+    // a complete study runs nothing again
+    let again = run_ok(&["study", s(&study), "--output", s(&killed), "--quiet"]);
+    assert!(again.contains("0 to run, 14 done before"), "{again}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_failing_point_is_recorded_and_the_study_goes_on() {
+    let dir = scratch("rodilc-study", "failing");
+    // scara_rrp's prismatic joint stops at 0.2 m: the paper's goal of 0.5236 leaves it
+    let study = study_file(&dir, "axes:\n  robot: [paper_arm, scara_rrp]\n");
+    let out_dir = dir.join("out");
+    let out = rodilc(&["study", s(&study), "--output", s(&out_dir), "--quiet"]);
+    assert!(!out.status.success());
+    let err = text(&out.stderr);
+    assert!(err.contains("error: 1 points failed"), "{err}");
+    assert!(err.contains("joint limits of robot `scara_rrp`"), "{err}");
+    let csv = std::fs::read_to_string(out_dir.join("results.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().collect();
+    assert_eq!(rows.len(), 4, "{csv}");
+    assert!(
+        rows[1].starts_with("0,") && rows[1].contains(",ok,paper_arm,"),
+        "{csv}"
+    );
+    assert!(
+        rows[3].starts_with("1,") && rows[3].contains(",failed,scara_rrp,"),
+        "{csv}"
+    );
+    assert!(rows[3].contains("joint limits"), "{csv}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
