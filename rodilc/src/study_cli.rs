@@ -358,13 +358,17 @@ fn run_point(
     let points = read_points_jsonl(&text, file)?;
     let Some(point) = points.iter().find(|p| p.index == index) else {
         let count = points[0].count;
-        let held: Vec<String> = points.iter().take(5).map(|p| p.index.to_string()).collect();
+        let held = if points.len() == count {
+            format!("indices 0 to {}", count - 1)
+        } else {
+            let some: Vec<String> = points.iter().take(5).map(|p| p.index.to_string()).collect();
+            let more = if points.len() > 5 { ", ..." } else { "" };
+            format!("indices {}{more}", some.join(", "))
+        };
         bail!(
-            "--index {index}: out of range; {} holds {} of the study's {count} points (indices {}{})",
+            "--index {index}: out of range; {} holds {} of the study's {count} points ({held})",
             file.display(),
             points.len(),
-            held.join(", "),
-            if points.len() > 5 { ", ..." } else { "" }
         );
     };
     let dir = output.unwrap_or_else(|| PathBuf::from(&point.output));

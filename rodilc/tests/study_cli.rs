@@ -227,3 +227,202 @@ fn a_failing_point_is_recorded_and_the_study_goes_on() {
     assert!(rows[3].contains("joint limits"), "{csv}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn plan_run_point_and_collect_give_the_one_machine_results_and_shards_split_the_plan() {
+    let dir = scratch("rodilc-study", "distributed");
+    let study = study_file(&dir, SWEEP);
+    let whole = dir.join("whole");
+    run_ok(&["study", s(&study), "--output", s(&whole), "--quiet"]);
+    let points = dir.join("points.jsonl");
+    run_ok(&["study", "plan", s(&study), "-o", s(&points)]);
+    let plan = std::fs::read_to_string(&points).unwrap();
+    assert_eq!(plan.lines().count(), 14);
+    let spread = dir.join("spread");
+    for k in (0..14).rev() {
+        run_ok(&[
+            "study",
+            "run-point",
+            s(&points),
+            "--index",
+            &k.to_string(),
+            "--output",
+            s(&spread),
+        ]);
+    }
+    run_ok(&["study", "collect", s(&spread)]);
+    assert_eq!(results_without_time(&spread), results_without_time(&whole));
+    assert_eq!(
+        std::fs::read_to_string(spread.join("summary.json")).unwrap(),
+        std::fs::read_to_string(whole.join("summary.json")).unwrap()
+    );
+    // shards: disjoint, together the plan, the same split for `plan` and `study`
+    let mut indices = Vec::new();
+    for shard in ["0/3", "1/3", "2/3"] {
+        let part = dir.join(format!("part-{}.jsonl", &shard[..1]));
+        run_ok(&["study", "plan", s(&study), "-o", s(&part), "--shard", shard]);
+        for line in std::fs::read_to_string(&part).unwrap().lines() {
+            let p: serde_json::Value = serde_json::from_str(line).unwrap();
+            indices.push(p["index"].as_u64().unwrap());
+        }
+    }
+    indices.sort();
+    assert_eq!(indices, (0..14).collect::<Vec<u64>>());
+    let sharded = dir.join("sharded");
+    let first = run_ok(&[
+        "study",
+        s(&study),
+        "--output",
+        s(&sharded),
+        "--quiet",
+        "--shard",
+        "1/3",
+    ]);
+    assert!(first.contains("5 points, 5 to run"), "{first}");
+    assert!(first.contains("5 ran, 0 failed, 9 not run"), "{first}");
+    for shard in ["0/3", "2/3"] {
+        run_ok(&[
+            "study",
+            s(&study),
+            "--output",
+            s(&sharded),
+            "--quiet",
+            "--shard",
+            shard,
+        ]);
+    }
+    assert_eq!(results_without_time(&sharded), results_without_time(&whole));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Runs `rodilc ARGS`, which must fail before running anything, and returns stderr.
+fn refused(args: &[&str]) -> String {
+    let out = rodilc(args);
+    let err = text(&out.stderr);
+    assert!(!out.status.success(), "rodilc {args:?} succeeded\n{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    err
+}
+
+#[test]
+fn a_bad_study_is_refused_before_any_point_runs_naming_the_axis() {
+    let dir = scratch("rodilc-study", "errors");
+    let out = dir.join("out");
+    let cases: &[(&str, &[&str])] = &[
+        (
+            "axes:\n  plant.mass_scale: [1.0, 1.15]\n",
+            &["study.yaml:3:22: axes.plant.mass_scale: `--set plant.mass_scale=1.0`", "unknown field `plant`"],
+        ),
+        (
+            "axes:\n  uncertainty.mass_scale: [1.0, abc]\n",
+            &["study.yaml:3:33: axes.uncertainty.mass_scale:", "found the string \"abc\""],
+        ),
+        (
+            "axes:\n  pso.w_u: []\n",
+            &["study.yaml:3:12: axes.pso.w_u: the list of values is empty"],
+        ),
+        (
+            "axes:\n  pso.w_u: { from: 0, to: 1, step: 0 }\n",
+            &["study.yaml:3:36: axes.pso.w_u.step: the step is 0"],
+        ),
+        (
+            "axes:\n  pso.w_u: { from: 0, to: 1, step: 0.1 }\nseeds: { from: 1, to: 10 }\nmax_points: 50\n",
+            &["max_points: the study has 110 points (11 values of `pso.w_u`, 10 seeds), more than max_points 50"],
+        ),
+        (
+            "axis:\n  pso.w_u: [0.1]\n",
+            &["study.yaml:2:1: axis: unknown field `axis`", "did you mean `axes`?"],
+        ),
+        (
+            "seeds: [1, 2.5]\n",
+            &["study.yaml:2:12: seeds: a seed is a whole number >= 0, found the number 2.5"],
+        ),
+    ];
+    for (body, expected) in cases {
+        let study = study_file(&dir, body);
+        for args in [
+            vec!["study", s(&study), "--output", s(&out)],
+            vec!["study", "plan", s(&study), "-o", s(&dir.join("p.jsonl"))],
+        ] {
+            let err = refused(&args);
+            for e in *expected {
+                assert!(err.contains(e), "{body}\nexpected {e}\n{err}");
+            }
+        }
+        assert!(!out.exists(), "{body}: the output folder was created");
+    }
+    // run-point: an index out of range, a points file of another study version
+    let study = study_file(&dir, "seeds: [1, 2]\n");
+    let points = dir.join("p.jsonl");
+    run_ok(&["study", "plan", s(&study), "-o", s(&points)]);
+    let err = refused(&[
+        "study",
+        "run-point",
+        s(&points),
+        "--index",
+        "2",
+        "--output",
+        s(&out),
+    ]);
+    assert!(
+        err.contains("--index 2: out of range;")
+            && err.contains("holds 2 of the study's 2 points (indices 0 to 1)"),
+        "{err}"
+    );
+    assert!(!out.exists());
+    run_ok(&[
+        "study",
+        "run-point",
+        s(&points),
+        "--index",
+        "0",
+        "--output",
+        s(&out),
+    ]);
+    let study = study_file(&dir, "seeds: [1, 2, 3]\n");
+    run_ok(&["study", "plan", s(&study), "-o", s(&points)]);
+    let err = refused(&[
+        "study",
+        "run-point",
+        s(&points),
+        "--index",
+        "0",
+        "--output",
+        s(&out),
+    ]);
+    assert!(
+        err.contains("these points are of study") && err.contains("another version"),
+        "{err}"
+    );
+    let old = std::fs::read_to_string(&points)
+        .unwrap()
+        .replace("\"version\":1", "\"version\":7");
+    std::fs::write(&points, old).unwrap();
+    let err = refused(&[
+        "study",
+        "run-point",
+        s(&points),
+        "--index",
+        "0",
+        "--output",
+        s(&out),
+    ]);
+    assert!(
+        err.contains("p.jsonl:1: a points file of plan version 7"),
+        "{err}"
+    );
+    let err = refused(&[
+        "study",
+        "plan",
+        s(&study),
+        "-o",
+        s(&points),
+        "--shard",
+        "3/3",
+    ]);
+    assert!(
+        err.contains("--shard 3/3: give `i/n` with 0 <= i < n"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

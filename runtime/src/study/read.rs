@@ -530,3 +530,70 @@ fn string_text(text: &str) -> String {
     out.push('"');
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn values(text: &str) -> Vec<String> {
+        let study = parse_study(
+            &format!("experiment: x.yaml\naxes:\n  a.b: {text}\n"),
+            Path::new("s.yaml"),
+        )
+        .unwrap();
+        study.axes[0]
+            .values
+            .iter()
+            .map(|v| v.text.clone())
+            .collect()
+    }
+
+    #[test]
+    fn ranges_list_their_values_rounded_and_integers_exactly() {
+        assert_eq!(
+            values("{ from: 0.0, to: 0.01, step: 0.005 }"),
+            ["0.0", "0.005", "0.01"]
+        );
+        assert_eq!(
+            values("{ from: 0.1, to: 0.3, step: 0.1 }"),
+            ["0.1", "0.2", "0.3"]
+        );
+        assert_eq!(values("{ from: 1, to: 10, step: 4 }"), ["1", "5", "9"]);
+        assert_eq!(values("{ from: 3, to: 1, step: -1 }"), ["3", "2", "1"]);
+        assert_eq!(values("{ from: 2, to: 2 }"), ["2"]);
+    }
+
+    #[test]
+    fn values_are_written_back_as_yaml_that_reads_the_same() {
+        assert_eq!(
+            values(
+                r#"[1.0, "1.0", sign_d, [0.1, 2], {method: rk4, substeps: 2}, "a b", true, "true"]"#
+            ),
+            [
+                "1.0",
+                "\"1.0\"",
+                "sign_d",
+                "[0.1, 2]",
+                "{method: rk4, substeps: 2}",
+                "\"a b\"",
+                "true",
+                "\"true\""
+            ]
+        );
+    }
+
+    #[test]
+    fn a_step_leading_away_is_refused() {
+        let errors = parse_study(
+            "experiment: x.yaml\naxes:\n  a: { from: 0, to: 1, step: -1 }\n",
+            Path::new("s.yaml"),
+        )
+        .unwrap_err();
+        assert_eq!(errors.len(), 1);
+        assert!(
+            errors[0].message.contains("never leads from 0.0 to 1.0"),
+            "{}",
+            errors[0]
+        );
+    }
+}

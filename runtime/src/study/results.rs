@@ -459,3 +459,24 @@ pub fn write_study_results(
     write_atomically(&json, &text)?;
     Ok((summary, vec![csv, json]))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quartiles_interpolate_between_order_statistics() {
+        let q = quartiles(&[7.0, 1.0, 3.0, 5.0]).unwrap();
+        assert_eq!((q.q1, q.median, q.q3, q.iqr), (2.5, 4.0, 5.5, 3.0));
+        let q = quartiles(&[4.0]).unwrap();
+        assert_eq!((q.q1, q.median, q.q3), (4.0, 4.0, 4.0));
+        assert!(quartiles(&[]).is_none());
+    }
+
+    #[test]
+    fn csv_fields_with_commas_are_quoted() {
+        assert_eq!(csv_field("[0.1, 0.2]"), "\"[0.1, 0.2]\"");
+        assert_eq!(csv_field("say \"x\", y"), "\"say \"\"x\"\", y\"");
+        assert_eq!(csv_field("1.15"), "1.15");
+    }
+}
