@@ -24,9 +24,15 @@ fn the_dask_adapter_on_a_local_cluster_collects_the_one_machine_results() {
     if !python.exists() {
         let help = "python3 -m venv target/ci-dask && target/ci-dask/bin/python -m pip install 'dask[distributed]'";
         if std::env::var_os("CI").is_some() {
-            panic!("no dask environment at {} under CI; make it: {help}", python.display());
+            panic!(
+                "no dask environment at {} under CI; make it: {help}",
+                python.display()
+            );
         }
-        println!("skipped: no dask environment at {}; make it: {help}", python.display());
+        println!(
+            "skipped: no dask environment at {}; make it: {help}",
+            python.display()
+        );
         return;
     }
     let dir = scratch("rodilc-adapters", "dask");
@@ -34,7 +40,13 @@ fn the_dask_adapter_on_a_local_cluster_collects_the_one_machine_results() {
     let spread = dir.join("dask");
     let out = Command::new(&python)
         .arg(Path::new(ROOT).join("adapters/dask/rodilc_dask.py"))
-        .args([s(&dir.join("study.yaml")), "--output", s(&spread), "--local", "2"])
+        .args([
+            s(&dir.join("study.yaml")),
+            "--output",
+            s(&spread),
+            "--local",
+            "2",
+        ])
         .args(["--rodilc", env!("CARGO_BIN_EXE_rodilc")])
         .current_dir(&dir)
         .output()
@@ -55,7 +67,13 @@ fn the_slurm_array_tasks_collect_the_one_machine_results() {
     let dir = scratch("rodilc-adapters", "slurm");
     let whole = one_machine(&dir);
     let points = dir.join("points.jsonl");
-    run_ok(&["study", "plan", s(&dir.join("study.yaml")), "-o", s(&points)]);
+    run_ok(&[
+        "study",
+        "plan",
+        s(&dir.join("study.yaml")),
+        "-o",
+        s(&points),
+    ]);
     let spread = dir.join("slurm");
     // an array of 4 tasks (smaller than the plan: each task takes every 4th point)
     for task in 0..4 {
@@ -68,7 +86,12 @@ fn the_slurm_array_tasks_collect_the_one_machine_results() {
             .current_dir(ROOT)
             .output()
             .unwrap();
-        assert!(out.status.success(), "{}\n{}", text(&out.stdout), text(&out.stderr));
+        assert!(
+            out.status.success(),
+            "{}\n{}",
+            text(&out.stdout),
+            text(&out.stderr)
+        );
     }
     run_ok(&["study", "collect", s(&spread)]);
     assert_eq!(results_without_time(&spread), results_without_time(&whole));

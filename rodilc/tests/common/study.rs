@@ -56,4 +56,3 @@ pub fn results_without_time(dir: &Path) -> String {
 pub fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
-
