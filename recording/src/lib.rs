@@ -33,6 +33,7 @@ pub mod plot2d;
 pub mod readback;
 mod rrd_sink;
 mod sinks;
+pub mod study;
 mod style;
 
 pub use observer::{

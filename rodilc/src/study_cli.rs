@@ -14,12 +14,15 @@ use runtime::study::plan::{
 };
 use runtime::study::results::{
     collect, point_dir, read_record, summary_table, write_atomically, write_study_results,
-    PointRecord, PointStatus, PLAN_FILE, POINTS_DIR, POINT_FILE,
+    Collected, PointRecord, PointStatus, PLAN_FILE, POINTS_DIR, POINT_FILE,
 };
 use runtime::study::{read_study, PlannedPoint, PLAN_VERSION};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
+
+/// The study's own recording in its output folder (`--rrd`).
+const STUDY_RRD: &str = "study.rrd";
 
 /// Options of `rodilc study`.
 #[derive(Args, Debug)]
@@ -53,7 +56,8 @@ struct Execution {
     /// Worker threads (default: one per core); results are identical for any number
     #[arg(long, value_name = "N")]
     threads: Option<usize>,
-    /// Write each point's Rerun recording (recording.rrd in its folder)
+    /// Write each point's Rerun recording (recording.rrd in its folder) and, for a
+    /// whole study, study.rrd: the first converged trial against each axis value
     #[arg(long)]
     rrd: bool,
 }
@@ -260,7 +264,13 @@ fn run_study(file: &Path, args: &StudyArgs) -> Result<()> {
         "ran {ran} points in {elapsed:.2} s ({:.3} points/s)",
         ran as f64 / elapsed.max(1e-9)
     );
-    write_collected(&dir, &points)?;
+    let collected = write_collected(&dir, &points)?;
+    if args.execution.rrd {
+        let path = dir.join(STUDY_RRD);
+        recording::study::record_study(&path, &collected)
+            .with_context(|| format!("cannot write the study's recording {}", path.display()))?;
+        outln!("  {}", path.display());
+    }
     if runtime::interrupt::requested() {
         errln!("interrupted: the finished points are kept; run the study again to go on");
         std::process::exit(runtime::interrupt::EXIT_CODE);
@@ -317,7 +327,7 @@ impl Progress {
 }
 
 /// Aggregates the study folder and prints its table.
-fn write_collected(dir: &Path, points: &[PlannedPoint]) -> Result<()> {
+fn write_collected(dir: &Path, points: &[PlannedPoint]) -> Result<Collected> {
     let collected = collect(dir, points);
     let (summary, files) = write_study_results(dir, &collected).map_err(|e| {
         anyhow::anyhow!(
@@ -330,7 +340,7 @@ fn write_collected(dir: &Path, points: &[PlannedPoint]) -> Result<()> {
     for f in files {
         outln!("  {}", f.display());
     }
-    Ok(())
+    Ok(collected)
 }
 
 fn collect_cmd(dir: &Path) -> Result<()> {
@@ -344,7 +354,7 @@ fn collect_cmd(dir: &Path) -> Result<()> {
         )
     })?;
     let points = read_points_jsonl(&text, &plan_path)?;
-    write_collected(dir, &points)
+    write_collected(dir, &points).map(drop)
 }
 
 fn run_point(
@@ -502,10 +512,10 @@ fn execute(point: &PlannedPoint, text: &str, folder: &Path, rrd: bool) -> Result
             text: text.to_string(),
             overrides: point.overrides.clone(),
         };
-        Some(
+        Some(QuietRecorder(
             recording::RerunObserver::new(config, document)
                 .context("cannot start the rerun recording")?,
-        )
+        ))
     } else {
         None
     };
@@ -513,7 +523,7 @@ fn execute(point: &PlannedPoint, text: &str, folder: &Path, rrd: bool) -> Result
     if result.interrupted {
         return Ok(false);
     }
-    let failure = recorder.and_then(|r| crate::recording_args::failure(r.finish()));
+    let failure = recorder.and_then(|r| crate::recording_args::failure(r.0.finish()));
     runtime::output::write_results_to(&result, folder).map_err(|e| {
         anyhow::anyhow!(
             "cannot write the results to {}: {}",
@@ -525,4 +535,32 @@ fn execute(point: &PlannedPoint, text: &str, folder: &Path, rrd: bool) -> Result
         bail!("{}", failure.message(true));
     }
     Ok(true)
+}
+
+/// A point's recorder without its "recording: PATH" line (the path is the point's
+/// temporary folder): the recording is ended by `finish`, not by `run_finished`.
+struct QuietRecorder(recording::RerunObserver);
+
+impl runtime::observer::Observer for QuietRecorder {
+    fn case_started(&mut self, case: &runtime::observer::CaseInfo) {
+        self.0.case_started(case);
+    }
+    fn swarm_iteration(
+        &mut self,
+        case: &runtime::observer::CaseInfo,
+        swarm: &runtime::observer::SwarmSnapshot<'_>,
+    ) {
+        self.0.swarm_iteration(case, swarm);
+    }
+    fn trial_finished(
+        &mut self,
+        case: &runtime::observer::CaseInfo,
+        record: &runtime::observer::TrialRecord,
+        series: &runtime::observer::TrialSeries,
+    ) {
+        self.0.trial_finished(case, record, series);
+    }
+    fn case_finished(&mut self, case: &runtime::observer::CaseInfo, first: Option<usize>) {
+        self.0.case_finished(case, first);
+    }
 }

@@ -372,3 +372,41 @@ fn a_bad_study_is_refused_before_any_point_runs_naming_the_axis() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn rrd_records_every_point_and_the_first_converged_trial_against_each_axis_value() {
+    use recording::readback::Recording;
+    let dir = scratch("rodilc-study", "rrd");
+    let study = study_file(
+        &dir,
+        "axes:\n  uncertainty.mass_scale: [1.0, 1.3]\nseeds: [1, 2]\n",
+    );
+    // a looser bound and more trials: seed 2 of the PSO case converges at trial 14
+    let small = std::fs::read_to_string(dir.join("small.yaml"))
+        .unwrap()
+        .replace("trials: 3 ", "trials: 15 ")
+        .replace("error_bound: 0.008", "error_bound: 0.02");
+    std::fs::write(dir.join("small.yaml"), small).unwrap();
+    let out = dir.join("out");
+    run_ok(&["study", s(&study), "--output", s(&out), "--quiet", "--rrd"]);
+    let csv = std::fs::read_to_string(out.join("results.csv")).unwrap();
+    let converged: Vec<&str> = csv.lines().filter(|l| l.contains(",1.0,2,pso,")).collect();
+    assert_eq!(converged.len(), 1, "{csv}");
+    let first: f64 = converged[0].split(',').nth(6).unwrap().parse().unwrap();
+    for entry in std::fs::read_dir(out.join("points")).unwrap().flatten() {
+        assert!(entry.path().join("recording.rrd").exists());
+    }
+    let recording = Recording::read(&out.join("study.rrd")).unwrap();
+    let timeline = "axis: uncertainty.mass_scale";
+    let seed = recording.scalars("/study/pso/uncertainty.mass_scale/seed_2", timeline);
+    assert_eq!(seed.len(), 1, "{:?}", recording.entity_paths());
+    assert_eq!(
+        (seed[0].time, seed[0].values.clone()),
+        (Some(0), vec![first])
+    );
+    let median = recording.scalars("/study/pso/uncertainty.mass_scale/median", timeline);
+    assert_eq!(median.len(), 1);
+    let summary = recording.text_document("/study/summary").unwrap();
+    assert!(summary.contains("uncertainty.mass_scale=1.3"), "{summary}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
