@@ -22,5 +22,6 @@ pub mod plant;
 pub mod progress;
 pub mod pso;
 pub mod run;
+pub mod study;
 pub mod trajectory;
 pub mod trial;
