@@ -87,7 +87,18 @@ fn a_killed_study_resumes_to_the_results_of_an_uninterrupted_one_whatever_the_th
         "2",
     ]);
     let killed = dir.join("killed");
-    for delay_ms in [300, 700, 1100] {
+    // finished points: folders under their real names
+    let finished = |dir: &std::path::Path| {
+        std::fs::read_dir(dir.join("points")).map_or(0, |entries| {
+            entries
+                .flatten()
+                .filter(|e| !e.file_name().to_string_lossy().starts_with('.'))
+                .count()
+        })
+    };
+    // each kill lands just after one more point has finished, whatever the machine's
+    // speed: the others are in flight
+    for round in 1..=3 {
         let mut child = rodilc_command(&[
             "study",
             s(&study),
@@ -101,7 +112,10 @@ fn a_killed_study_resumes_to_the_results_of_an_uninterrupted_one_whatever_the_th
         .stderr(std::process::Stdio::null())
         .spawn()
         .unwrap();
-        std::thread::sleep(std::time::Duration::from_millis(delay_ms));
+        let waited = std::time::Instant::now();
+        while finished(&killed) < round && waited.elapsed() < std::time::Duration::from_secs(120) {
+            std::thread::sleep(std::time::Duration::from_millis(5));
+        }
         child.kill().unwrap(); // SIGKILL
         child.wait().unwrap();
         // every folder under its real name is a finished point
