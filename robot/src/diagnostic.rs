@@ -373,19 +373,8 @@ impl Diagnostics {
         self.list.push(d);
     }
 
-    /// Records a warning at `mark` with a help line; warnings never fail a load.
-    pub fn warning_help(
-        &mut self,
-        mark: impl Into<Mark>,
-        path: &str,
-        message: impl Into<String>,
-        help: impl Into<String>,
-    ) {
-        let d = self.diagnostic(mark, path, message).with_help(help);
-        self.warnings.push(d.as_warning());
-    }
-
-    /// Records `diagnostic`: a problem, or a warning by its severity.
+    /// Records `diagnostic`: a problem, or a warning by its severity (warnings never
+    /// fail a load).
     pub fn push(&mut self, diagnostic: Diagnostic) {
         match diagnostic.severity {
             Severity::Error => self.list.push(diagnostic),

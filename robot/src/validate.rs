@@ -235,12 +235,10 @@ pub fn validate(raw: &RawRobot, source: &Path, diags: &mut Diagnostics) -> Optio
     };
     for snap in snap_geometry(&mut robot) {
         let (pos, path) = snap_location(raw, snap.field);
-        diags.warning_help(
-            pos,
-            &path,
-            snap.message(),
+        let warning = diags.diagnostic(pos, &path, snap.message()).with_help(
             "write exact zeros in the file to silence this, or set `snap_tolerance` (0 turns snapping off; docs/method.md §1.16)",
         );
+        diags.push(warning.as_warning());
     }
     Some(robot)
 }

@@ -206,6 +206,23 @@ impl Workspace {
         out
     }
 
+    /// What the registry probe prints: every robot, then, for `robot`, its values at
+    /// q = 0.3 (see `REGISTRY_PROBE`).
+    fn probe(&self, robot: Option<&str>) -> String {
+        let mut args = vec![
+            "run",
+            "-q",
+            "-p",
+            "generated",
+            "--example",
+            "registry_probe",
+        ];
+        args.extend(robot);
+        let out = self.cargo(&args);
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        text(&out.stdout)
+    }
+
     fn build(&self) -> Output {
         self.cargo(&["build", "-p", "generated"])
     }
@@ -438,16 +455,7 @@ fn fresh_build(ws: &Workspace, repo: &Path) -> PathBuf {
     );
 
     // the registry as a user's program sees it
-    let out = ws.cargo(&[
-        "run",
-        "-q",
-        "-p",
-        "generated",
-        "--example",
-        "registry_probe",
-    ]);
-    assert!(out.status.success(), "{}", text(&out.stderr));
-    let listed: Vec<String> = text(&out.stdout).lines().map(String::from).collect();
+    let listed: Vec<String> = ws.probe(None).lines().map(String::from).collect();
     let expected: Vec<String> = shipped
         .iter()
         .map(|(name, file)| {
@@ -474,17 +482,7 @@ fn new_robot_appears(ws: &Workspace, robots_rs: &Path) {
         .next()
         .unwrap()
         .contains("robots/e2e_lift.yaml"));
-    let out = ws.cargo(&[
-        "run",
-        "-q",
-        "-p",
-        "generated",
-        "--example",
-        "registry_probe",
-        "e2e_lift",
-    ]);
-    assert!(out.status.success(), "{}", text(&out.stderr));
-    let stdout = text(&out.stdout);
+    let stdout = ws.probe(Some("e2e_lift"));
     assert!(
         stdout.contains("robot e2e_lift 1 robots/e2e_lift.yaml\n"),
         "{stdout}"
@@ -697,17 +695,7 @@ fn twenty_joints_build_within_budget(ws: &Workspace, robots_rs: &Path) {
         code.contains("fn part8<S: Scalar>"),
         "the christoffel kernel is split"
     );
-    let out = ws.cargo(&[
-        "run",
-        "-q",
-        "-p",
-        "generated",
-        "--example",
-        "registry_probe",
-        "e2e_chain20",
-    ]);
-    assert!(out.status.success(), "{}", text(&out.stderr));
-    let stdout = text(&out.stdout);
+    let stdout = ws.probe(Some("e2e_chain20"));
     let robot = robot::load::load_robot_str(&yaml, Path::new("robots/e2e_chain20.yaml")).unwrap();
     let reference = rodilc_tests::ReferenceModel::new(&robot);
     let params = robot.nominal_params();
@@ -769,17 +757,7 @@ fn kuka_iiwa_from_urdf_builds(ws: &Workspace, robots_rs: &Path) {
         code.contains("pub struct LbrIiwa;"),
         "no `pub struct LbrIiwa;`"
     );
-    let out = ws.cargo(&[
-        "run",
-        "-q",
-        "-p",
-        "generated",
-        "--example",
-        "registry_probe",
-        "lbr_iiwa",
-    ]);
-    assert!(out.status.success(), "{}", text(&out.stderr));
-    let stdout = text(&out.stdout);
+    let stdout = ws.probe(Some("lbr_iiwa"));
     assert!(
         stdout.contains("robot lbr_iiwa 7 robots/lbr_iiwa.yaml\n"),
         "{stdout}"
