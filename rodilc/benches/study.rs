@@ -4,13 +4,14 @@
 //! aggregation), against the same points run back to back through
 //! `runtime::run::run_experiment` and `write_results_to` in this process. Both on
 //! one worker thread, so that the difference is the study's own work; points/s are
-//! `24 / time`. Results in docs/studies.md.
+//! `24 / time`. Both write into fresh folders, and removing the previous
+//! iteration's is not timed. Results in docs/studies.md.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use runtime::experiment::{registered_robots, Experiment};
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 const POINTS: usize = 24;
 
@@ -40,22 +41,29 @@ fn study_overhead(c: &mut Criterion) {
     let (dir, study, small) = setup();
     let rodilc = env!("CARGO_BIN_EXE_rodilc");
     let mut group = c.benchmark_group("study_24_points");
+    // both write into fresh folders; removing the previous iteration's is not timed
     group.bench_function("rodilc_study", |b| {
-        b.iter(|| {
-            let out = dir.join("out");
-            let _ = std::fs::remove_dir_all(&out);
-            let status = Command::new(rodilc)
-                .args([
-                    "study",
-                    study.to_str().unwrap(),
-                    "--output",
-                    out.to_str().unwrap(),
-                ])
-                .args(["--quiet", "--threads", "1"])
-                .stdout(std::process::Stdio::null())
-                .status()
-                .unwrap();
-            assert!(status.success());
+        b.iter_custom(|iters| {
+            let mut total = Duration::ZERO;
+            for _ in 0..iters {
+                let out = dir.join("out");
+                let _ = std::fs::remove_dir_all(&out);
+                let started = Instant::now();
+                let status = Command::new(rodilc)
+                    .args([
+                        "study",
+                        study.to_str().unwrap(),
+                        "--output",
+                        out.to_str().unwrap(),
+                    ])
+                    .args(["--quiet", "--threads", "1"])
+                    .stdout(std::process::Stdio::null())
+                    .status()
+                    .unwrap();
+                total += started.elapsed();
+                assert!(status.success());
+            }
+            total
         })
     });
     let pool = rayon::ThreadPoolBuilder::new()
@@ -77,16 +85,24 @@ fn study_overhead(c: &mut Criterion) {
     }
     assert_eq!(overrides.len(), POINTS);
     group.bench_function("back_to_back_in_process", |b| {
-        b.iter(|| {
-            pool.install(|| {
-                for (i, o) in overrides.iter().enumerate() {
-                    let e = Experiment::parse(&small, &source, "small", o, &registered_robots())
-                        .unwrap();
-                    let result = runtime::run::run_experiment(&e, &mut ()).unwrap();
-                    let folder = dir.join("direct").join(i.to_string());
-                    runtime::output::write_results_to(&result, &folder).unwrap();
-                }
-            })
+        b.iter_custom(|iters| {
+            let mut total = Duration::ZERO;
+            for _ in 0..iters {
+                let _ = std::fs::remove_dir_all(dir.join("direct"));
+                let started = Instant::now();
+                pool.install(|| {
+                    for (i, o) in overrides.iter().enumerate() {
+                        let e =
+                            Experiment::parse(&small, &source, "small", o, &registered_robots())
+                                .unwrap();
+                        let result = runtime::run::run_experiment(&e, &mut ()).unwrap();
+                        let folder = dir.join("direct").join(i.to_string());
+                        runtime::output::write_results_to(&result, &folder).unwrap();
+                    }
+                });
+                total += started.elapsed();
+            }
+            total
         })
     });
     group.finish();
