@@ -9,7 +9,7 @@ use crate::plant::{Payload, Uncertainty};
 use crate::pso::{SwarmSettings, Topology};
 use crate::trajectory::{BoundaryState, QuinticPolynomial};
 use crate::trial::{CostWeights, DivergenceLimits};
-use robot::diagnostic::{Diagnostic, Diagnostics, Mark, Origin, Source};
+use robot::diagnostic::{Diagnostic, Diagnostics, Mark, Origin, Source, SourcePos};
 use robot::yaml::{
     apply_override, describe, fmt_number, parse_yaml, FieldSpec, Fields, Node, NodeKind, Scalar,
     ScalarValue,
@@ -34,9 +34,10 @@ pub(super) fn read_experiment(
         diags: Diagnostics::with_overrides(source, overrides),
     };
     let mut root = match parse_yaml(text) {
+        // an empty file is an empty document at its start (overrides may fill it)
         Ok(mut documents) if documents.len() <= 1 => documents
             .pop()
-            .unwrap_or_else(|| Node::null(Default::default(), Source::Document)),
+            .unwrap_or_else(|| Node::null(SourcePos::new(1, 1), Source::Document)),
         Ok(documents) => {
             let message = format!(
                 "file holds {} yaml documents, an experiment file holds one",

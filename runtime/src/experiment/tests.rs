@@ -173,6 +173,28 @@ cases:
 }
 
 #[test]
+fn an_empty_file_is_refused_at_its_start_and_overrides_can_fill_it() {
+    for text in ["", "# only a comment\n", "\u{feff}"] {
+        let m = messages(text, &[]);
+        assert_eq!(
+            m,
+            ["exp.yaml:1:1: expected an experiment (a mapping), found nothing (null)"],
+            "{text:?}"
+        );
+    }
+    let e = parse(
+        "",
+        &[
+            "robot=paper_arm",
+            "trajectory.goal=[1, 0.5, 0.2]",
+            "cases=[{ name: c, schedule: constant, gains: [0.1, 0.1, 0.1] }]",
+        ],
+    )
+    .unwrap();
+    assert_eq!((e.robot.as_str(), e.cases.len()), ("paper_arm", 1));
+}
+
+#[test]
 fn structural_mistakes_are_explained() {
     let m = messages("robot: paper_arm\n", &[]);
     assert!(
