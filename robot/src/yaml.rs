@@ -577,7 +577,8 @@ pub fn describe(node: &Node) -> String {
         NodeKind::Scalar(s) => match s.value {
             ScalarValue::Null => "nothing (null)".into(),
             ScalarValue::Bool(b) => format!("`{b}`"),
-            ScalarValue::Number(_) => format!("the number {}", short(&s.text)),
+            // as written, in backticks: `2.` or `0x1F` is not the end of a sentence
+            ScalarValue::Number(_) => format!("the number `{}`", short(&s.text)),
             ScalarValue::String => format!("the string \"{}\"", short(&s.text)),
         },
         NodeKind::Seq(items) if items.len() == 1 => "a list of 1 item".into(),

@@ -58,7 +58,7 @@ fn an_invalid_file_reports_every_problem_with_its_line() {
     );
     assert!(
         err.contains(&format!(
-            "{f}:2:9: trials: expected a whole number >= 0, found the number -1"
+            "{f}:2:9: trials: expected a whole number >= 0, found the number `-1`"
         )),
         "{err}"
     );

@@ -35,6 +35,24 @@ fn core_schema_numbers() {
 }
 
 #[test]
+fn a_number_is_described_as_written_in_backticks() {
+    for (text, described) in [
+        ("0.", "the number `0.`"),
+        ("-2.5", "the number `-2.5`"),
+        ("0x1F", "the number `0x1F`"),
+    ] {
+        let docs = parse_yaml(text).unwrap();
+        assert_eq!(describe(&docs[0]), described, "{text}");
+    }
+    // a message ending with the value does not end with a period
+    let e = crate::load::load_robot_str(" 0.", std::path::Path::new("r.yaml")).unwrap_err();
+    assert_eq!(
+        e.diagnostics()[0].message(),
+        "expected a robot (a mapping), found the number `0.`"
+    );
+}
+
+#[test]
 fn positions_are_one_based_and_point_at_values() {
     let docs = parse_yaml("a: 1\nb:\n  c: [1, 2]\n").unwrap();
     let NodeKind::Map(entries) = &docs[0].kind else {

@@ -1,4 +1,4 @@
-# expect: 2 name: expected a name (a string), found the number 42
+# expect: 2 name: expected a name (a string), found the number `42`
 name: 42
 gravity: [0.0, 0.0, -9.81]
 links:

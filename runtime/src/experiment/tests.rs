@@ -235,9 +235,8 @@ fn structural_mistakes_are_explained() {
         "{m:?}"
     );
     assert!(
-        m.iter()
-            .any(|x| x
-                .contains("integrator.substeps: expected a whole number >= 1, found the number 0")),
+        m.iter().any(|x| x
+            .contains("integrator.substeps: expected a whole number >= 1, found the number `0`")),
         "{m:?}"
     );
     assert!(
@@ -287,7 +286,7 @@ fn numbers_and_keys_follow_the_robot_files_yaml_rules() {
     let m = messages(PAPER, &["trials=1e3"]);
     assert_eq!(
         m,
-        ["--set trials=1e3: trials: expected a whole number >= 0, found the number 1e3"]
+        ["--set trials=1e3: trials: expected a whole number >= 0, found the number `1e3`"]
     );
     // duplicate keys are reported once per repetition, like in robot files
     let text = PAPER.replace("seed: 1", "seed: 1\nseed: 2");
@@ -427,6 +426,26 @@ fn case_names_fit_in_file_names() {
         m[0].ends_with(
             "cases.0.name: the case name has 300 characters, at most 64 (it names output files)"
         ),
+        "{m:?}"
+    );
+}
+
+#[test]
+fn a_number_in_a_message_is_quoted_as_written() {
+    let m = messages(
+        "robot: paper_arm\ntrials: -1\ntrajectory: { goal: 1 }\ncases: []\n",
+        &["seed=2."],
+    );
+    assert!(
+        m.contains(
+            &"exp.yaml:2:9: trials: expected a whole number >= 0, found the number `-1`"
+                .to_string()
+        ),
+        "{m:?}"
+    );
+    assert!(
+        m.iter()
+            .any(|x| x.ends_with("seed: expected a whole number >= 0, found the number `2.`")),
         "{m:?}"
     );
 }
