@@ -8,9 +8,12 @@
 //! 2. **optimise** (`expr`): hash-consing, constant folding, algebraic simplification, CSE;
 //! 3. **emit** (`emit`): expression graph → `syn::File` → prettyplease text.
 //!
-//! [`driver`] runs robot loading and these stages for the build script of `generated`.
+//! [`driver`] runs robot loading and these stages for the build script of `generated`;
+//! `fuzzing` (feature `fuzzing`) runs them for the fuzz target `robot_pipeline`.
 
 pub mod derive;
 pub mod driver;
 pub mod emit;
 pub mod expr;
+#[cfg(any(test, feature = "fuzzing"))]
+pub mod fuzzing;

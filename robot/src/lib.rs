@@ -9,9 +9,13 @@
 //! - [`input`]: reading an input file as text, with a size limit;
 //! - [`load`]: the loader API (text, file, directory); [`write`]: a robot back to YAML;
 //! - [`shapes`]: closed forms of link shapes (docs/method.md §1);
-//! - [`urdf`]: URDF import and export.
+//! - [`urdf`]: URDF import and export;
+//! - `fuzzing` (feature `fuzzing`): the bodies of the fuzz targets of `fuzz/` and their
+//!   replay.
 
 pub mod diagnostic;
+#[cfg(any(test, feature = "fuzzing"))]
+pub mod fuzzing;
 pub mod input;
 pub mod load;
 pub mod model;

@@ -7,10 +7,13 @@
 //! trial for a SIMD batch of candidate gains), [`pso`] (the particle swarm),
 //! [`experiment`] (experiment files), [`run`] (the trial loop of each case),
 //! [`output`] (result files and tables) and [`observer`] (hooks for progress
-//! bars and recorders, such as the `recording` crate's Rerun recorder).
+//! bars and recorders, such as the `recording` crate's Rerun recorder). With the
+//! `fuzzing` feature, `fuzzing` holds the body of the fuzz target `experiment`.
 
 pub mod control;
 pub mod experiment;
+#[cfg(any(test, feature = "fuzzing"))]
+pub mod fuzzing;
 pub mod integrator;
 pub mod interrupt;
 pub mod lanes;
