@@ -9,11 +9,19 @@ use robot::fuzzing::{check_diagnostic, check_file_position};
 use robot::load::load_robot_str;
 use robot::write::robot_to_yaml;
 
+/// The most joints of a robot the target derives and emits. The instrumented fuzz
+/// build is about a hundred times slower than a release build (sanitizer and coverage
+/// hooks on every allocation and comparison): an 8-joint robot takes about 3 s there
+/// (0.03 s in release), a 20-joint one about a minute (0.3 s). Up to the 6 joints of
+/// the largest shipped robot, an input stays near a second; larger robots are still
+/// loaded and written, and their derivation is tested by the crate's own tests.
+pub const MAX_DERIVED_JOINTS: usize = 6;
+
 /// Fuzz target `robot_pipeline`: robot YAML through the path of the build script
-/// (`driver::generate_dir`). A robot that loads survives the writer, and either its
-/// derivation is refused as overflowing or it is emitted as valid Rust without a
-/// `compile_error!`; a robot that does not load has well-formed diagnostics, each
-/// with a line and a column.
+/// (`driver::generate_dir`). A robot that loads survives the writer, and (up to
+/// [`MAX_DERIVED_JOINTS`] joints) either its derivation is refused as overflowing or
+/// it is emitted as valid Rust without a `compile_error!`; a robot that does not load
+/// has well-formed diagnostics, each with a line and a column.
 pub fn robot_pipeline(data: &[u8]) {
     let text = String::from_utf8_lossy(data);
     let source = "robots/fuzz_robot.yaml";
@@ -33,6 +41,9 @@ pub fn robot_pipeline(data: &[u8]) {
     match load_robot_str(&written, path) {
         Ok(again) => assert_eq!(again, robot, "written robot differs:\n{written}"),
         Err(e) => panic!("the written robot does not load: {e}\n{written}"),
+    }
+    if robot.dof() > MAX_DERIVED_JOINTS {
+        return;
     }
     if let Some(problem) = overflow_problem(&robot) {
         check_diagnostic(&problem);

@@ -14,6 +14,8 @@ use std::path::{Path, PathBuf};
 
 use crate::diagnostic::Diagnostic;
 use crate::load::load_robot_str;
+use crate::model::Robot;
+use crate::urdf::export::robot_to_urdf;
 use crate::urdf::{import_urdf_str, ImportOptions, UrdfError};
 
 /// Checks the style every message and help line promises: not empty, not starting
@@ -121,7 +123,8 @@ fn urdf_options(header: &[u8], text: &str) -> ImportOptions {
 
 /// Fuzz target `urdf_import`: three header bytes (see [`urdf_options`]), then URDF
 /// text. An import that succeeds writes a robot file that loads back into the same
-/// robot; one that fails has well-formed diagnostics.
+/// robot, and exports a URDF that imports again; one that fails has well-formed
+/// diagnostics.
 pub fn urdf_import(data: &[u8]) {
     let (header, body) = data.split_at(data.len().min(3));
     let text = String::from_utf8_lossy(body);
@@ -134,6 +137,7 @@ pub fn urdf_import(data: &[u8]) {
                 Ok(robot) => assert_eq!(robot, imported.robot, "written robot differs:\n{yaml}"),
                 Err(e) => panic!("the written robot file does not load: {e}\n{yaml}"),
             }
+            check_export(&imported.robot);
         }
         Err(UrdfError::Invalid { problems, .. }) => {
             assert!(!problems.is_empty(), "an invalid urdf without problems");
@@ -141,6 +145,24 @@ pub fn urdf_import(data: &[u8]) {
         }
         Err(e @ UrdfError::Read { .. }) => panic!("reading text cannot fail: {e}"),
     }
+}
+
+/// The robot exported to URDF (`rodilc export-urdf`) imports again, with the same
+/// name, links and joint kinds.
+fn check_export(robot: &Robot) {
+    let urdf = robot_to_urdf(robot);
+    let back = import_urdf_str(&urdf, Path::new("exported.urdf"), &ImportOptions::default())
+        .unwrap_or_else(|e| panic!("the exported urdf does not import: {e}\n{urdf}"))
+        .robot;
+    let outline = |r: &Robot| {
+        let links: Vec<_> = r
+            .links
+            .iter()
+            .map(|l| (l.name.clone(), l.joint.kind))
+            .collect();
+        (r.name.clone(), links)
+    };
+    assert_eq!(outline(&back), outline(robot), "exported:\n{urdf}");
 }
 
 #[cfg(test)]
