@@ -10,11 +10,10 @@
 //! - [`load`]: the loader API (text, file, directory); [`write`]: a robot back to YAML;
 //! - [`shapes`]: closed forms of link shapes (docs/method.md §1);
 //! - [`urdf`]: URDF import and export;
-//! - `fuzzing` (feature `fuzzing`): the bodies of the fuzz targets of `fuzz/` and their
-//!   replay.
+//! - [`fuzzing`]: the checks and the replay of the fuzz targets of `fuzz/` (and, with
+//!   the `fuzzing` feature, the body of `urdf_import`).
 
 pub mod diagnostic;
-#[cfg(any(test, feature = "fuzzing"))]
 pub mod fuzzing;
 pub mod input;
 pub mod load;
