@@ -143,10 +143,7 @@ pub fn import_urdf_str(
         invalid(vec![problem(
             None,
             "robot",
-            format!(
-                "urdf-rs cannot read the file: {}",
-                lowercase_first(&e.to_string())
-            ),
+            format!("urdf-rs cannot read the file: {}", quoted_urdf_rs_error(&e)),
         )])
     })?;
     if urdf.links.len() != doc.links.len() || urdf.joints.len() != doc.joints.len() {
@@ -223,12 +220,13 @@ fn loader_problem(
     problem(at, element, message)
 }
 
-fn lowercase_first(s: &str) -> String {
-    let mut chars = s.chars();
-    match chars.next() {
-        Some(c) => c.to_lowercase().chain(chars).collect(),
-        None => String::new(),
-    }
+/// An error of urdf-rs (or of the XML reader under it) verbatim, on one line, in
+/// backticks: it is the library's sentence, capitalised and often ending with a period
+/// or with the offending character (`Unexpected token inside opening tag: .`).
+fn quoted_urdf_rs_error(e: &urdf_rs::UrdfError) -> String {
+    let text = e.to_string();
+    let one_line: Vec<&str> = text.split_whitespace().collect();
+    format!("`{}`", one_line.join(" "))
 }
 
 const JOINT_TYPES: [&str; 7] = [
@@ -833,6 +831,20 @@ mod tests {
         for name in ["KukaIiwa-14", "a__b", "x--", "Type", "UR5e_"] {
             assert!(robot_name_problem(&registry_name(name)).is_none(), "{name}");
         }
+    }
+
+    #[test]
+    fn an_error_of_urdf_rs_is_quoted_so_that_no_message_ends_with_a_period() {
+        // quick-xml (the scanner) accepts this attribute list, the XML reader of
+        // urdf-rs stops at the `.` of `.ame`
+        let text = r#"<robot .ame="r"><link name="a"/></robot>"#;
+        let e = import_urdf_str(text, Path::new("r.urdf"), &ImportOptions::default()).unwrap_err();
+        let message = e.problems()[0].message();
+        assert!(
+            message.starts_with("urdf-rs cannot read the file: `") && message.ends_with('`'),
+            "{message}"
+        );
+        assert!(!message.contains('\n'), "{message}");
     }
 
     #[test]
