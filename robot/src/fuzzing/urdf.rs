@@ -13,8 +13,9 @@ use crate::urdf::{import_urdf_str, ImportOptions, UrdfError};
 /// base and the tip among the links the file declares (or a link it lacks).
 fn urdf_options(header: &[u8], text: &str) -> ImportOptions {
     let byte = |i: usize| header.get(i).copied().unwrap_or(0);
-    let links: Vec<String> = urdf_rs::read_from_string(text)
-        .map(|urdf| urdf.links.into_iter().map(|l| l.name).collect())
+    // the importer's own scanner: urdf-rs may panic on text the importer refuses first
+    let links: Vec<String> = crate::urdf::scan::scan(text)
+        .map(|doc| doc.links.into_iter().filter_map(|l| l.name).collect())
         .unwrap_or_default();
     let pick = |selector: u8| match links.len() {
         0 => "missing_link".to_string(),

@@ -9,7 +9,7 @@ mod error;
 pub mod export;
 mod geometry;
 pub mod import;
-mod scan;
+pub(crate) mod scan;
 
 pub use error::{position_of_offset, problem, UrdfError};
 pub use import::{import_urdf_file, import_urdf_str, ImportOptions, ImportedRobot};
