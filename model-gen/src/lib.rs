@@ -9,7 +9,8 @@
 //! 3. **emit** (`emit`): expression graph → `syn::File` → prettyplease text.
 //!
 //! [`driver`] runs robot loading and these stages for the build script of `generated`;
-//! [`evaluate`] (feature `cli`) evaluates a robot file's dynamics with no build.
+//! [`evaluate`] (feature `cli`) evaluates a robot file's dynamics with no build;
+//! `fuzzing` (feature `fuzzing`) runs them for the fuzz target `robot_pipeline`.
 
 pub mod derive;
 pub mod driver;
@@ -17,3 +18,5 @@ pub mod emit;
 #[cfg(feature = "cli")]
 pub mod evaluate;
 pub mod expr;
+#[cfg(any(test, feature = "fuzzing"))]
+pub mod fuzzing;

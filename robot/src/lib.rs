@@ -10,10 +10,13 @@
 //! - [`input`]: reading an input file as text, with a size limit;
 //! - [`load`]: the loader API (text, file, directory); [`write`](mod@write): a robot back to YAML;
 //! - [`shapes`]: closed forms of link shapes (docs/method.md §1);
-//! - [`urdf`]: URDF import and export.
+//! - [`urdf`]: URDF import and export;
+//! - [`fuzzing`]: the checks and the replay of the fuzz targets of `fuzz/` (and, with
+//!   the `fuzzing` feature, the body of `urdf_import`).
 
 pub mod canonical;
 pub mod diagnostic;
+pub mod fuzzing;
 pub mod input;
 pub mod load;
 pub mod model;

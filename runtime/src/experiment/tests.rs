@@ -173,6 +173,28 @@ cases:
 }
 
 #[test]
+fn an_empty_file_is_refused_at_its_start_and_overrides_can_fill_it() {
+    for text in ["", "# only a comment\n", "\u{feff}"] {
+        let m = messages(text, &[]);
+        assert_eq!(
+            m,
+            ["exp.yaml:1:1: expected an experiment (a mapping), found nothing (null)"],
+            "{text:?}"
+        );
+    }
+    let e = parse(
+        "",
+        &[
+            "robot=paper_arm",
+            "trajectory.goal=[1, 0.5, 0.2]",
+            "cases=[{ name: c, schedule: constant, gains: [0.1, 0.1, 0.1] }]",
+        ],
+    )
+    .unwrap();
+    assert_eq!((e.robot.as_str(), e.cases.len()), ("paper_arm", 1));
+}
+
+#[test]
 fn structural_mistakes_are_explained() {
     let m = messages("robot: paper_arm\n", &[]);
     assert!(
@@ -213,9 +235,8 @@ fn structural_mistakes_are_explained() {
         "{m:?}"
     );
     assert!(
-        m.iter()
-            .any(|x| x
-                .contains("integrator.substeps: expected a whole number >= 1, found the number 0")),
+        m.iter().any(|x| x
+            .contains("integrator.substeps: expected a whole number >= 1, found the number `0`")),
         "{m:?}"
     );
     assert!(
@@ -265,7 +286,7 @@ fn numbers_and_keys_follow_the_robot_files_yaml_rules() {
     let m = messages(PAPER, &["trials=1e3"]);
     assert_eq!(
         m,
-        ["--set trials=1e3: trials: expected a whole number >= 0, found the number 1e3"]
+        ["--set trials=1e3: trials: expected a whole number >= 0, found the number `1e3`"]
     );
     // duplicate keys are reported once per repetition, like in robot files
     let text = PAPER.replace("seed: 1", "seed: 1\nseed: 2");
@@ -405,6 +426,26 @@ fn case_names_fit_in_file_names() {
         m[0].ends_with(
             "cases.0.name: the case name has 300 characters, at most 64 (it names output files)"
         ),
+        "{m:?}"
+    );
+}
+
+#[test]
+fn a_number_in_a_message_is_quoted_as_written() {
+    let m = messages(
+        "robot: paper_arm\ntrials: -1\ntrajectory: { goal: 1 }\ncases: []\n",
+        &["seed=2."],
+    );
+    assert!(
+        m.contains(
+            &"exp.yaml:2:9: trials: expected a whole number >= 0, found the number `-1`"
+                .to_string()
+        ),
+        "{m:?}"
+    );
+    assert!(
+        m.iter()
+            .any(|x| x.ends_with("seed: expected a whole number >= 0, found the number `2.`")),
         "{m:?}"
     );
 }
