@@ -295,7 +295,7 @@ fn a_bad_study_is_refused_before_any_point_runs_naming_the_axis() {
         ),
         (
             "seeds: [1, 2.5]\n",
-            &["study.yaml:2:12: seeds: a seed is a whole number >= 0, found the number 2.5"],
+            &["study.yaml:2:12: seeds: a seed is a whole number >= 0, found the number `2.5`"],
         ),
     ];
     for (body, expected) in cases {
