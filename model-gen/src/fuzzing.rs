@@ -12,9 +12,10 @@ use robot::write::robot_to_yaml;
 /// The most joints of a robot the target derives and emits. The instrumented fuzz
 /// build is about a hundred times slower than a release build (sanitizer and coverage
 /// hooks on every allocation and comparison): an 8-joint robot takes about 3 s there
-/// (0.03 s in release), a 20-joint one about a minute (0.3 s). Up to the 6 joints of
-/// the largest shipped robot, an input stays near a second; larger robots are still
-/// loaded and written, and their derivation is tested by the crate's own tests.
+/// (0.03 s in release), a 20-joint one from 20 s to over a minute (0.3 s). Up to the
+/// 6 joints of the largest shipped robot an input takes at most about 2 s; larger
+/// robots are still loaded and written, and their derivation is tested by the
+/// crate's own tests.
 pub const MAX_DERIVED_JOINTS: usize = 6;
 
 /// Fuzz target `robot_pipeline`: robot YAML through the path of the build script
