@@ -490,6 +490,30 @@ pub fn is_core_integer(text: &str) -> bool {
     digits(text.strip_prefix(['-', '+']).unwrap_or(text), 10)
 }
 
+/// The whole number a node holds: a core-schema integer (`12`, `0x1F`, `0o17`), read
+/// exactly from its text.
+pub fn whole_number(node: &Node) -> Option<u64> {
+    let NodeKind::Scalar(Scalar {
+        text,
+        value: ScalarValue::Number(_),
+    }) = &node.kind
+    else {
+        return None;
+    };
+    let digits = text.strip_prefix('+').unwrap_or(text);
+    if let Some(hex) = digits.strip_prefix("0x") {
+        return u64::from_str_radix(hex, 16).ok();
+    }
+    if let Some(octal) = digits.strip_prefix("0o") {
+        return u64::from_str_radix(octal, 8).ok();
+    }
+    digits
+        .bytes()
+        .all(|b| b.is_ascii_digit())
+        .then(|| digits.parse::<u64>().ok())
+        .flatten()
+}
+
 /// Numbers of the YAML 1.2 core schema: decimal integers and floats (`1`, `-2.5`,
 /// `.5`, `1e-7`, `+3.`), `0x`/`0o` integers, `.inf`/`-.inf`/`.nan` in their three
 /// spellings. Anything else (`inf`, `1_000`, `1.2.3`) is not a number.

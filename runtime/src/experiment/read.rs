@@ -110,30 +110,6 @@ fn finite_number(node: &Node) -> Option<f64> {
     }
 }
 
-/// The whole number a node holds: a core-schema integer (`12`, `0x1F`, `0o17`), read
-/// exactly from its text.
-fn whole_number(node: &Node) -> Option<u64> {
-    let NodeKind::Scalar(Scalar {
-        text,
-        value: ScalarValue::Number(_),
-    }) = &node.kind
-    else {
-        return None;
-    };
-    let digits = text.strip_prefix('+').unwrap_or(text);
-    if let Some(hex) = digits.strip_prefix("0x") {
-        return u64::from_str_radix(hex, 16).ok();
-    }
-    if let Some(octal) = digits.strip_prefix("0o") {
-        return u64::from_str_radix(octal, 8).ok();
-    }
-    digits
-        .bytes()
-        .all(|b| b.is_ascii_digit())
-        .then(|| digits.parse::<u64>().ok())
-        .flatten()
-}
-
 impl<'s> Reader<'s> {
     fn error(&mut self, mark: Mark, field: &str, message: impl Into<String>) {
         self.diags.error(mark, field, message);
@@ -204,7 +180,7 @@ impl<'s> Reader<'s> {
             return Some(default);
         };
         let path = fields.path_of(key);
-        match whole_number(node) {
+        match robot::yaml::whole_number(node) {
             Some(v) if v >= min && v <= max => Some(v),
             Some(v) if v > max => {
                 let message = format!("{v} is above the limit {max} of this field");

@@ -155,7 +155,7 @@ fn study_fields(root: &Node, text: &str, path: &Path, diags: &mut Diagnostics) -
         .given("seeds")
         .map(|node| (node.pos, read_values(node, "seeds", true, diags)));
     let max_points = match fields.given("max_points") {
-        Some(node) => match whole(node) {
+        Some(node) => match robot::yaml::whole_number(node) {
             Some(n) if n >= 1 => n as usize,
             _ => {
                 diags.error_help(
@@ -327,7 +327,7 @@ fn read_values(node: &Node, path: &str, seeds: bool, diags: &mut Diagnostics) ->
     }
     if seeds {
         for item in seed_nodes(node) {
-            if whole(item).is_none() {
+            if robot::yaml::whole_number(item).is_none() {
                 diags.error_help(
                     item.mark(),
                     path,
@@ -375,7 +375,7 @@ fn read_range(node: &Node, path: &str, diags: &mut Diagnostics) -> Vec<StudyValu
             NodeKind::Scalar(Scalar {
                 value: ScalarValue::Number(x),
                 ..
-            }) if x.is_finite() => Some((*x, integer(node).is_some(), node.mark())),
+            }) if x.is_finite() => Some((*x, is_integer(node), node.mark())),
             _ => {
                 diags.error_help(
                     node.mark(),
@@ -459,23 +459,9 @@ fn range_value(from: f64, step: f64, i: usize, integers: bool) -> String {
     fmt_number(rounded)
 }
 
-/// A whole number `>= 0` a node holds, read exactly from its text.
-fn whole(node: &Node) -> Option<u64> {
-    integer(node).and_then(|i| u64::try_from(i).ok())
-}
-
-/// The integer a core-schema decimal integer node holds.
-fn integer(node: &Node) -> Option<i64> {
-    let NodeKind::Scalar(Scalar {
-        text,
-        value: ScalarValue::Number(_),
-    }) = &node.kind
-    else {
-        return None;
-    };
-    robot::yaml::is_core_integer(text)
-        .then(|| text.strip_prefix('+').unwrap_or(text).parse::<i64>().ok())
-        .flatten()
+/// Whether `node` is a number written as a core-schema integer (`3`, `-2`, `0x1F`).
+fn is_integer(node: &Node) -> bool {
+    matches!(&node.kind, NodeKind::Scalar(Scalar { text, value: ScalarValue::Number(_) }) if robot::yaml::is_core_integer(text))
 }
 
 /// `node` as YAML text that reads back as the same value (what a `--set` override
