@@ -78,6 +78,8 @@ fn case(name: &str, schedule: &str, trials: usize, samples: usize) -> CaseInfo {
         dt: 0.01,
         samples,
         error_bound: 0.008,
+        error_bounds: vec![0.008; 2],
+        joint_units: vec!["rad"; 2],
         gain_lower: if pso { vec![0.0, 0.0] } else { vec![] },
         gain_upper: if pso { vec![1.0, 0.5] } else { vec![] },
     }

@@ -95,9 +95,19 @@ fn study_overhead(c: &mut Criterion) {
                         let e =
                             Experiment::parse(&small, &source, "small", o, &registered_robots())
                                 .unwrap();
+                        let started = Instant::now();
                         let result = runtime::run::run_experiment(&e, &mut ()).unwrap();
                         let folder = dir.join("direct").join(i.to_string());
-                        runtime::output::write_results_to(&result, &folder).unwrap();
+                        // the facts `rodilc run` records (the clock read as it does)
+                        let facts = runtime::output::RunFacts {
+                            rodilc_version: env!("CARGO_PKG_VERSION").into(),
+                            git_revision: "unknown".into(),
+                            overrides: o.clone(),
+                            started: format!("{:.0}", jiff::Timestamp::now()),
+                            wall_time_s: started.elapsed().as_secs_f64(),
+                            threads: rayon::current_num_threads(),
+                        };
+                        runtime::output::write_results_to(&result, &folder, &facts).unwrap();
                     }
                 });
                 total += started.elapsed();

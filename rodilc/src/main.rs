@@ -7,7 +7,7 @@ use clap::{Args, Parser, Subcommand};
 use recording::RerunObserver;
 use runtime::experiment::{registered_robots, Experiment};
 use runtime::observer::Observer;
-use runtime::output::{case_table, write_results};
+use runtime::output::{case_table, write_results, RunFacts};
 use runtime::progress::ProgressObserver;
 use runtime::run::run_experiment;
 use serde_json::json;
@@ -53,6 +53,7 @@ macro_rules! errln {
     }};
 }
 
+mod compare;
 mod recording_args;
 mod study_cli;
 mod urdf_cli;
@@ -80,6 +81,8 @@ struct Cli {
 enum Command {
     /// Run an experiment file and write its results
     Run(RunArgs),
+    /// Print the cases of several runs side by side (their output folders)
+    Compare(compare::CompareArgs),
     /// Run a study: an experiment swept over seeds, robots, uncertainty, laws, ...
     /// (resumable; `plan`, `run-point` and `collect` run it beyond one machine)
     Study(study_cli::StudyArgs),
@@ -103,9 +106,13 @@ struct RunArgs {
     /// `--set pso.w_u=0.01 --set trials=80 --set cases.1.gains=[0.1,0.1,0.1]`
     #[arg(long = "set", value_name = "KEY=VALUE")]
     overrides: Vec<String>,
-    /// Write the results here instead of the file's `output` folder
+    /// Write the results here instead of the file's `output` folder (with `--set`,
+    /// by default a folder of its own: `<output>+<hash of the resolved experiment>`)
     #[arg(long, value_name = "DIR")]
     output: Option<PathBuf>,
+    /// Replace the results in the output folder even when they are another run's
+    #[arg(long)]
+    force: bool,
     /// Worker threads for the swarm's simulations (default: one per core);
     /// results are identical for any number
     #[arg(long, value_name = "N")]
@@ -172,6 +179,7 @@ fn dispatch(cli: Cli) -> Result<()> {
     match cli.command {
         None => run(default_run_args()),
         Some(Command::Run(args)) => run(args),
+        Some(Command::Compare(args)) => compare::compare(&args),
         Some(Command::Study(args)) => study_cli::study(args),
         Some(Command::Robots) => robots(),
         Some(Command::Dynamics(args)) => dynamics(&args),
@@ -195,6 +203,7 @@ fn default_run_args() -> RunArgs {
         file,
         overrides: Vec::new(),
         output: None,
+        force: false,
         threads: None,
         quiet: false,
         no_table: false,
@@ -264,8 +273,19 @@ fn load_experiment(args: &RunArgs) -> Result<Experiment> {
     if let Some(message) = limits.error_message(&experiment.robot) {
         bail!("{}: {message}", args.file.display());
     }
+    let sets_output = args.overrides.iter().any(|o| {
+        o.split_once('=')
+            .is_some_and(|(key, _)| key.trim() == "output")
+    });
     if let Some(output) = &args.output {
         experiment.output.clone_from(output);
+    } else if !args.overrides.is_empty() && !sets_output {
+        // a variant of the file's experiment: its own folder beside the file's
+        experiment.output = experiment.overridden_output();
+        outln!(
+            "results go to {}: with `--set` a run gets a folder of its own, named by its resolved experiment's hash",
+            experiment.output.display()
+        );
     }
     if let Some(threads) = args.threads {
         configure_threads(threads)?;
@@ -293,12 +313,18 @@ fn run(args: RunArgs) -> Result<()> {
     let experiment = load_experiment(&args)?;
     // the output folder is created, checked writable and held before any work
     let _lock = runtime::output::lock_output(&experiment.output).map_err(anyhow::Error::msg)?;
+    if !args.force {
+        runtime::output::check_results_are_ours(&experiment.output, &experiment)
+            .map_err(anyhow::Error::msg)?;
+    }
     let mut observers = build_observers(&args, &experiment)?;
     // Ctrl-C: finish the current trial, keep what was done, exit with status 130.
     runtime::interrupt::install_handler().map_err(anyhow::Error::msg)?;
+    let started_at = start_time();
     let started = Instant::now();
     let result = run_experiment(&experiment, &mut observers)?;
     let elapsed = started.elapsed();
+    let facts = run_facts(&args.overrides, started_at, elapsed);
     let (progress, recorder) = observers;
     drop(progress);
     // The recording ended with the run: complete and in place, or, when its file
@@ -310,7 +336,7 @@ fn run(args: RunArgs) -> Result<()> {
         .and_then(|summary| summary.rrd.clone());
     let recording_failure = outcome.and_then(recording_args::failure);
     // The result files first: the printed report may go to a closed or full stdout.
-    let files = write_results(&result).map_err(|e| {
+    let files = write_results(&result, &facts).map_err(|e| {
         if let Some(failure) = &recording_failure {
             errln!("error: {}", failure.message(false));
         }
@@ -344,6 +370,33 @@ fn run(args: RunArgs) -> Result<()> {
     Ok(())
 }
 
+/// The version of rodilc.
+pub(crate) const VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// The git commit rodilc was built from, `unknown` outside a git checkout (build.rs).
+pub(crate) const GIT_REVISION: &str = env!("RODILC_GIT_REVISION");
+
+/// Now, UTC, in RFC 3339 to the second (`2026-12-16T20:01:08Z`).
+pub(crate) fn start_time() -> String {
+    format!("{:.0}", jiff::Timestamp::now())
+}
+
+/// The facts of a run that `summary.json` records beside its results.
+pub(crate) fn run_facts(
+    overrides: &[String],
+    started: String,
+    elapsed: std::time::Duration,
+) -> RunFacts {
+    RunFacts {
+        rodilc_version: VERSION.to_string(),
+        git_revision: GIT_REVISION.to_string(),
+        overrides: overrides.to_vec(),
+        started,
+        wall_time_s: elapsed.as_secs_f64(),
+        threads: rayon::current_num_threads(),
+    }
+}
+
 /// The printed report of a run: the tables, each case's outcome, the files written.
 fn report(
     experiment: &Experiment,
@@ -358,18 +411,14 @@ fn report(
             outln!("{}", case_table(case));
         }
     }
+    let bounds = experiment.bounds_text();
     for case in &result.cases {
         match case.first_converged_trial {
             Some(k) => outln!(
-                "{}: every joint below {} rad from trial {k} on",
-                case.info.name,
-                experiment.error_bound
+                "{}: every joint below {bounds} from trial {k} on",
+                case.info.name
             ),
-            None => outln!(
-                "{}: never stays below {} rad",
-                case.info.name,
-                experiment.error_bound
-            ),
+            None => outln!("{}: never stays below {bounds}", case.info.name),
         }
     }
     outln!(

@@ -519,12 +519,15 @@ fn execute(point: &PlannedPoint, text: &str, folder: &Path, rrd: bool) -> Result
     } else {
         None
     };
+    let started_at = crate::start_time();
+    let started = Instant::now();
     let result = runtime::run::run_experiment(&experiment, &mut recorder)?;
     if result.interrupted {
         return Ok(false);
     }
     let failure = recorder.and_then(|r| crate::recording_args::failure(r.0.finish()));
-    runtime::output::write_results_to(&result, folder).map_err(|e| {
+    let facts = crate::run_facts(&point.overrides, started_at, started.elapsed());
+    runtime::output::write_results_to(&result, folder, &facts).map_err(|e| {
         anyhow::anyhow!(
             "cannot write the results to {}: {}",
             folder.display(),

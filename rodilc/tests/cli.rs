@@ -385,12 +385,24 @@ fn a_killed_run_leaves_the_previous_or_the_new_results() {
             "--no-rrd",
             "--output",
             dir.to_str().unwrap(),
+            // the target holds the seed-1 run's results: the seed-2 run replaces them
+            "--force",
         ])
     };
+    // summary.json without its `run` block: the start and wall time of each run differ
     let contents = |dir: &std::path::Path| -> Vec<Vec<u8>> {
         files
             .iter()
-            .map(|f| std::fs::read(dir.join(f)).unwrap_or_default())
+            .map(|f| {
+                let bytes = std::fs::read(dir.join(f)).unwrap_or_default();
+                match String::from_utf8(bytes.clone())
+                    .ok()
+                    .and_then(|t| common::cli::without_timing(&t))
+                {
+                    Some(summary) if *f == "summary.json" => summary.into_bytes(),
+                    _ => bytes,
+                }
+            })
             .collect()
     };
     let old_dir = common::cli::scratch("rodilc-kill", "old");
@@ -542,7 +554,7 @@ fn the_table_marks_trials_below_the_bound_and_explains_the_mark() {
     assert!(marked[0].trim_start().starts_with("10 "), "{stdout}");
     let legend = pso
         .iter()
-        .position(|l| *l == "* every joint below 0.008 in that trial");
+        .position(|l| *l == "* every joint below 0.008 rad in that trial");
     let last_row = pso.iter().position(|l| l.trim_start().starts_with("11 "));
     assert_eq!(legend, last_row.map(|i| i + 1), "{stdout}");
     std::fs::remove_dir_all(dir).unwrap();

@@ -9,13 +9,13 @@
 
 mod common;
 
-use common::cli::{rodilc_command, text};
+use common::cli::{rodilc_command, text, without_timing};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 /// A short run of the paper's experiment: a recording of a few MB, result files
 /// of a few hundred kB.
-const SHORT: [&str; 14] = [
+const SHORT: [&str; 15] = [
     "run",
     "experiments/paper.yaml",
     "--quiet",
@@ -30,6 +30,8 @@ const SHORT: [&str; 14] = [
     "duration=1.0",
     "--output",
     "OUTPUT",
+    // the earlier run's folder holds another run's results: replaced on purpose
+    "--force",
 ];
 
 const RESULT_FILES: [&str; 5] = [
@@ -160,10 +162,20 @@ fn assert_failed_with_complete_results(out: &Output, disk: &Path, after: &Path, 
     let summary = std::fs::read_to_string(after.join("out/summary.json")).unwrap();
     let json: serde_json::Value = serde_json::from_str(&summary).unwrap();
     assert_eq!(json["cases"].as_array().map(Vec::len), Some(2), "{summary}");
+    // summary.json compared without its `run` block: the runs' start and wall times differ
+    let contents = |path: &Path| {
+        let bytes = std::fs::read(path).unwrap();
+        match String::from_utf8(bytes.clone())
+            .ok()
+            .and_then(|t| without_timing(&t))
+        {
+            Some(summary) => summary.into_bytes(),
+            None => bytes,
+        }
+    };
     for file in RESULT_FILES {
         assert!(
-            std::fs::read(after.join("out").join(file)).unwrap()
-                == std::fs::read(reference.join(file)).unwrap(),
+            contents(&after.join("out").join(file)) == contents(&reference.join(file)),
             "{file} differs from the complete run's"
         );
     }

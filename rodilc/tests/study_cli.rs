@@ -5,7 +5,7 @@
 mod common;
 
 use common::cli::{rodilc, rodilc_command, scratch, text};
-use common::study::{results_without_time, run_ok, s, study_file, SWEEP};
+use common::study::{results_without_time, run_ok, s, study_file, summary_without_timing, SWEEP};
 
 #[test]
 fn a_point_is_bit_identical_to_rodilc_run_with_the_same_overrides() {
@@ -39,8 +39,13 @@ fn a_point_is_bit_identical_to_rodilc_run_with_the_same_overrides() {
     let args: Vec<&str> = args.iter().map(String::as_str).collect();
     run_ok(&args);
     let point_dir = out.join("points").join(point["hash"].as_str().unwrap());
+    // summary.json: the same bytes but for when, how long and on how many threads it ran
+    assert_eq!(
+        summary_without_timing(&point_dir),
+        summary_without_timing(&run_dir),
+        "summary.json differs between the study's point and rodilc run"
+    );
     for file in [
-        "summary.json",
         "metrics.csv",
         "pso_final_trial.csv",
         "constant_final_trial.csv",

@@ -99,8 +99,10 @@ fn check_accepted(e: &Experiment) {
             assert!(gains.iter().all(|x| x.is_finite()), "{gains:?}");
         }
     }
-    let scalars = [e.duration, e.dt, e.error_bound, e.divergence.max_position];
+    let scalars = [e.duration, e.dt, e.divergence.max_position];
     assert!(scalars.iter().all(|x| x.is_finite()), "{scalars:?}");
+    assert_eq!(e.error_bound.len(), n, "error_bound");
+    assert!(e.error_bound.iter().all(|x| x.is_finite() && *x > 0.0));
     assert!(e.duration > 0.0 && e.dt > 0.0);
     for p in experiment_trajectory(e) {
         let (q, qd, qdd) = p.evaluate(e.duration);

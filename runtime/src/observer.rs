@@ -18,7 +18,13 @@ pub struct CaseInfo {
     pub trials: usize,
     pub dt: f64,
     pub samples: usize,
+    /// The largest of [`CaseInfo::error_bounds`]: one line drawn over the errors of
+    /// every joint.
     pub error_bound: f64,
+    /// The convergence bound of each joint, in its unit ([`CaseInfo::joint_units`]).
+    pub error_bounds: Vec<f64>,
+    /// The unit of each joint's position and error: `rad` or `m`.
+    pub joint_units: Vec<&'static str>,
     /// PSO box bounds per joint (empty for constant gains).
     pub gain_lower: Vec<f64>,
     pub gain_upper: Vec<f64>,

@@ -1,5 +1,7 @@
 //! Result files and the printed report (docs/method.md §5: the figures the paper shows
-//! must be derivable from them): `summary.json` (per case: `name`, `schedule`,
+//! must be derivable from them): `summary.json` (the run's provenance: the resolved
+//! experiment, the overrides, the robot file's SHA-256, rodilc's version and commit,
+//! and its timing; per case: `name`, `schedule`,
 //! `trials` with `trial`, `max_abs_error`, `rms_error`, `gains`, `cost`,
 //! `diverged`, and `first_converged_trial`), `metrics.csv` (the same per-trial
 //! metrics, one row per case and trial), `<case>_final_trial.csv` (the last
@@ -24,25 +26,103 @@ struct CaseSummary<'a> {
     first_converged_trial: Option<usize>,
 }
 
+/// What a run's results cannot tell by themselves: what ran them and how. The
+/// caller knows them (the command line: its version, the clock, the threads).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunFacts {
+    /// The version of rodilc that ran it.
+    pub rodilc_version: String,
+    /// The git commit rodilc was built from (`unknown` when not built in a git checkout).
+    pub git_revision: String,
+    /// The `--set` overrides, as given and in order (already applied to the experiment).
+    pub overrides: Vec<String>,
+    /// When the run started: UTC, RFC 3339 (`2026-12-16T20:01:08Z`).
+    pub started: String,
+    /// Wall time of the run, in seconds.
+    pub wall_time_s: f64,
+    /// Worker threads of the swarm's simulations (the results do not depend on it).
+    pub threads: usize,
+}
+
+/// Where the results come from: the same for two runs of the same resolved
+/// experiment with the same rodilc and robot file.
+#[derive(Serialize)]
+struct Provenance<'a> {
+    experiment_file: &'a str,
+    overrides: &'a [String],
+    /// The experiment with every field resolved (defaults and overrides applied):
+    /// itself an experiment file.
+    resolved_experiment: serde_json::Value,
+    /// The run's identity (see [`check_results_are_ours`]).
+    resolved_experiment_sha256: String,
+    robot_file: &'a str,
+    /// SHA-256 of the robot file's text that the robot's code was generated from.
+    robot_file_sha256: String,
+    rodilc_version: &'a str,
+    git_revision: &'a str,
+}
+
+/// The only part of `summary.json` that differs between two runs of the same
+/// experiment: when and how long it ran, on how many threads.
+#[derive(Serialize)]
+struct Timing<'a> {
+    started: &'a str,
+    wall_time_s: f64,
+    threads: usize,
+}
+
 #[derive(Serialize)]
 struct Summary<'a> {
     experiment: &'a str,
     source: &'a str,
     robot: &'a str,
     seed: u64,
-    error_bound: f64,
+    /// Per joint, in `joint_units`.
+    error_bound: &'a [f64],
+    joint_units: &'a [&'static str],
+    provenance: Provenance<'a>,
+    run: Timing<'a>,
     cases: Vec<CaseSummary<'a>>,
 }
 
+/// The key of `summary.json`'s volatile part (start time, wall time, threads).
+pub const SUMMARY_TIMING_KEY: &str = "run";
+
+/// SHA-256 (hex) of `text`.
+fn sha256_hex(text: &str) -> String {
+    use sha2::Digest;
+    sha2::Sha256::digest(text.as_bytes())
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
 /// `summary.json` as text.
-pub fn summary_json(result: &ExperimentResult) -> String {
+pub fn summary_json(result: &ExperimentResult, facts: &RunFacts) -> String {
     let e = &result.experiment;
+    let robot = generated::ROBOTS.iter().find(|r| r.name == e.robot);
     let summary = Summary {
         experiment: &e.name,
         source: &e.source,
         robot: &e.robot,
         seed: e.seed,
-        error_bound: e.error_bound,
+        error_bound: &e.error_bound,
+        joint_units: &e.joint_units,
+        provenance: Provenance {
+            experiment_file: &e.source,
+            overrides: &facts.overrides,
+            resolved_experiment: e.resolved(),
+            resolved_experiment_sha256: e.resolved_sha256(),
+            robot_file: robot.map_or("unknown", |r| r.source),
+            robot_file_sha256: robot.map_or_else(|| "unknown".into(), |r| sha256_hex(r.yaml)),
+            rodilc_version: &facts.rodilc_version,
+            git_revision: &facts.git_revision,
+        },
+        run: Timing {
+            started: &facts.started,
+            wall_time_s: facts.wall_time_s,
+            threads: facts.threads,
+        },
         cases: result
             .cases
             .iter()
@@ -126,8 +206,8 @@ pub fn swarm_history_csv(case: &CaseResult) -> String {
 
 /// Writes every result file into the experiment's output folder and returns
 /// the paths written.
-pub fn write_results(result: &ExperimentResult) -> std::io::Result<Vec<PathBuf>> {
-    write_results_to(result, &result.experiment.output)
+pub fn write_results(result: &ExperimentResult, facts: &RunFacts) -> std::io::Result<Vec<PathBuf>> {
+    write_results_to(result, &result.experiment.output, facts)
 }
 
 /// Writes the result files into `folder` as one set, replacing the previous run's.
@@ -145,7 +225,11 @@ pub fn write_results(result: &ExperimentResult) -> std::io::Result<Vec<PathBuf>>
 /// last: every file is always whole, and a new `summary.json` means its whole set is
 /// in place, but a kill between the renames can leave new CSVs beside the previous
 /// summary.
-pub fn write_results_to(result: &ExperimentResult, folder: &Path) -> std::io::Result<Vec<PathBuf>> {
+pub fn write_results_to(
+    result: &ExperimentResult,
+    folder: &Path,
+    facts: &RunFacts,
+) -> std::io::Result<Vec<PathBuf>> {
     std::fs::create_dir_all(folder)?;
     let mut files = vec![("metrics.csv".to_string(), metrics_csv(result))];
     for case in &result.cases {
@@ -156,7 +240,7 @@ pub fn write_results_to(result: &ExperimentResult, folder: &Path) -> std::io::Re
             files.push((name, swarm_history_csv(case)));
         }
     }
-    files.push(("summary.json".to_string(), summary_json(result)));
+    files.push(("summary.json".to_string(), summary_json(result, facts)));
     if !swap_in(folder, &files)? {
         rename_each(folder, &files)?;
     }
@@ -280,6 +364,61 @@ fn remove_stale_case_files(folder: &Path, files: &[PathBuf]) -> std::io::Result<
     Ok(())
 }
 
+/// Refuses to write this run's results into `folder` when it holds another run's:
+/// `Ok` when it has no `summary.json`, or one whose `resolved_experiment_sha256` is
+/// `experiment`'s (a rerun replaces its own results); otherwise the message (with
+/// its `help:` line) that names the run the folder holds.
+pub fn check_results_are_ours(
+    folder: &Path,
+    experiment: &crate::experiment::Experiment,
+) -> Result<(), String> {
+    let path = folder.join("summary.json");
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        return Ok(());
+    };
+    let help = "give another `--output`, remove the folder, or add `--force` to replace them";
+    let summary: Option<serde_json::Value> = serde_json::from_str(&text).ok();
+    let provenance = summary.as_ref().and_then(|s| s.get("provenance"));
+    let held = provenance
+        .and_then(|p| p.get("resolved_experiment_sha256"))
+        .and_then(|h| h.as_str());
+    let Some(held) = held else {
+        return Err(format!(
+            "{} holds results whose experiment is not recorded (a summary.json of an older rodilc, or not a run's); this run would replace them\n  help: {help}",
+            folder.display()
+        ));
+    };
+    if held == experiment.resolved_sha256() {
+        return Ok(());
+    }
+    let text_of = |key: &str| provenance.and_then(|p| p.get(key)).and_then(|v| v.as_str());
+    let name = summary
+        .as_ref()
+        .and_then(|s| s.get("experiment"))
+        .and_then(|v| v.as_str())
+        .unwrap_or("?");
+    let overrides: Vec<String> = provenance
+        .and_then(|p| p.get("overrides"))
+        .and_then(|o| o.as_array())
+        .map(|o| {
+            o.iter()
+                .filter_map(|v| v.as_str())
+                .map(|v| format!("--set {v}"))
+                .collect()
+        })
+        .unwrap_or_default();
+    let with = if overrides.is_empty() {
+        String::new()
+    } else {
+        format!(" with {}", overrides.join(" "))
+    };
+    Err(format!(
+        "{} holds the results of another run (`{name}` from {}{with}); this run would replace them\n  help: {help}",
+        folder.display(),
+        text_of("experiment_file").unwrap_or("?"),
+    ))
+}
+
 /// Name of the lock file a run holds in its output folder.
 pub const LOCK_FILE: &str = ".rodilc.lock";
 
@@ -323,15 +462,18 @@ pub fn lock_output(folder: &Path) -> Result<OutputLock, String> {
 /// The per-trial table of one case and its first converged trial, for the terminal.
 pub fn case_table(case: &CaseResult) -> String {
     let dof = case.info.dof;
+    let bounds =
+        crate::experiment::describe_bounds(&case.info.error_bounds, &case.info.joint_units);
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "case `{}` ({} gains), robot {}, error bound {}",
-        case.info.name, case.info.schedule, case.info.robot, case.info.error_bound
+        "case `{}` ({} gains), robot {}, error bound {bounds}",
+        case.info.name, case.info.schedule, case.info.robot
     );
     let _ = write!(out, "trial");
     for i in 1..=dof {
-        let _ = write!(out, "  {:>10}", format!("max|e{i}|"));
+        let unit = case.info.joint_units.get(i - 1).copied().unwrap_or("rad");
+        let _ = write!(out, "  {:>12}", format!("max|e{i}| {unit}"));
     }
     for i in 1..=dof {
         let _ = write!(out, "  {:>8}", format!("M{i}"));
@@ -341,7 +483,7 @@ pub fn case_table(case: &CaseResult) -> String {
     for t in &case.trials {
         let _ = write!(out, "{:>5}", t.trial);
         for e in &t.max_abs_error {
-            let _ = write!(out, "  {e:>10.6}");
+            let _ = write!(out, "  {e:>12.6}");
         }
         for g in &t.gains {
             let _ = write!(out, "  {g:>8.5}");
@@ -349,32 +491,27 @@ pub fn case_table(case: &CaseResult) -> String {
         let _ = write!(out, "  {:>11.5e}", t.cost);
         if t.diverged {
             out.push_str("  diverged");
-        } else if t.max_abs_error.iter().all(|&e| e < case.info.error_bound) {
+        } else if crate::run::below_bounds(t, &case.info.error_bounds) {
             out.push_str("  *");
             marked = true;
         }
         out.push('\n');
     }
     if marked {
-        let _ = writeln!(
-            out,
-            "* every joint below {} in that trial",
-            case.info.error_bound
-        );
+        let _ = writeln!(out, "* every joint below {bounds} in that trial");
     }
     match case.first_converged_trial {
         Some(k) => {
             let _ = writeln!(
                 out,
-                "first trial from which every joint stays below {}: {k}",
-                case.info.error_bound
+                "first trial from which every joint stays below {bounds}: {k}"
             );
         }
         None => {
             let _ = writeln!(
                 out,
-                "no trial from which every joint stays below {} within {} trials",
-                case.info.error_bound, case.info.trials
+                "no trial from which every joint stays below {bounds} within {} trials",
+                case.info.trials
             );
         }
     }

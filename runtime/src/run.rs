@@ -92,10 +92,21 @@ pub enum RunError {
     Swarm { file: String, error: SwarmError },
 }
 
+/// Whether every joint's maximum absolute error in `trial` is below its bound
+/// (`bounds[i]` for joint `i`).
+pub fn below_bounds(trial: &TrialRecord, bounds: &[f64]) -> bool {
+    trial
+        .max_abs_error
+        .iter()
+        .zip(bounds)
+        .all(|(&e, &bound)| e < bound)
+}
+
 /// The first trial from which every later trial (itself included) has every
-/// joint's maximum absolute error below `bound` and did not diverge.
-pub fn first_converged_trial(trials: &[TrialRecord], bound: f64) -> Option<usize> {
-    let ok = |t: &TrialRecord| !t.diverged && t.max_abs_error.iter().all(|&e| e < bound);
+/// joint's maximum absolute error below its bound (`bounds[i]` for joint `i`) and
+/// did not diverge.
+pub fn first_converged_trial(trials: &[TrialRecord], bounds: &[f64]) -> Option<usize> {
+    let ok = |t: &TrialRecord| !t.diverged && below_bounds(t, bounds);
     let failing_after = trials.iter().rposition(|t| !ok(t));
     match failing_after {
         None => trials.first().map(|t| t.trial),
@@ -198,7 +209,13 @@ pub fn run_experiment_on<R: RobotModel<N>, const N: usize>(
             trials: experiment.trials,
             dt: experiment.dt,
             samples: experiment.intervals + 1,
-            error_bound: experiment.error_bound,
+            error_bound: experiment
+                .error_bound
+                .iter()
+                .copied()
+                .fold(f64::NEG_INFINITY, f64::max),
+            error_bounds: experiment.error_bound.clone(),
+            joint_units: experiment.joint_units.clone(),
             gain_lower: lower,
             gain_upper: upper,
         };
@@ -256,7 +273,7 @@ impl<R: RobotModel<N>, const N: usize> CaseRunner<'_, R, N> {
             };
             self.record_trial(trial, gains, observer);
         }
-        let first = first_converged_trial(&self.records, self.experiment.error_bound);
+        let first = first_converged_trial(&self.records, &self.experiment.error_bound);
         if !crate::interrupt::requested() {
             observer.case_finished(&self.info, first);
         }

@@ -5,7 +5,7 @@ mod common;
 use common::two_link::TwoLinkArm;
 use runtime::experiment::{AvailableRobot, Experiment};
 use runtime::observer::{CaseInfo, Observer, SwarmSnapshot, TrialRecord, TrialSeries};
-use runtime::output::{case_table, metrics_csv, summary_json, write_results_to};
+use runtime::output::{case_table, metrics_csv, summary_json, write_results_to, RunFacts};
 use runtime::run::{first_converged_trial, run_experiment_on, ExperimentResult};
 
 const EXPERIMENT: &str = "
@@ -26,9 +26,22 @@ fn experiment(overrides: &[&str]) -> Experiment {
     let robots = [AvailableRobot {
         name: "two_link_test_double",
         dof: 2,
+        joints: &[],
     }];
     let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     Experiment::parse(EXPERIMENT, "test.yaml", "test", &overrides, &robots).unwrap()
+}
+
+/// The facts of a run as the command line gives them (fixed here).
+fn facts() -> RunFacts {
+    RunFacts {
+        rodilc_version: "0.1.0".into(),
+        git_revision: "unknown".into(),
+        overrides: Vec::new(),
+        started: "2026-12-16T20:01:08Z".into(),
+        wall_time_s: 1.5,
+        threads: 2,
+    }
 }
 
 #[derive(Default)]
@@ -134,7 +147,7 @@ fn results_are_bit_identical_across_thread_counts_and_runs() {
         assert_eq!(a.final_series, b.final_series);
         assert_eq!(b.trials, c.trials);
     }
-    assert_eq!(summary_json(&one), summary_json(&two));
+    assert_eq!(summary_json(&one, &facts()), summary_json(&two, &facts()));
     let (other_seed, _) = run_with_threads(2, &experiment(&["seed=8"]));
     assert_ne!(
         other_seed.cases[0].trials, one.cases[0].trials,
@@ -183,12 +196,18 @@ fn first_converged_trial_needs_every_later_trial_below_the_bound() {
         record(3, [0.005, 0.007], false),
         record(4, [0.001, 0.0079], false),
     ];
-    assert_eq!(first_converged_trial(&trials, 0.008), Some(3));
-    assert_eq!(first_converged_trial(&trials[..3], 0.008), None);
+    let bound = [0.008; 2];
+    assert_eq!(first_converged_trial(&trials, &bound), Some(3));
+    assert_eq!(first_converged_trial(&trials[..3], &bound), None);
     let mut diverged = trials.clone();
     diverged[4].diverged = true;
-    assert_eq!(first_converged_trial(&diverged, 0.008), None);
-    assert_eq!(first_converged_trial(&trials, 1.0), Some(0));
+    assert_eq!(first_converged_trial(&diverged, &bound), None);
+    assert_eq!(first_converged_trial(&trials, &[1.0; 2]), Some(0));
+    // each joint against its own bound: joint 2's 0.009 at trial 2 passes a 0.01
+    // bound; joint 1's 0.005 of trials 1 to 3 fails a 0.004 one, only trial 4 passes
+    assert_eq!(first_converged_trial(&trials, &[0.008, 0.01]), Some(1));
+    assert_eq!(first_converged_trial(&trials, &[0.004, 1.0]), Some(4));
+    assert_eq!(first_converged_trial(&trials, &[0.006, 0.008]), Some(3));
 }
 
 #[test]
@@ -196,7 +215,7 @@ fn result_files_hold_the_records() {
     let e = experiment(&[]);
     let (result, _) = run_with_threads(2, &e);
     let folder = std::env::temp_dir().join(format!("rodilc-runner-test-{}", std::process::id()));
-    let files = write_results_to(&result, &folder).unwrap();
+    let files = write_results_to(&result, &folder, &facts()).unwrap();
     let names: Vec<String> = files
         .iter()
         .map(|f| f.file_name().unwrap().to_string_lossy().into_owned())
@@ -305,7 +324,7 @@ fn result_files_hold_the_records() {
             .lines()
             .nth(1)
             .unwrap()
-            .starts_with("trial     max|e1|     max|e2|"),
+            .starts_with("trial   max|e1| rad   max|e2| rad"),
         "{table}"
     );
     assert_eq!(table.lines().count(), 2 + 5 + 1);
@@ -316,6 +335,7 @@ fn wrong_robot_dof_is_an_error_not_a_panic() {
     let robots = [AvailableRobot {
         name: "two_link_test_double",
         dof: 3,
+        joints: &[],
     }];
     let text = EXPERIMENT
         .replace("[1.15, 1.3]", "1.15")
@@ -337,11 +357,11 @@ fn result_files_are_replaced_as_one_set() {
     let folder = std::env::temp_dir().join(format!("rodilc-runner-set-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&folder);
     let (first, _) = run_with_threads(1, &experiment(&["trials=1"]));
-    write_results_to(&first, &folder).unwrap();
+    write_results_to(&first, &folder, &facts()).unwrap();
     assert!(folder.join("fixed_final_trial.csv").exists());
     let renamed = experiment(&["trials=1", "cases.1.name=steady"]);
     let (second, _) = run_with_threads(1, &renamed);
-    write_results_to(&second, &folder).unwrap();
+    write_results_to(&second, &folder, &facts()).unwrap();
     let mut names: Vec<String> = std::fs::read_dir(&folder)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
@@ -359,7 +379,7 @@ fn result_files_are_replaced_as_one_set() {
     );
     assert_eq!(
         std::fs::read_to_string(folder.join("summary.json")).unwrap(),
-        summary_json(&second)
+        summary_json(&second, &facts())
     );
     std::fs::remove_dir_all(&folder).unwrap();
 }

@@ -29,3 +29,16 @@ pub fn scratch(prefix: &str, name: &str) -> PathBuf {
     std::fs::create_dir_all(&dir).unwrap();
     dir
 }
+
+/// The text of a run's `summary.json` without its `run` block (start time, wall
+/// time, threads: the one part that differs between two runs of the same
+/// experiment); `None` when it has none.
+pub fn without_timing(summary: &str) -> Option<String> {
+    let start = summary.find("\n  \"run\": {\n")?;
+    let end = start + summary[start..].find("\n  },")?;
+    Some(format!(
+        "{}{}",
+        &summary[..start],
+        &summary[end + "\n  },".len()..]
+    ))
+}

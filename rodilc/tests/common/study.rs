@@ -53,6 +53,14 @@ pub fn results_without_time(dir: &Path) -> String {
         .join("\n")
 }
 
+/// A run's `summary.json` without its `run` block (start time, wall time, threads:
+/// the one part that differs between two runs of the same experiment); panics when
+/// it has none.
+pub fn summary_without_timing(dir: &Path) -> String {
+    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    super::cli::without_timing(&text).expect("a `run` block")
+}
+
 pub fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }

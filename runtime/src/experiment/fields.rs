@@ -34,7 +34,7 @@ pub(super) const TOP_FIELDS: &[FieldSpec] = &[
     ),
     field(
         "error_bound",
-        "the convergence bound on max |e_i|, in rad (or m)",
+        "the convergence bound on each joint's max |e_i| in its unit (rad or m), one or one per joint",
     ),
     field(
         "divergence",
@@ -118,8 +118,14 @@ pub(super) const PSO_FIELDS: &[FieldSpec] = &[
     field("c1", "the cognitive coefficient"),
     field("c2", "the social coefficient"),
     field("topology", "`gbest` or `lbest`"),
-    field("lower", "the lower bound of each learning gain"),
-    field("upper", "the upper bound of each learning gain"),
+    field(
+        "lower",
+        "the lower bound of each learning gain, one or one per joint (default 0)",
+    ),
+    field(
+        "upper",
+        "the upper bound of each learning gain, one or one per joint (default 1)",
+    ),
     field("w_u", "the weight of the input change in the cost"),
     field("w_e", "the weight of the error in the cost"),
     field("w_max", "the weight of the max-norm error in the cost"),
@@ -129,3 +135,35 @@ pub(super) const CASE_FIELDS: &[FieldSpec] = &[
     field("schedule", "`pso` or `constant`"),
     field("gains", "the constant learning gains, one or one per joint"),
 ];
+
+/// The tables of the mappings below the top level, by the field that holds them.
+const NESTED: &[(&str, &[FieldSpec])] = &[
+    ("integrator", INTEGRATOR_FIELDS),
+    ("uncertainty", UNCERTAINTY_FIELDS),
+    ("uncertainty.payload", PAYLOAD_FIELDS),
+    ("trajectory", TRAJECTORY_FIELDS),
+    ("feedback", FEEDBACK_FIELDS),
+    ("learning", LEARNING_FIELDS),
+    ("divergence", DIVERGENCE_FIELDS),
+    ("pso", PSO_FIELDS),
+    ("cases", CASE_FIELDS),
+];
+
+/// The help line of a problem in the field at `path` (`pso.upper.1`, `cases.0.name`):
+/// what the field is, from the tables above; `None` for a path no table holds.
+pub(super) fn field_help(path: &str) -> Option<String> {
+    // list indices (`.1`) say which item, not which field
+    let named: Vec<&str> = path
+        .split('.')
+        .filter(|p| !p.is_empty() && !p.bytes().all(|b| b.is_ascii_digit()))
+        .collect();
+    let (last, parent) = named.split_last()?;
+    let specs = if parent.is_empty() {
+        TOP_FIELDS
+    } else {
+        let parent = parent.join(".");
+        NESTED.iter().find(|(p, _)| *p == parent)?.1
+    };
+    let spec = specs.iter().find(|s| s.name == *last)?;
+    Some(format!("`{}` is {}", named.join("."), spec.expects))
+}

@@ -16,7 +16,7 @@
 //! trajectory: { start: [0, 0, 0], goal: [1.5708, 0.7854, 0.5236] }   # optional start/goal _velocity/_acceleration
 //! feedback: { kp: 10, kv: 6.3 }                 # one value or one per joint
 //! learning: { law: sign_d }                     # sign_d | d | p | pd (pd also takes proportional: [..])
-//! error_bound: 0.008
+//! error_bound: 0.008          # per joint (rad or m), one value for every joint
 //! divergence: { max_position: 100, max_velocity: 1000 }
 //! pso: { particles: 30, iterations: 20, inertia: 0.9, c1: 1.9, c2: 2.0, topology: gbest,
 //!        lower: [0, 0, 0], upper: [1, 0.5, 0.3], w_u: 0.001, w_e: 1, w_max: 0 }
@@ -33,6 +33,7 @@
 mod fields;
 pub mod limits;
 mod read;
+mod resolved;
 pub mod sizes;
 
 use crate::control::LearningLaw;
@@ -40,15 +41,21 @@ use crate::integrator::IntegrationMethod;
 use crate::plant::Uncertainty;
 use crate::pso::SwarmSettings;
 use crate::trial::{CostWeights, DivergenceLimits};
+use generated::{JointInfo, JointKind};
 use robot::diagnostic::Diagnostic;
 use std::fmt;
 use std::path::{Path, PathBuf};
 
-/// A robot the experiment may name: registry name and number of joints.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub use resolved::FOLDER_HASH_DIGITS;
+
+/// A robot the experiment may name: registry name, number of joints and their kinds.
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AvailableRobot<'a> {
     pub name: &'a str,
     pub dof: usize,
+    /// Each joint (its kind, revolute or prismatic, gives the unit of its
+    /// position); empty where unknown, when every joint counts as revolute.
+    pub joints: &'a [JointInfo],
 }
 
 /// The robots of `generated::ROBOTS`.
@@ -58,8 +65,36 @@ pub fn registered_robots() -> Vec<AvailableRobot<'static>> {
         .map(|r| AvailableRobot {
             name: r.name,
             dof: r.dof,
+            joints: r.joints,
         })
         .collect()
+}
+
+/// The unit of a joint's position: `rad` for a revolute joint, `m` for a prismatic one.
+pub fn position_unit(kind: JointKind) -> &'static str {
+    match kind {
+        JointKind::Revolute => "rad",
+        JointKind::Prismatic => "m",
+    }
+}
+
+/// Per-joint bounds as a message reads them: `0.008 rad` when every joint has the
+/// same bound and unit, else each joint's (`[0.01 rad, 0.01 rad, 0.002 m]`).
+pub fn describe_bounds(bounds: &[f64], units: &[&str]) -> String {
+    let unit = |i: usize| units.get(i).copied().unwrap_or("rad");
+    let uniform =
+        bounds.windows(2).all(|w| w[0] == w[1]) && (0..bounds.len()).all(|i| unit(i) == unit(0));
+    match bounds.first() {
+        Some(b) if uniform => format!("{b} {}", unit(0)),
+        _ => {
+            let each: Vec<String> = bounds
+                .iter()
+                .enumerate()
+                .map(|(i, b)| format!("{b} {}", unit(i)))
+                .collect();
+            format!("[{}]", each.join(", "))
+        }
+    }
 }
 
 /// How the learning gain `M^k` of a case is chosen.
@@ -143,6 +178,8 @@ pub struct Experiment {
     pub name: String,
     pub robot: String,
     pub dof: usize,
+    /// The unit of each joint's position, error and error bound (`rad` or `m`).
+    pub joint_units: Vec<&'static str>,
     pub output: PathBuf,
     pub seed: u64,
     pub trials: usize,
@@ -156,7 +193,8 @@ pub struct Experiment {
     pub kp: Vec<f64>,
     pub kv: Vec<f64>,
     pub learning: LearningLaw,
-    pub error_bound: f64,
+    /// Per joint, in the joint's unit: the bound on `max |e_i|` for "converged".
+    pub error_bound: Vec<f64>,
     pub divergence: DivergenceLimits,
     pub pso: PsoSpec,
     pub cases: Vec<CaseSpec>,
@@ -207,6 +245,11 @@ impl Experiment {
     ) -> Result<Self, ConfigErrors> {
         read::read_experiment(text, source.as_ref(), default_name, overrides, robots)
             .map_err(ConfigErrors)
+    }
+
+    /// The error bounds with their units, as messages and tables show them.
+    pub fn bounds_text(&self) -> String {
+        describe_bounds(&self.error_bound, &self.joint_units)
     }
 }
 

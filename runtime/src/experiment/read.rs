@@ -11,14 +11,15 @@ use crate::trajectory::{BoundaryState, QuinticPolynomial};
 use crate::trial::{CostWeights, DivergenceLimits};
 use robot::diagnostic::{Diagnostic, Diagnostics, Mark, Origin, Source, SourcePos};
 use robot::yaml::{
-    apply_override, describe, fmt_number, parse_yaml, FieldSpec, Fields, Node, NodeKind, Scalar,
-    ScalarValue,
+    apply_override, describe, fmt_number, parse_yaml, short, suggest, FieldSpec, Fields, Node,
+    NodeKind, Scalar, ScalarValue,
 };
 use std::path::{Path, PathBuf};
 
 use super::fields::{
-    CASE_FIELDS, DIVERGENCE_FIELDS, FEEDBACK_FIELDS, INTEGRATOR_FIELDS, LEARNING_FIELDS,
-    MAX_CASE_NAME, PAYLOAD_FIELDS, PSO_FIELDS, TOP_FIELDS, TRAJECTORY_FIELDS, UNCERTAINTY_FIELDS,
+    field_help, CASE_FIELDS, DIVERGENCE_FIELDS, FEEDBACK_FIELDS, INTEGRATOR_FIELDS,
+    LEARNING_FIELDS, MAX_CASE_NAME, PAYLOAD_FIELDS, PSO_FIELDS, TOP_FIELDS, TRAJECTORY_FIELDS,
+    UNCERTAINTY_FIELDS,
 };
 
 /// Reads experiment `text` from the file `source`, with `overrides` applied.
@@ -111,8 +112,19 @@ fn finite_number(node: &Node) -> Option<f64> {
 }
 
 impl<'s> Reader<'s> {
+    /// A problem at `mark` in `field`, with the field's meaning as its help line.
     fn error(&mut self, mark: Mark, field: &str, message: impl Into<String>) {
-        self.diags.error(mark, field, message);
+        let d = self.diags.diagnostic(mark, field, message);
+        self.diags.push(match field_help(field) {
+            Some(help) => d.with_help(help),
+            None => d,
+        });
+    }
+
+    /// A problem at `mark` in `field` with its own help line.
+    fn error_help(&mut self, mark: Mark, field: &str, message: String, help: String) {
+        let d = self.diags.diagnostic(mark, field, message).with_help(help);
+        self.diags.push(d);
     }
 
     fn open<'n>(
@@ -230,8 +242,16 @@ impl<'s> Reader<'s> {
         let text = self.text(node, &path, &format!("one of {}", join(options)))?;
         let found = options.iter().find(|o| **o == text).copied();
         if found.is_none() {
-            let message = format!("unknown value `{text}`, expected one of {}", join(options));
-            self.error(node.mark(), &path, message);
+            let message = format!(
+                "unknown value `{}`, expected one of {}",
+                short(&text),
+                join(options)
+            );
+            let help = match suggest(&text, options.iter().copied()) {
+                Some(s) => format!("did you mean `{s}`?"),
+                None => format!("give one of {}", join(options)),
+            };
+            self.error_help(node.mark(), &path, message, help);
         }
         found
     }
@@ -254,6 +274,20 @@ impl<'s> Reader<'s> {
         what: &str,
         check: impl Fn(f64) -> bool,
     ) -> Option<Vec<f64>> {
+        self.joint_vector(fields, key, dof, default, &|_| what.to_string(), check)
+    }
+
+    /// [`Reader::vector`] with what each joint's value is (`what(Some(i))`, with its
+    /// unit) and what a single value for every joint is (`what(None)`).
+    fn joint_vector(
+        &mut self,
+        fields: &mut Fields<'_>,
+        key: &str,
+        dof: usize,
+        default: Option<f64>,
+        what: &dyn Fn(Option<usize>) -> String,
+        check: impl Fn(f64) -> bool,
+    ) -> Option<Vec<f64>> {
         let path = fields.path_of(key);
         let node = match (fields.given(key), default) {
             (Some(node), _) => node,
@@ -272,14 +306,19 @@ impl<'s> Reader<'s> {
                         "expected {dof} numbers (one per joint), found {}",
                         items.len()
                     );
-                    self.error(node.mark(), &path, message);
+                    let help = format!(
+                        "the robot has {dof} joints: give {dof} values, or one value for every joint (`{key}: {}`)",
+                        items.first().and_then(finite_number).map_or("1".into(), fmt_number)
+                    );
+                    self.error_help(node.mark(), &path, message, help);
                     return None;
                 }
                 let mut values = Vec::with_capacity(dof);
                 let mut ok = true;
                 for (i, item) in items.iter().enumerate() {
                     let item_path = format!("{path}.{i}");
-                    match self.number_node(item, &item_path, what) {
+                    let what = what(Some(i));
+                    match self.number_node(item, &item_path, &what) {
                         Some(v) if check(v) => values.push(v),
                         Some(v) => {
                             self.error(
@@ -295,6 +334,7 @@ impl<'s> Reader<'s> {
                 ok.then_some(values)
             }
             NodeKind::Scalar(_) => {
+                let what = what(None);
                 let what_all = format!("{what}, or a list of {dof} (one per joint)");
                 let v = self.number_node(node, &path, &what_all)?;
                 if !check(v) {
@@ -325,6 +365,14 @@ impl<'s> Reader<'s> {
         let robot = self.robot(&mut top, robots);
         // without a known robot (dof 0) lists of any length pass; everything else is still checked
         let dof = robot.map_or(0, |r| r.dof);
+        let joint_units: Vec<&'static str> = (0..dof)
+            .map(|i| {
+                let joints = robot.map_or(&[][..], |r| r.joints);
+                joints
+                    .get(i)
+                    .map_or("rad", |j| super::position_unit(j.kind))
+            })
+            .collect();
         let output = match top.given("output") {
             Some(node) => self
                 .text(node, "output", "a folder path")
@@ -345,13 +393,7 @@ impl<'s> Reader<'s> {
         let learning = self.learning(&mut top, dof);
         let pso = self.pso(&mut top, dof);
         let cases = self.cases(&mut top, dof);
-        let error_bound = self.number(
-            &mut top,
-            "error_bound",
-            0.008,
-            "a positive error bound in rad (or m)",
-            |x| x > 0.0,
-        );
+        let error_bound = self.error_bound(&mut top, &joint_units);
         let divergence = self.divergence(&mut top);
         if let (Some(n), Some(cases)) = (intervals, &cases) {
             self.check_memory(n, dof, cases.len(), top.mark());
@@ -362,6 +404,7 @@ impl<'s> Reader<'s> {
             name: name?,
             robot: robot?.name.to_string(),
             dof,
+            joint_units,
             output: output?,
             seed: seed?,
             trials: trials? as usize,
@@ -459,8 +502,12 @@ impl<'s> Reader<'s> {
             } else {
                 join(&names)
             };
-            let message = format!("unknown robot `{name}`; available robots: {available} (add a robot file to robots/ for another)");
-            self.error(node.mark(), "robot", message);
+            let message = format!("unknown robot `{}`; available robots: {available} (add a robot file to robots/ for another)", short(&name));
+            let help = match suggest(&name, names.iter().copied()) {
+                Some(s) => format!("did you mean `{s}`? `rodilc robots` lists the robots"),
+                None => "`rodilc robots` lists the robots with their joints".to_string(),
+            };
+            self.error_help(node.mark(), "robot", message, help);
         }
         found
     }
@@ -676,6 +723,34 @@ impl<'s> Reader<'s> {
         result
     }
 
+    /// `error_bound`: the bound on each joint's `max |e_i|` in the joint's unit (`rad`
+    /// or `m`), one value or one per joint (default 0.008 for every joint).
+    fn error_bound(&mut self, top: &mut Fields<'_>, units: &[&str]) -> Option<Vec<f64>> {
+        let mixed = units.windows(2).any(|w| w[0] != w[1]);
+        let what = |joint: Option<usize>| match (joint, units.first()) {
+            (Some(i), _) => format!(
+                "a positive error bound in {} (joint {})",
+                units.get(i).copied().unwrap_or("rad"),
+                i + 1
+            ),
+            (None, Some(_)) if mixed => format!(
+                "a positive error bound in each joint's unit ({})",
+                units.join(", ")
+            ),
+            (None, Some(unit)) => format!("a positive error bound in {unit}"),
+            (None, None) => "a positive error bound in rad (or m)".to_string(),
+        };
+        let positive = |x: f64| x > 0.0 && x.is_finite();
+        self.joint_vector(
+            top,
+            "error_bound",
+            units.len(),
+            Some(0.008),
+            &what,
+            positive,
+        )
+    }
+
     fn divergence(&mut self, top: &mut Fields<'_>) -> Option<DivergenceLimits> {
         let (p, v) = (100.0, 1000.0);
         let Some(node) = top.given("divergence") else {
@@ -769,26 +844,28 @@ impl<'s> Reader<'s> {
         })
     }
 
-    /// The swarm's box of learning gains, `lower` and `upper` (the paper's box is the
-    /// default for three joints).
+    /// The swarm's box of learning gains, `lower` and `upper`: one value or one per
+    /// joint, by default `[0, 1]` for every joint (the paper's box, `upper: [1, 0.5,
+    /// 0.3]`, is written in `experiments/paper.yaml`).
     fn gain_box(
         &mut self,
         fields: &mut Fields<'_>,
         dof: usize,
     ) -> (Option<Vec<f64>>, Option<Vec<f64>>) {
-        let paper_upper = [1.0, 0.5, 0.3];
         let gain = |x: f64| x >= 0.0 && x.is_finite();
         let lower = self.vector(fields, "lower", dof, Some(0.0), "a gain bound >= 0", gain);
-        let upper = match fields.given("upper") {
-            None if dof == 3 => Some(paper_upper.to_vec()),
-            _ => self.vector(fields, "upper", dof, None, "a gain bound >= 0", gain),
-        };
+        let upper = self.vector(fields, "upper", dof, Some(1.0), "a gain bound >= 0", gain);
         if let (Some(l), Some(u)) = (&lower, &upper) {
             for i in 0..dof {
                 if l[i] > u[i] {
                     let mark = fields.given("upper").map_or(fields.mark(), Node::mark);
                     let message = format!("upper bound {} is below the lower bound {}", u[i], l[i]);
-                    self.error(mark, &format!("pso.upper.{i}"), message);
+                    let help = format!(
+                        "give joint {} an `upper` of at least its `lower` ({})",
+                        i + 1,
+                        l[i]
+                    );
+                    self.error_help(mark, &format!("pso.upper.{i}"), message, help);
                 }
             }
         }

@@ -1,18 +1,48 @@
 use super::*;
 use crate::plant::Payload;
 use crate::pso::Topology;
+use generated::{JointInfo, JointKind};
 
 const PAPER: &str = include_str!("../../../experiments/paper.yaml");
+
+const fn joint(kind: JointKind) -> JointInfo {
+    JointInfo {
+        kind,
+        axis: [0.0, 0.0, 1.0],
+        origin: [0.0; 3],
+        lower: None,
+        upper: None,
+        velocity: None,
+        effort: None,
+    }
+}
+
+/// A four-joint SCARA-like robot: revolute, revolute, prismatic, revolute.
+const RRPR: [JointInfo; 4] = [
+    joint(JointKind::Revolute),
+    joint(JointKind::Revolute),
+    joint(JointKind::Prismatic),
+    joint(JointKind::Revolute),
+];
+
+const RRR: [JointInfo; 3] = [joint(JointKind::Revolute); 3];
 
 fn robots() -> Vec<AvailableRobot<'static>> {
     vec![
         AvailableRobot {
             name: "paper_arm",
             dof: 3,
+            joints: &RRR,
         },
         AvailableRobot {
             name: "planar",
             dof: 2,
+            joints: &[],
+        },
+        AvailableRobot {
+            name: "rrpr",
+            dof: 4,
+            joints: &RRPR,
         },
     ]
 }
@@ -45,7 +75,8 @@ fn paper_experiment_has_the_papers_values() {
     assert_eq!(e.trajectory.goal_velocity, vec![0.0; 3]);
     assert_eq!((e.kp.clone(), e.kv.clone()), (vec![10.0; 3], vec![6.3; 3]));
     assert_eq!(e.learning, LearningLaw::SignD);
-    assert_eq!(e.error_bound, 0.008);
+    assert_eq!(e.error_bound, vec![0.008; 3]);
+    assert_eq!(e.joint_units, vec!["rad"; 3]);
     assert_eq!(e.pso.swarm, SwarmSettings::default());
     assert_eq!(e.pso.upper, vec![1.0, 0.5, 0.3]);
     assert_eq!(
@@ -78,7 +109,9 @@ fn defaults_fill_everything_optional() {
     assert_eq!(e.output, PathBuf::from("results/exp"));
     assert_eq!(e.trajectory.goal, vec![1.0; 3]);
     assert_eq!(e.uncertainty.mass_scale, vec![1.0; 3]);
-    assert_eq!(e.pso.upper, vec![1.0, 0.5, 0.3]);
+    assert_eq!(e.pso.lower, vec![0.0; 3]);
+    assert_eq!(e.pso.upper, vec![1.0; 3]);
+    assert_eq!(e.error_bound, vec![0.008; 3]);
     assert_eq!(e.pso.weights.input_change, 0.001);
     assert_eq!((e.trials, e.intervals), (50, 5000));
 }
@@ -125,7 +158,7 @@ fn unknown_robot_lists_the_available_ones() {
     let m = messages(PAPER, &["robot=scara"]);
     assert_eq!(
         m,
-        vec!["--set robot=scara: robot: unknown robot `scara`; available robots: `paper_arm`, `planar` (add a robot file to robots/ for another)"]
+        vec!["--set robot=scara: robot: unknown robot `scara`; available robots: `paper_arm`, `planar`, `rrpr` (add a robot file to robots/ for another)"]
     );
     let text = PAPER.replace("robot: paper_arm", "robot: puma");
     let m = messages(&text, &[]);
@@ -279,10 +312,10 @@ fn numbers_and_keys_follow_the_robot_files_yaml_rules() {
     let m = messages(PAPER, &["error_bound=0.00_8"]);
     assert_eq!(
         m,
-        ["--set error_bound=0.00_8: error_bound: expected a positive error bound in rad (or m), found the string \"0.00_8\""]
+        ["--set error_bound=0.00_8: error_bound: expected a positive error bound in rad, or a list of 3 (one per joint), found the string \"0.00_8\""]
     );
     let e = parse(PAPER, &["pso.particles=0x1E", "error_bound=8e-3"]).unwrap();
-    assert_eq!((e.pso.swarm.particles, e.error_bound), (30, 0.008));
+    assert_eq!((e.pso.swarm.particles, e.error_bound), (30, vec![0.008; 3]));
     let m = messages(PAPER, &["trials=1e3"]);
     assert_eq!(
         m,
@@ -411,7 +444,8 @@ fn extreme_values_of_every_numeric_field_are_refused_or_bounded() {
                     finite(&e.kp) && finite(&e.kv) && finite(&e.trajectory.goal),
                     "{set}"
                 );
-                assert!(e.duration.is_finite() && e.dt.is_finite() && e.error_bound.is_finite());
+                assert!(e.duration.is_finite() && e.dt.is_finite());
+                assert!(e.error_bound.iter().all(|b| b.is_finite() && *b > 0.0));
             }
         }
     }
@@ -448,4 +482,203 @@ fn a_number_in_a_message_is_quoted_as_written() {
             .any(|x| x.ends_with("seed: expected a whole number >= 0, found the number `2.`")),
         "{m:?}"
     );
+}
+
+/// The experiment of a robot with four joints, written without one list: every
+/// per-joint field a scalar or its default.
+const FOUR_JOINTS: &str = "\
+robot: rrpr
+trajectory: { goal: [0.5, -0.4, 0.05, 0.3] }
+cases:
+  - { name: pso, schedule: pso }
+  - { name: constant, schedule: constant, gains: 0.1 }
+";
+
+#[test]
+fn defaults_and_scalars_fit_any_number_of_joints() {
+    let e = parse(FOUR_JOINTS, &[]).unwrap();
+    assert_eq!(e.dof, 4);
+    assert_eq!(e.trajectory.start, vec![0.0; 4]);
+    assert_eq!((e.kp.clone(), e.kv.clone()), (vec![10.0; 4], vec![6.3; 4]));
+    assert_eq!(
+        (e.pso.lower.clone(), e.pso.upper.clone()),
+        (vec![0.0; 4], vec![1.0; 4])
+    );
+    assert_eq!(e.error_bound, vec![0.008; 4]);
+    assert_eq!(e.joint_units, ["rad", "rad", "m", "rad"]);
+    let e = parse(
+        FOUR_JOINTS,
+        &[
+            "pso.upper=0.5",
+            "feedback.kp=20",
+            "error_bound=[0.01, 0.01, 0.002, 0.02]",
+        ],
+    )
+    .unwrap();
+    assert_eq!(
+        (e.pso.upper.clone(), e.kp.clone()),
+        (vec![0.5; 4], vec![20.0; 4])
+    );
+    assert_eq!(e.error_bound, [0.01, 0.01, 0.002, 0.02]);
+    assert_eq!(e.bounds_text(), "[0.01 rad, 0.01 rad, 0.002 m, 0.02 rad]");
+    assert_eq!(parse(PAPER, &[]).unwrap().bounds_text(), "0.008 rad");
+}
+
+#[test]
+fn error_bounds_are_per_joint_with_the_joints_units_in_messages() {
+    let m = messages(FOUR_JOINTS, &["error_bound=[0.01, 0.01, -1, 0.01]"]);
+    assert_eq!(
+        m,
+        ["--set error_bound=[0.01, 0.01, -1, 0.01]: error_bound.2: expected a positive error bound in m (joint 3), found -1"]
+    );
+    let m = messages(FOUR_JOINTS, &["error_bound=0"]);
+    assert_eq!(
+        m,
+        ["--set error_bound=0: error_bound: expected a positive error bound in each joint's unit (rad, rad, m, rad), found 0"]
+    );
+    let errors = parse(FOUR_JOINTS, &["error_bound=[0.01, 0.01]"])
+        .unwrap_err()
+        .0;
+    assert_eq!(
+        errors[0].headline(),
+        "--set error_bound=[0.01, 0.01]: error_bound: expected 4 numbers (one per joint), found 2"
+    );
+    assert_eq!(
+        errors[0].help(),
+        Some("the robot has 4 joints: give 4 values, or one value for every joint (`error_bound: 0.01`)")
+    );
+}
+
+/// A copied paper.yaml on the four-joint robot: what is still wrong is each list
+/// of three, with what to do.
+#[test]
+fn a_copied_three_joint_file_says_what_to_change_for_four_joints() {
+    let errors = parse(PAPER, &["robot=rrpr"]).unwrap_err().0;
+    let fields: Vec<&str> = errors.iter().map(|d| d.field_path()).collect();
+    assert_eq!(
+        fields,
+        [
+            "trajectory.start",
+            "trajectory.goal",
+            "feedback.kp",
+            "feedback.kv",
+            "pso.lower",
+            "pso.upper",
+            "cases.1.gains"
+        ]
+    );
+    for d in &errors {
+        assert!(
+            d.message()
+                .starts_with("expected 4 numbers (one per joint), found 3"),
+            "{d}"
+        );
+        assert!(
+            d.help()
+                .is_some_and(|h| h.starts_with("the robot has 4 joints")),
+            "{d}"
+        );
+    }
+}
+
+#[test]
+fn every_problem_of_the_reader_has_a_help_line() {
+    let text = "\
+robot: paper_arm
+trials: many
+dt: -1
+trajectory:
+  goal: [1, 2]
+feedback: { kp: [1, 2, x] }
+pso: { upper: [1, 1, 1], lower: [0, 2, 0], colour: red, topology: gbets }
+learning: { law: sing_d }
+cases:
+  - { name: pso, schedule: cosntant }
+  - { name: constant, schedule: constant }
+  - { name: 'a b', schedule: pso }
+";
+    let errors = parse(
+        text,
+        &["robot=paper_am", "pso.uper=1", "integrator.method=rk5"],
+    )
+    .unwrap_err()
+    .0;
+    for d in &errors {
+        assert!(d.help().is_some(), "no help line: {d}");
+    }
+    let help_of = |field: &str| {
+        errors
+            .iter()
+            .find(|d| d.field_path() == field)
+            .and_then(|d| d.help())
+            .unwrap_or_else(|| panic!("no diagnostic at {field}: {errors:?}"))
+    };
+    assert_eq!(help_of("dt"), "`dt` is the control sample time in seconds");
+    assert_eq!(help_of("pso.topology"), "did you mean `gbest`?");
+    assert_eq!(help_of("learning.law"), "did you mean `sign_d`?");
+    assert_eq!(help_of("cases.0.schedule"), "did you mean `constant`?");
+    assert_eq!(help_of("integrator.method"), "did you mean `rk4`?");
+    assert_eq!(
+        help_of("robot"),
+        "did you mean `paper_arm`? `rodilc robots` lists the robots"
+    );
+    assert!(help_of("pso.uper").starts_with("did you mean `upper`?"));
+    assert!(help_of("pso.colour").starts_with("valid fields here: particles,"));
+    let rendered = ConfigErrors(errors.clone()).to_string();
+    assert!(
+        rendered.contains("error: --set pso.uper=1: pso.uper: unknown field `uper`\n  help: did you mean `upper`?"),
+        "{rendered}"
+    );
+}
+
+/// The resolved experiment is an experiment file: read back, it is the same
+/// experiment, and its hash is the run's identity.
+#[test]
+fn the_resolved_experiment_reads_back_to_the_same_experiment() {
+    for overrides in [
+        &[][..],
+        &["pso.w_u=0.01", "trials=80", "pso.topology=lbest"],
+        &[
+            "integrator={method: dopri5, relative_tolerance: 1e-10}",
+            "uncertainty.payload={mass: 0.5, position: [0.3, 0, 0]}",
+            "learning={law: pd, proportional: 0.2}",
+            "error_bound=[0.01, 0.02, 0.03]",
+        ],
+    ] {
+        let e = parse(PAPER, overrides).unwrap();
+        let text = serde_json::to_string_pretty(&e.resolved()).unwrap();
+        let back =
+            Experiment::parse(&text, Path::new("exp.yaml"), "other", &[], &robots()).unwrap();
+        // only where it was read from and written to are not part of it
+        let same = Experiment {
+            source: e.source.clone(),
+            output: e.output.clone(),
+            ..back.clone()
+        };
+        assert_eq!(same, e, "{overrides:?}");
+        assert_eq!(back.resolved_sha256(), e.resolved_sha256());
+    }
+    let paper = parse(PAPER, &[]).unwrap();
+    let sha = paper.resolved_sha256();
+    assert_eq!(sha.len(), 64);
+    // the same experiment written otherwise has the same identity ...
+    let same = parse(PAPER, &["feedback.kp=10", "output=elsewhere"]).unwrap();
+    assert_eq!(same.resolved_sha256(), sha);
+    // ... and every change of what runs is another
+    for set in [
+        "seed=2",
+        "trials=49",
+        "pso.w_u=0.0011",
+        "cases.1.gains.2=0.07",
+        "name=p",
+    ] {
+        assert_ne!(
+            parse(PAPER, &[set]).unwrap().resolved_sha256(),
+            sha,
+            "{set}"
+        );
+    }
+    let folder = parse(PAPER, &["trials=80"]).unwrap().overridden_output();
+    let hash = &parse(PAPER, &["trials=80"]).unwrap().resolved_sha256()[..8];
+    assert_eq!(folder, PathBuf::from(format!("results/paper+{hash}")));
 }
