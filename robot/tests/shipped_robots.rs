@@ -58,7 +58,7 @@ fn number_bits(r: &Robot) -> Vec<u64> {
 }
 
 #[test]
-fn the_robot_directory_holds_the_five_shipped_robots_in_file_name_order() {
+fn the_robot_directory_holds_the_six_shipped_robots_in_file_name_order() {
     let names: Vec<String> = shipped().into_iter().map(|r| r.name).collect();
     assert_eq!(
         names,
@@ -67,11 +67,12 @@ fn the_robot_directory_holds_the_five_shipped_robots_in_file_name_order() {
             "paper_arm_no_armature",
             "planar_2link",
             "puma560",
-            "scara_rrp"
+            "scara_rrp",
+            "scara_rrpr"
         ]
     );
     let dofs: Vec<usize> = shipped().iter().map(Robot::dof).collect();
-    assert_eq!(dofs, [3, 3, 2, 6, 3]);
+    assert_eq!(dofs, [3, 3, 2, 6, 3, 4]);
 }
 
 #[test]

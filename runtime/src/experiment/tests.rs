@@ -682,3 +682,13 @@ fn the_resolved_experiment_reads_back_to_the_same_experiment() {
     let hash = &parse(PAPER, &["trials=80"]).unwrap().resolved_sha256()[..8];
     assert_eq!(folder, PathBuf::from(format!("results/paper+{hash}")));
 }
+
+/// experiments/README.md names the folder of `paper.yaml --set trials=80`: it must be
+/// the one a run uses (a new field of the resolved experiment changes it).
+#[test]
+fn the_run_folder_named_in_the_readme_is_the_one_a_run_uses() {
+    let readme = include_str!("../../../experiments/README.md");
+    let folder = parse(PAPER, &["trials=80"]).unwrap().overridden_output();
+    assert_eq!(folder, PathBuf::from("results/paper+345f8ecd"));
+    assert!(readme.contains("results go to results/paper+345f8ecd: "));
+}
