@@ -93,7 +93,7 @@ pub enum RunError {
 }
 
 /// Whether every joint's maximum absolute error in `trial` is below its bound
-/// (`bounds[i]` for joint `i`).
+/// (`bounds[i]` for joint `i`, in the joint's unit; docs/method.md §4.8).
 pub fn below_bounds(trial: &TrialRecord, bounds: &[f64]) -> bool {
     trial
         .max_abs_error
