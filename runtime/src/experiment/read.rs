@@ -44,7 +44,10 @@ pub(super) fn read_experiment(
                 "file holds {} yaml documents, an experiment file holds one",
                 documents.len()
             );
-            reader.diags.error(documents[1].mark(), "", message);
+            let help = "remove the `---` that starts a second document; give the variants as `--set` overrides or a study";
+            reader
+                .diags
+                .error_help(documents[1].mark(), "", message, help);
             return Err(reader.diags.into_vec());
         }
         Err(problem) => {
@@ -59,13 +62,14 @@ pub(super) fn read_experiment(
     for (index, argument) in overrides.iter().enumerate() {
         let source = Source::Override(index);
         if let Err(message) = apply_override(&mut root, argument, source) {
-            reader.diags.error(
+            reader.diags.error_help(
                 Mark {
                     source,
                     pos: Default::default(),
                 },
                 "",
                 message,
+                "`--set` takes a dotted field path and a yaml value, e.g. `--set pso.w_u=0.01` or `--set cases.1.gains=[0.1, 0.1, 0.1]`",
             );
         }
     }

@@ -599,7 +599,13 @@ cases:
 ";
     let errors = parse(
         text,
-        &["robot=paper_am", "pso.uper=1", "integrator.method=rk5"],
+        &[
+            "robot=paper_am",
+            "pso.uper=1",
+            "integrator.method=rk5",
+            "cases.7.gains=1",
+            "nonsense",
+        ],
     )
     .unwrap_err()
     .0;
@@ -624,6 +630,14 @@ cases:
     );
     assert!(help_of("pso.uper").starts_with("did you mean `upper`?"));
     assert!(help_of("pso.colour").starts_with("valid fields here: particles,"));
+    let nonsense = errors
+        .iter()
+        .find(|d| d.location() == "--set nonsense")
+        .unwrap();
+    assert_eq!(
+        nonsense.to_string(),
+        "error: --set nonsense: expected `key=value`, e.g. `pso.w_u=0.01`\n  help: `--set` takes a dotted field path and a yaml value, e.g. `--set pso.w_u=0.01` or `--set cases.1.gains=[0.1, 0.1, 0.1]`"
+    );
     let rendered = ConfigErrors(errors.clone()).to_string();
     assert!(
         rendered.contains("error: --set pso.uper=1: pso.uper: unknown field `uper`\n  help: did you mean `upper`?"),
