@@ -4,7 +4,12 @@
 //! Outer loop of trial `k`: `u^k(t) = uff^k(t) + Kp e^k(t) + Kv ed^k(t)` with
 //! `e = q_d - q`, `ed = qd_d - qd`. Inner loop:
 //! `Qu = a_N(q) u + K_N(q, qd) - Qg_N(q)`, which is exactly the nominal model's
-//! inverse dynamics with `u` as acceleration.
+//! inverse dynamics with `u` as acceleration. That is the paper's controller and the
+//! default; [`ControlStructure`] also offers PD with the nominal gravity compensation
+//! or PD alone as the inner loop, and the feed-forward added after the inner loop in
+//! torque units (docs/method.md §3.12, eqs. (3.13)–(3.15)). [`control_torque`] is the
+//! one place where the torque is formed, for the simulation and its linearisation
+//! alike.
 //!
 //! Every learning law here changes the feed-forward as
 //! `uff^k = base^{k-1} + M^k direction^{k-1}` (per sample and joint), with `M^k` the
@@ -43,6 +48,114 @@ pub fn feedback_linearisation<R: RobotModel<N>, S: Scalar, const N: usize>(
     u: &[S; N],
 ) -> [S; N] {
     R::inverse_dynamics_with_trig(nominal, trig, q, qd, u)
+}
+
+/// The inner loop: how the command becomes generalised forces (docs/method.md §3.2, §3.12).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum InnerLoop {
+    /// `Qu = a_N(q) v + K_N(q, qd) - Qg_N(q)`, `v` an acceleration (3.2): the paper's.
+    #[default]
+    FeedbackLinearisation,
+    /// `Qu = v - Qg_N(q)`: PD with the nominal gravity compensation, `v` a torque (3.13).
+    PdGravity,
+    /// `Qu = v`: PD alone, `v` a torque (3.14).
+    Pd,
+}
+
+impl InnerLoop {
+    /// The names of experiment files (`control.inner`), in the order of the variants.
+    pub const NAMES: [&'static str; 3] = ["feedback_linearisation", "pd_gravity", "pd"];
+
+    /// Name used in experiment files.
+    pub fn name(self) -> &'static str {
+        match self {
+            InnerLoop::FeedbackLinearisation => Self::NAMES[0],
+            InnerLoop::PdGravity => Self::NAMES[1],
+            InnerLoop::Pd => Self::NAMES[2],
+        }
+    }
+
+    /// Whether the loop's input is an acceleration (feedback linearisation) rather
+    /// than a torque.
+    pub fn takes_acceleration(self) -> bool {
+        self == InnerLoop::FeedbackLinearisation
+    }
+}
+
+/// Where the learned feed-forward enters (docs/method.md §3.12).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Injection {
+    /// Added to the PD command before the inner loop, `v = uff + Kp e + Kv ed` (3.4):
+    /// acceleration units with feedback linearisation (the paper's).
+    #[default]
+    Acceleration,
+    /// Added to the inner loop's torque, `Qu = inner(Kp e + Kv ed) + uff` (3.15):
+    /// torque units.
+    Torque,
+}
+
+impl Injection {
+    /// The names of experiment files (`learning.injection`), in the order of the variants.
+    pub const NAMES: [&'static str; 2] = ["acceleration", "torque"];
+
+    /// Name used in experiment files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Injection::Acceleration => Self::NAMES[0],
+            Injection::Torque => Self::NAMES[1],
+        }
+    }
+}
+
+/// The controller's structure: its inner loop and where the feed-forward enters.
+/// The default is the paper's (feedback linearisation, acceleration injection).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ControlStructure {
+    pub inner: InnerLoop,
+    pub injection: Injection,
+}
+
+/// The command `u = uff + Kp e + Kv ed` (the `u` of the cost (3.10) and of the
+/// records) and the generalised forces `Qu` of one sample, for the controller
+/// `structure` on the `nominal` model at the measured `q`, `qd` (`trig` its sines and
+/// cosines, `e`, `ed` the errors there). docs/method.md eqs. (3.2), (3.4), (3.13)–(3.15);
+/// the default structure computes exactly `feedback_linearisation(pd_command(..))`.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub fn control_torque<R: RobotModel<N>, S: Scalar, const N: usize>(
+    structure: ControlStructure,
+    nominal: &Params<S, N>,
+    trig: &JointTrig<S, N>,
+    q: &[S; N],
+    qd: &[S; N],
+    feedforward: &[S; N],
+    (kp, kv): (&[S; N], &[S; N]),
+    (e, ed): (&[S; N], &[S; N]),
+) -> ([S; N], [S; N]) {
+    let torque_injection = structure.injection == Injection::Torque;
+    // the inner loop's input: the whole command, or the PD feedback alone
+    let input = if torque_injection {
+        std::array::from_fn(|i| kp[i] * e[i] + kv[i] * ed[i])
+    } else {
+        pd_command(feedforward, kp, kv, e, ed)
+    };
+    let mut torque = match structure.inner {
+        InnerLoop::FeedbackLinearisation => {
+            feedback_linearisation::<R, S, N>(nominal, trig, q, qd, &input)
+        }
+        InnerLoop::PdGravity => {
+            let gravity = R::gravity(nominal, q);
+            std::array::from_fn(|i| input[i] - gravity[i])
+        }
+        InnerLoop::Pd => input,
+    };
+    if !torque_injection {
+        return (input, torque);
+    }
+    for i in 0..N {
+        torque[i] += feedforward[i];
+    }
+    (std::array::from_fn(|i| feedforward[i] + input[i]), torque)
 }
 
 /// Outer loop: `u = uff + Kp e + Kv ed` (diagonal gains).

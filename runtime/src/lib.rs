@@ -7,17 +7,21 @@
 //! trial for a SIMD batch of candidate gains), [`pso`] (the particle swarm),
 //! [`experiment`] (experiment files), [`run`] (the trial loop of each case),
 //! [`output`] (result files and tables) and [`observer`] (hooks for progress
-//! bars and recorders, such as the `recording` crate's Rerun recorder); [`machine`]
+//! bars and recorders, such as the `recording` crate's Rerun recorder); [`dual`] (dual
+//! numbers) and [`linearise`] (the exact Jacobians of a trial's sample steps, for
+//! model-based learning laws); [`machine`]
 //! names the machine beside every timing. With the `fuzzing` feature, `fuzzing` holds
 //! the body of the fuzz target `experiment`.
 
 pub mod control;
+pub mod dual;
 pub mod experiment;
 #[cfg(any(test, feature = "fuzzing"))]
 pub mod fuzzing;
 pub mod integrator;
 pub mod interrupt;
 pub mod lanes;
+pub mod linearise;
 pub mod machine;
 pub mod observer;
 pub mod output;

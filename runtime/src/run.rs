@@ -139,6 +139,7 @@ pub fn trial_settings<const N: usize>(experiment: &Experiment) -> TrialSettings<
         intervals: experiment.intervals,
         kp: array(&experiment.kp),
         kv: array(&experiment.kv),
+        control: experiment.control,
         method: experiment.integrator,
         limits: experiment.divergence,
         weights: experiment.pso.weights,

@@ -5,8 +5,9 @@
 //! sample the controller reads the plant state, forms
 //! `uff_j = base_j + M direction_j` (the learning update, see [`crate::control`]),
 //! `u_j = uff_j + Kp e_j + Kv ed_j` and the torque
-//! `Qu_j = a_N(q) u_j + K_N - Qg_N`, which is held while the real plant is
-//! integrated to the next sample. The cost sums over all `N + 1` samples:
+//! `Qu_j = a_N(q) u_j + K_N - Qg_N` (by default; [`TrialSettings::control`] picks the
+//! inner loop and where the feed-forward enters, docs/method.md §3.12), which is held
+//! while the real plant is integrated to the next sample. The cost sums over all `N + 1` samples:
 //! `J = dt (w_u sum |u_j - u_j^{k-1}|^2 + w_e sum |e_j|^2) + w_max max |e|`.
 //!
 //! Each SIMD lane carries one candidate gain `M`; lanes never interact
@@ -27,7 +28,7 @@
 //!   where they diverged; `record_diverged_tail` records the samples left when
 //!   every lane has diverged and the trial stops early.
 
-use crate::control::{feedback_linearisation, pd_command, LearningLaw};
+use crate::control::{control_torque, ControlStructure, LearningLaw};
 use crate::integrator::{IntegrationMethod, ZeroOrderHoldIntegrator};
 use crate::lanes::{Lanes, MAX_LANES};
 use crate::observer::TrialSeries;
@@ -61,6 +62,8 @@ pub struct TrialSettings<const N: usize> {
     pub intervals: usize,
     pub kp: [f64; N],
     pub kv: [f64; N],
+    /// The controller's inner loop and feed-forward injection (default: the paper's).
+    pub control: ControlStructure,
     pub method: IntegrationMethod,
     pub limits: DivergenceLimits,
     pub weights: CostWeights,
@@ -324,6 +327,7 @@ struct LaneController<S, const N: usize> {
     gain: [S; N],
     kp: [S; N],
     kv: [S; N],
+    structure: ControlStructure,
 }
 
 /// What the controller computes at one sample, in every lane.
@@ -349,12 +353,14 @@ impl<S: Lanes, const N: usize> LaneController<S, N> {
             gain,
             kp: settings.kp.map(S::from_f64),
             kv: settings.kv.map(S::from_f64),
+            structure: settings.control,
         }
     }
 
     /// At state `q`, `qd` (with `trig` its sines and cosines): the errors, the
     /// learned feed-forward `uff = base + M direction`, the PD command `u` and
-    /// the torque that feedback linearisation through the `nominal` model gives.
+    /// the torque of the controller's structure on the `nominal` model
+    /// ([`control_torque`]; feedback linearisation by default).
     #[inline(always)]
     fn command<R: RobotModel<N>>(
         &self,
@@ -369,8 +375,16 @@ impl<S: Lanes, const N: usize> LaneController<S, N> {
         let uff = std::array::from_fn(|i| {
             S::from_f64(input.uff_base[i]) + self.gain[i] * S::from_f64(input.direction[i])
         });
-        let u = pd_command(&uff, &self.kp, &self.kv, &e, &ed);
-        let torque = feedback_linearisation::<R, S, N>(nominal, trig, q, qd, &u);
+        let (u, torque) = control_torque::<R, S, N>(
+            self.structure,
+            nominal,
+            trig,
+            q,
+            qd,
+            &uff,
+            (&self.kp, &self.kv),
+            (&e, &ed),
+        );
         ControlSignals {
             e,
             ed,

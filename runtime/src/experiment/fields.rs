@@ -29,6 +29,10 @@ pub(super) const TOP_FIELDS: &[FieldSpec] = &[
     ),
     field("feedback", "the PD gains `{ kp, kv }`"),
     field(
+        "control",
+        "the inner loop `{ inner: feedback_linearisation | pd_gravity | pd }`",
+    ),
+    field(
         "learning",
         "the learning law `{ law: sign_d | d | p | pd }`",
     ),
@@ -106,7 +110,15 @@ pub(super) const LEARNING_FIELDS: &[FieldSpec] = &[
         "proportional",
         "the P part of a `pd` law, one or one per joint",
     ),
+    field(
+        "injection",
+        "where the feed-forward enters: `acceleration` or `torque`",
+    ),
 ];
+pub(super) const CONTROL_FIELDS: &[FieldSpec] = &[field(
+    "inner",
+    "`feedback_linearisation`, `pd_gravity` or `pd`",
+)];
 pub(super) const DIVERGENCE_FIELDS: &[FieldSpec] = &[
     field("max_position", "the largest |q_i| of a sane trial"),
     field("max_velocity", "the largest |qd_i| of a sane trial"),

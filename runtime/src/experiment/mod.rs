@@ -15,7 +15,8 @@
 //! uncertainty: { mass_scale: 1.15 }             # one factor or one per link; optional payload: { mass, position: [x, y, z] }
 //! trajectory: { start: [0, 0, 0], goal: [1.5708, 0.7854, 0.5236] }   # optional start/goal _velocity/_acceleration
 //! feedback: { kp: 10, kv: 6.3 }                 # one value or one per joint
-//! learning: { law: sign_d }                     # sign_d | d | p | pd (pd also takes proportional: [..])
+//! control: { inner: feedback_linearisation }    # | pd_gravity | pd (then kp, kv are torque gains)
+//! learning: { law: sign_d, injection: acceleration }   # sign_d | d | p | pd (pd also takes proportional: [..]); injection: acceleration | torque
 //! error_bound: 0.008
 //! divergence: { max_position: 100, max_velocity: 1000 }
 //! pso: { particles: 30, iterations: 20, inertia: 0.9, c1: 1.9, c2: 2.0, topology: gbest,
@@ -35,7 +36,7 @@ pub mod limits;
 mod read;
 pub mod sizes;
 
-use crate::control::LearningLaw;
+use crate::control::{ControlStructure, LearningLaw};
 use crate::integrator::IntegrationMethod;
 use crate::plant::Uncertainty;
 use crate::pso::SwarmSettings;
@@ -155,6 +156,9 @@ pub struct Experiment {
     pub trajectory: TrajectorySpec,
     pub kp: Vec<f64>,
     pub kv: Vec<f64>,
+    /// The inner loop (`control.inner`) and the feed-forward's injection
+    /// (`learning.injection`), docs/method.md §3.12.
+    pub control: ControlStructure,
     pub learning: LearningLaw,
     pub error_bound: f64,
     pub divergence: DivergenceLimits,
@@ -210,5 +214,7 @@ impl Experiment {
     }
 }
 
+#[cfg(test)]
+mod control_tests;
 #[cfg(test)]
 mod tests;

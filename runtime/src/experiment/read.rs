@@ -3,7 +3,7 @@
 //! below, every problem collected as a [`Diagnostic`] before failing.
 
 use super::{sizes, AvailableRobot, CaseSpec, Experiment, GainSchedule, PsoSpec, TrajectorySpec};
-use crate::control::LearningLaw;
+use crate::control::{ControlStructure, Injection, InnerLoop, LearningLaw};
 use crate::integrator::{DormandPrinceSettings, IntegrationMethod};
 use crate::plant::{Payload, Uncertainty};
 use crate::pso::{SwarmSettings, Topology};
@@ -17,8 +17,9 @@ use robot::yaml::{
 use std::path::{Path, PathBuf};
 
 use super::fields::{
-    CASE_FIELDS, DIVERGENCE_FIELDS, FEEDBACK_FIELDS, INTEGRATOR_FIELDS, LEARNING_FIELDS,
-    MAX_CASE_NAME, PAYLOAD_FIELDS, PSO_FIELDS, TOP_FIELDS, TRAJECTORY_FIELDS, UNCERTAINTY_FIELDS,
+    CASE_FIELDS, CONTROL_FIELDS, DIVERGENCE_FIELDS, FEEDBACK_FIELDS, INTEGRATOR_FIELDS,
+    LEARNING_FIELDS, MAX_CASE_NAME, PAYLOAD_FIELDS, PSO_FIELDS, TOP_FIELDS, TRAJECTORY_FIELDS,
+    UNCERTAINTY_FIELDS,
 };
 
 /// Reads experiment `text` from the file `source`, with `overrides` applied.
@@ -343,6 +344,7 @@ impl<'s> Reader<'s> {
         }
         let (kp, kv) = self.feedback(&mut top, dof);
         let learning = self.learning(&mut top, dof);
+        let control = self.control_structure(&mut top);
         let pso = self.pso(&mut top, dof);
         let cases = self.cases(&mut top, dof);
         let error_bound = self.number(
@@ -373,6 +375,7 @@ impl<'s> Reader<'s> {
             trajectory: trajectory?,
             kp: kp?,
             kv: kv?,
+            control: control?,
             learning: learning?,
             error_bound: error_bound?,
             divergence: divergence?,
@@ -659,6 +662,7 @@ impl<'s> Reader<'s> {
         };
         let mut fields = self.open(node, "learning", "the learning law", LEARNING_FIELDS)?;
         let law = self.choice(&mut fields, "law", "sign_d", &["sign_d", "d", "p", "pd"]);
+        let _ = fields.given("injection"); // read by `control_structure`
         if law.is_some_and(|law| law != "pd") {
             let only_pd = "only used with `law: pd`; remove it or switch law";
             self.unused(&mut fields, "proportional", only_pd);
@@ -674,6 +678,71 @@ impl<'s> Reader<'s> {
         };
         self.finish(fields);
         result
+    }
+
+    /// `control.inner` and `learning.injection` (docs/method.md §3.12). The injection
+    /// defaults to `acceleration` with feedback linearisation and to `torque` with the
+    /// PD inner loops, whose input is a torque.
+    fn control_structure(&mut self, top: &mut Fields<'_>) -> Option<ControlStructure> {
+        let inner = match top.given("control") {
+            None => Some(InnerLoop::default()),
+            Some(node) => {
+                let mut fields = self.open(node, "control", "the controller", CONTROL_FIELDS)?;
+                let default = InnerLoop::default().name();
+                let name = self.choice(&mut fields, "inner", default, &InnerLoop::NAMES);
+                self.finish(fields);
+                let all = [
+                    InnerLoop::FeedbackLinearisation,
+                    InnerLoop::PdGravity,
+                    InnerLoop::Pd,
+                ];
+                name.and_then(|name| all.into_iter().find(|l| l.name() == name))
+            }
+        }?;
+        let injection_node = top.given("learning").and_then(|node| match &node.kind {
+            NodeKind::Map(entries) => entries
+                .iter()
+                .find(|e| e.key == "injection")
+                .map(|e| &e.value)
+                .filter(|v| !v.is_null()),
+            _ => None,
+        });
+        let Some(node) = injection_node else {
+            let injection = if inner.takes_acceleration() {
+                Injection::Acceleration
+            } else {
+                Injection::Torque
+            };
+            return Some(ControlStructure { inner, injection });
+        };
+        let path = "learning.injection";
+        let text = self.text(node, path, &format!("one of {}", join(&Injection::NAMES)))?;
+        let injection = match text.as_str() {
+            "acceleration" => Injection::Acceleration,
+            "torque" => Injection::Torque,
+            _ => {
+                let message = format!(
+                    "unknown value `{text}`, expected one of {}",
+                    join(&Injection::NAMES)
+                );
+                self.error(node.mark(), path, message);
+                return None;
+            }
+        };
+        if injection == Injection::Acceleration && !inner.takes_acceleration() {
+            let message = format!(
+                "`acceleration` injection needs `control.inner: feedback_linearisation`; the `{}` inner loop takes a torque",
+                inner.name()
+            );
+            let help = "use `learning.injection: torque` (the default with this inner loop), or `control.inner: feedback_linearisation`";
+            let d = self
+                .diags
+                .diagnostic(node.mark(), path, message)
+                .with_help(help);
+            self.diags.push(d);
+            return None;
+        }
+        Some(ControlStructure { inner, injection })
     }
 
     fn divergence(&mut self, top: &mut Fields<'_>) -> Option<DivergenceLimits> {

@@ -17,6 +17,7 @@ pub fn settings<const N: usize>(
         intervals,
         kp: [10.0; N],
         kv: [6.3; N],
+        control: Default::default(),
         method,
         limits: DivergenceLimits {
             max_position: 100.0,

@@ -1,0 +1,388 @@
+//! The exact closed-loop linearisation (docs/method.md §4.10) against independent
+//! references: central differences of the simulator's own sample step, the sampled
+//! PD double integrator that feedback linearisation makes of every nominal robot
+//! (eq. (4.9)), and the `dt²/2 a_N(q)⁻¹` first block of the PD loops.
+
+mod common;
+
+use generated::{Params, RobotModel, RobotVisitor};
+use runtime::control::{ControlStructure, Injection, InnerLoop};
+use runtime::integrator::IntegrationMethod;
+use runtime::linearise::{linearise, ClosedLoopLinearisation, OperatingPoint};
+use runtime::plant::{true_params, Uncertainty};
+use runtime::trajectory::JointTrajectory;
+use runtime::trial::{empty_series, BatchSimulator, SampleInput, TrialInputs, TrialSettings};
+
+const PD_GRAVITY_TORQUE: ControlStructure = ControlStructure {
+    inner: InnerLoop::PdGravity,
+    injection: Injection::Torque,
+};
+
+fn settings<R: RobotModel<N>, const N: usize>(
+    duration: f64,
+    intervals: usize,
+    control: ControlStructure,
+    method: IntegrationMethod,
+) -> TrialSettings<N> {
+    let mut s = common::settings::<N>(duration, intervals, method);
+    s.control = control;
+    if control.inner != InnerLoop::FeedbackLinearisation {
+        // torque gains: the FL gains scaled by the joint's inertia (docs/method.md §3.12)
+        let a = R::mass_matrix(&R::nominal_params(), &[0.05; N]);
+        s.kp = std::array::from_fn(|i| 10.0 * a[i][i]);
+        s.kv = std::array::from_fn(|i| 6.3 * a[i][i]);
+    }
+    s
+}
+
+/// A motion of every joint, the same on every robot (within every shipped robot's limits).
+fn motion<const N: usize>(duration: f64) -> JointTrajectory<N> {
+    JointTrajectory::rest_to_rest([0.05; N], [0.15; N], duration)
+}
+
+/// The next state `(q, qd)` of one simulated sample step from `(q, qd)` with feed-forward
+/// `uff`, by the trial simulator itself (a one-interval trial).
+fn simulated_step<R: RobotModel<N>, const N: usize>(
+    sim: &BatchSimulator<R, f64, N>,
+    desired: ([f64; N], [f64; N]),
+    state: ([f64; N], [f64; N]),
+    uff: [f64; N],
+) -> Vec<f64> {
+    let sample = SampleInput {
+        q_desired: desired.0,
+        qd_desired: desired.1,
+        uff_base: uff,
+        direction: [0.0; N],
+        u_previous: [0.0; N],
+    };
+    let inputs = TrialInputs {
+        initial_q: state.0,
+        initial_qd: state.1,
+        samples: vec![sample, sample],
+    };
+    let mut series = empty_series(N, 2);
+    sim.simulate(&inputs, &[[0.0; N]], &mut series);
+    [&series.q[N..], &series.qd[N..]].concat()
+}
+
+/// `[A_k | B_k]` by central differences of [`simulated_step`], `2n × 3n` row-major.
+fn central_differences<R: RobotModel<N>, const N: usize>(
+    sim: &BatchSimulator<R, f64, N>,
+    desired: ([f64; N], [f64; N]),
+    point: &OperatingPoint<N>,
+) -> Vec<f64> {
+    let (rows, cols) = (2 * N, 3 * N);
+    let mut jacobian = vec![0.0; rows * cols];
+    for c in 0..cols {
+        // state steps of 1e-6; the feed-forward enters almost linearly: a larger step
+        let h = if c < 2 * N { 1e-6 } else { 1e-3 };
+        let shifted = |sign: f64| {
+            let mut p = *point;
+            match c / N {
+                0 => p.q[c % N] += sign * h,
+                1 => p.qd[c % N] += sign * h,
+                _ => p.uff[c % N] += sign * h,
+            }
+            simulated_step(sim, desired, (p.q, p.qd), p.uff)
+        };
+        let (plus, minus) = (shifted(1.0), shifted(-1.0));
+        for r in 0..rows {
+            jacobian[r * cols + c] = (plus[r] - minus[r]) / (2.0 * h);
+        }
+    }
+    jacobian
+}
+
+struct CentralDifferences;
+
+impl RobotVisitor for CentralDifferences {
+    type Output = ();
+    fn visit<R: RobotModel<N>, const N: usize>(self) {
+        let nominal = R::nominal_params();
+        let (duration, intervals) = (1.0, 100);
+        let trajectory = motion::<N>(duration);
+        let structures = [ControlStructure::default(), PD_GRAVITY_TORQUE];
+        let methods = [
+            IntegrationMethod::Rk4 { substeps: 1 },
+            IntegrationMethod::Rk4 { substeps: 3 },
+        ];
+        for (structure, method) in structures.into_iter().zip(methods) {
+            let s = settings::<R, N>(duration, intervals, structure, method);
+            // the simulator over one sample step
+            let one_step = TrialSettings {
+                duration: s.dt(),
+                intervals: 1,
+                ..s.clone()
+            };
+            let sim = BatchSimulator::<R, f64, N>::new(&nominal, &nominal, one_step);
+            let mut points =
+                OperatingPoint::along_desired::<R>(&trajectory, intervals, structure, &nominal);
+            // off the desired motion, so that the errors and the PD act too
+            for (i, p) in points.iter_mut().enumerate() {
+                p.q[i % N] += 0.02;
+                p.qd[(i + 1) % N] -= 0.05;
+            }
+            let lin = linearise::<R, N>(&nominal, &nominal, &s, &trajectory, &points).unwrap();
+            for k in [0, 37, 99] {
+                let d = trajectory.at_sample(k, intervals);
+                let fd = central_differences(&sim, (d.q, d.qd), &points[k]);
+                let exact = stacked(&lin, k);
+                for r in 0..2 * N {
+                    let row = &exact[r * 3 * N..(r + 1) * 3 * N];
+                    let scale = row.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+                    for c in 0..3 * N {
+                        let (a, b) = (row[c], fd[r * 3 * N + c]);
+                        assert!(
+                            (a - b).abs() <= 1e-6 * scale + 1e-13,
+                            "{} {structure:?} sample {k}: [A|B][{r}][{c}] = {a:e}, central difference {b:e}",
+                            R::NAME
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// `[A_k | B_k]` as one `2n × 3n` row-major matrix.
+fn stacked(lin: &ClosedLoopLinearisation, k: usize) -> Vec<f64> {
+    let (n, states) = (lin.dof, lin.states());
+    let (a, b) = (lin.a_k(k), lin.b_k(k));
+    (0..states)
+        .flat_map(|r| {
+            a[r * states..(r + 1) * states]
+                .iter()
+                .chain(&b[r * n..(r + 1) * n])
+                .copied()
+                .collect::<Vec<_>>()
+        })
+        .collect()
+}
+
+#[test]
+fn jacobians_match_central_differences_of_the_simulated_step_on_every_robot() {
+    for robot in generated::ROBOTS {
+        generated::visit_robot(robot.name, CentralDifferences).unwrap();
+    }
+}
+
+/// The lifted blocks `G[j][k] = C Φ(j, k+1) B_k` for `j = 1..N`, `k < j`, as
+/// `g[(j-1) N + k]` (each `n × n` row-major; zero for `k ≥ j`).
+fn lifted_blocks(lin: &ClosedLoopLinearisation) -> Vec<Vec<f64>> {
+    let (n, states, steps) = (lin.dof, lin.states(), lin.intervals);
+    let mut g = vec![vec![0.0; n * n]; steps * steps];
+    for k in 0..steps {
+        // column block k: Φ(j, k+1) B_k for j = k+1.., propagated by the A's
+        let mut column = lin.b_k(k).to_vec(); // states × n
+        for j in k + 1..=steps {
+            g[(j - 1) * steps + k].copy_from_slice(&column[..n * n]);
+            if j < steps {
+                let a = lin.a_k(j);
+                let mut next = vec![0.0; states * n];
+                for r in 0..states {
+                    for c in 0..n {
+                        next[r * n + c] = (0..states)
+                            .map(|m| a[r * states + m] * column[m * n + c])
+                            .sum();
+                    }
+                }
+                column = next;
+            }
+        }
+    }
+    g
+}
+
+/// The same blocks for the sampled PD double integrator of every joint (eq. (4.9)):
+/// `x_{k+1} = Ad x_k + Bd u_k`, `u_k = uff_k + Kp (q_d − q_k) + Kv (qd_d − qd_k)`, so
+/// `A = Ad − Bd [Kp Kv]`, `B = Bd`, `Ad = [[1, dt], [0, 1]]`, `Bd = [dt²/2, dt]`.
+fn double_integrator_blocks(dt: f64, kp: &[f64], kv: &[f64], steps: usize) -> Vec<Vec<f64>> {
+    let n = kp.len();
+    let mut g = vec![vec![0.0; n * n]; steps * steps];
+    for i in 0..n {
+        let a = [
+            [1.0 - 0.5 * dt * dt * kp[i], dt - 0.5 * dt * dt * kv[i]],
+            [-dt * kp[i], 1.0 - dt * kv[i]],
+        ];
+        // impulse response C A^m B, m = 0..steps-1
+        let mut x = [0.5 * dt * dt, dt];
+        for m in 0..steps {
+            for k in 0..steps - m {
+                g[(k + m) * steps + k][i * n + i] = x[0];
+            }
+            x = [
+                a[0][0] * x[0] + a[0][1] * x[1],
+                a[1][0] * x[0] + a[1][1] * x[1],
+            ];
+        }
+    }
+    g
+}
+
+fn relative_difference(g: &[Vec<f64>], reference: &[Vec<f64>]) -> f64 {
+    let squares = |f: &dyn Fn(usize, usize) -> f64| -> f64 {
+        (0..g.len())
+            .map(|b| (0..g[b].len()).map(|e| f(b, e).powi(2)).sum::<f64>())
+            .sum()
+    };
+    (squares(&|b, e| g[b][e] - reference[b][e]) / squares(&|b, e| reference[b][e])).sqrt()
+}
+
+struct DoubleIntegrator;
+
+impl RobotVisitor for DoubleIntegrator {
+    type Output = (f64, f64);
+    fn visit<R: RobotModel<N>, const N: usize>(self) -> (f64, f64) {
+        let nominal = R::nominal_params();
+        let duration = 1.0;
+        let trajectory = motion::<N>(duration);
+        let difference = |intervals: usize| {
+            let s = settings::<R, N>(
+                duration,
+                intervals,
+                ControlStructure::default(),
+                IntegrationMethod::Rk4 { substeps: 1 },
+            );
+            let points =
+                OperatingPoint::along_desired::<R>(&trajectory, intervals, s.control, &nominal);
+            let lin = linearise::<R, N>(&nominal, &nominal, &s, &trajectory, &points).unwrap();
+            let reference = double_integrator_blocks(s.dt(), &s.kp, &s.kv, intervals);
+            relative_difference(&lifted_blocks(&lin), &reference)
+        };
+        (difference(200), difference(400))
+    }
+}
+
+#[test]
+fn nominal_feedback_linearised_loop_is_the_sampled_pd_double_integrator_up_to_order_dt() {
+    for robot in generated::ROBOTS {
+        let (coarse, fine) = generated::visit_robot(robot.name, DoubleIntegrator).unwrap();
+        let ratio = coarse / fine;
+        eprintln!(
+            "{}: relative difference {coarse:.3e} at dt = 5 ms, {fine:.3e} at 2.5 ms, ratio {ratio:.3}",
+            robot.name
+        );
+        assert!(coarse < 0.05, "{}: G differs by {coarse}", robot.name);
+        assert!((1.8..2.2).contains(&ratio), "{}: ratio {ratio}", robot.name);
+    }
+}
+
+/// `C B_k` against `dt²/2 a_N(q_k)⁻¹` (the PD loops in torque units: the held torque
+/// accelerates by `a⁻¹ Δuff`), the largest relative difference over `k`, and how much
+/// `C B_k` changes along the motion.
+fn first_blocks<R: RobotModel<N>, const N: usize>(intervals: usize) -> (f64, f64, Vec<f64>) {
+    let nominal = R::nominal_params();
+    let duration = 1.0;
+    let trajectory = JointTrajectory::rest_to_rest([0.0; N], [1.2; N], duration);
+    let s = settings::<R, N>(
+        duration,
+        intervals,
+        PD_GRAVITY_TORQUE,
+        IntegrationMethod::Rk4 { substeps: 1 },
+    );
+    let points = OperatingPoint::along_desired::<R>(&trajectory, intervals, s.control, &nominal);
+    let lin = linearise::<R, N>(&nominal, &nominal, &s, &trajectory, &points).unwrap();
+    let dt = s.dt();
+    let block = |k: usize| lin.b_k(k)[..N * N].to_vec();
+    let norm = |x: &[f64]| x.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let (mut worst, mut variation) = (0.0f64, 0.0f64);
+    for k in 0..intervals {
+        let a = R::mass_matrix(&nominal, &points[k].q);
+        let inverse = nalgebra::SMatrix::<f64, N, N>::from_fn(|r, c| a[r][c])
+            .try_inverse()
+            .unwrap();
+        let reference: Vec<f64> = (0..N * N)
+            .map(|e| 0.5 * dt * dt * inverse[(e / N, e % N)])
+            .collect();
+        let diff: Vec<f64> = block(k)
+            .iter()
+            .zip(&reference)
+            .map(|(x, y)| x - y)
+            .collect();
+        worst = worst.max(norm(&diff) / norm(&reference));
+        let change: Vec<f64> = block(k).iter().zip(&block(0)).map(|(x, y)| x - y).collect();
+        variation = variation.max(norm(&change) / norm(&block(0)));
+    }
+    (worst, variation, block(intervals / 2))
+}
+
+#[test]
+fn pd_gravity_with_torque_injection_has_a_robot_dependent_time_varying_g() {
+    let (coarse, variation, paper) = first_blocks::<generated::PaperArm, 3>(200);
+    let (fine, _, _) = first_blocks::<generated::PaperArm, 3>(400);
+    eprintln!("paper_arm: C B_k vs dt²/2 a⁻¹: {coarse:.3e} (5 ms), {fine:.3e} (2.5 ms); C B_k varies by {variation:.3}");
+    assert!(
+        coarse < 0.05 && (1.8..2.2).contains(&(coarse / fine)),
+        "{coarse} {fine}"
+    );
+    assert!(
+        variation > 0.05,
+        "C B_k changes by only {variation} along the motion"
+    );
+    // another robot of the same size: another G
+    let (_, _, bare) = first_blocks::<generated::PaperArmNoArmature, 3>(200);
+    let differs = paper
+        .iter()
+        .zip(&bare)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    let scale = paper.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    assert!(differs > 0.1 * scale, "{paper:?} vs {bare:?}");
+}
+
+/// Along a recorded trial of the heavier plant, linearised with the plant's own
+/// parameters (the simulation-only diagnostic), each step predicts the recorded next
+/// state bit for bit: the linearisation runs the simulator's code.
+struct RecordedTrial;
+
+impl RobotVisitor for RecordedTrial {
+    type Output = ();
+    fn visit<R: RobotModel<N>, const N: usize>(self) {
+        let nominal = R::nominal_params();
+        let uncertainty = Uncertainty {
+            mass_scale: vec![1.15; N],
+            payload: None,
+        };
+        let plant: Params<f64, N> = true_params(&nominal, &R::LINK_NAMES, &uncertainty).unwrap();
+        let (duration, intervals) = (0.5, 250);
+        let trajectory = motion::<N>(duration);
+        for structure in [ControlStructure::default(), PD_GRAVITY_TORQUE] {
+            let s = settings::<R, N>(
+                duration,
+                intervals,
+                structure,
+                IntegrationMethod::Rk4 { substeps: 2 },
+            );
+            let sim = BatchSimulator::<R, f64, N>::new(&nominal, &plant, s.clone());
+            let mut inputs = TrialInputs::first_trial(&trajectory, intervals);
+            for (j, sample) in inputs.samples.iter_mut().enumerate() {
+                sample.uff_base = [0.3 * (j as f64 * 0.05).sin(); N];
+            }
+            let mut series = empty_series(N, intervals + 1);
+            sim.simulate(&inputs, &[[0.0; N]], &mut series);
+            let points = OperatingPoint::from_series(&series);
+            let lin = linearise::<R, N>(&nominal, &plant, &s, &trajectory, &points).unwrap();
+            for k in 0..intervals {
+                let recorded = [
+                    &series.q[(k + 1) * N..(k + 2) * N],
+                    &series.qd[(k + 1) * N..(k + 2) * N],
+                ]
+                .concat();
+                let predicted = &lin.next_state[k * 2 * N..(k + 1) * 2 * N];
+                assert_eq!(
+                    predicted,
+                    &recorded[..],
+                    "{} {structure:?} step {k}",
+                    R::NAME
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn along_a_recorded_trial_each_step_reproduces_the_simulation_bit_for_bit() {
+    for robot in generated::ROBOTS {
+        generated::visit_robot(robot.name, RecordedTrial).unwrap();
+    }
+}
