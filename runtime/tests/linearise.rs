@@ -386,3 +386,80 @@ fn along_a_recorded_trial_each_step_reproduces_the_simulation_bit_for_bit() {
         generated::visit_robot(robot.name, RecordedTrial).unwrap();
     }
 }
+
+/// Every controller structure, fed the feed-forward of `OperatingPoint::along_desired`
+/// (the nominal inverse dynamics in that structure's units), makes the nominal robot
+/// track the desired motion up to the hold's `O(dt)` (the held torque lags by about
+/// `dt/2`): halving `dt` halves the error, and without it the PD alone leaves errors
+/// more than 20 times larger.
+struct IdealFeedForward;
+
+/// The largest `|e|` of a trial of the nominal robot, without and with the
+/// feed-forward of `along_desired`.
+fn tracking<R: RobotModel<N>, const N: usize>(
+    structure: ControlStructure,
+    intervals: usize,
+) -> (f64, f64) {
+    let nominal = R::nominal_params();
+    let duration = 1.0;
+    let trajectory = JointTrajectory::rest_to_rest([0.0; N], [0.5; N], duration);
+    let s = settings::<R, N>(
+        duration,
+        intervals,
+        structure,
+        IntegrationMethod::Rk4 { substeps: 1 },
+    );
+    let sim = BatchSimulator::<R, f64, N>::new(&nominal, &nominal, s);
+    let points = OperatingPoint::along_desired::<R>(&trajectory, intervals, structure, &nominal);
+    let mut inputs = TrialInputs::first_trial(&trajectory, intervals);
+    let worst = |inputs: &TrialInputs<N>| {
+        let outcome = sim.simulate(inputs, &[[0.0; N]], &mut runtime::trial::NoRecording)[0];
+        assert!(!outcome.diverged, "{} {structure:?} diverged", R::NAME);
+        outcome.max_abs_error.iter().fold(0.0f64, |m, &e| m.max(e))
+    };
+    let without = worst(&inputs);
+    for (sample, point) in inputs.samples.iter_mut().zip(&points) {
+        sample.uff_base = point.uff;
+    }
+    (without, worst(&inputs))
+}
+
+impl RobotVisitor for IdealFeedForward {
+    type Output = ();
+    fn visit<R: RobotModel<N>, const N: usize>(self) {
+        let structures = [
+            ControlStructure::default(),
+            ControlStructure {
+                inner: InnerLoop::FeedbackLinearisation,
+                injection: Injection::Torque,
+            },
+            PD_GRAVITY_TORQUE,
+            ControlStructure {
+                inner: InnerLoop::Pd,
+                injection: Injection::Torque,
+            },
+        ];
+        for structure in structures {
+            let (untracked, coarse) = tracking::<R, N>(structure, 500);
+            let (_, fine) = tracking::<R, N>(structure, 1000);
+            eprintln!(
+                "{} {structure:?}: max |e| {untracked:.3e} without the feed-forward, {coarse:.3e} with it at 2 ms, {fine:.3e} at 1 ms",
+                R::NAME
+            );
+            assert!(coarse < 0.05 * untracked, "{} {structure:?}", R::NAME);
+            let ratio = coarse / fine;
+            assert!(
+                (1.7..2.3).contains(&ratio),
+                "{} {structure:?}: ratio {ratio}",
+                R::NAME
+            );
+        }
+    }
+}
+
+#[test]
+fn the_ideal_feedforward_of_each_structure_makes_the_nominal_robot_track() {
+    for robot in generated::ROBOTS {
+        generated::visit_robot(robot.name, IdealFeedForward).unwrap();
+    }
+}
