@@ -74,6 +74,8 @@ impl<const K: usize> Sub for Dual<K> {
     }
 }
 
+// the product and quotient rules add and subtract partials
+#[allow(clippy::suspicious_arithmetic_impl)]
 impl<const K: usize> Mul for Dual<K> {
     type Output = Self;
     #[inline(always)]
@@ -87,6 +89,7 @@ impl<const K: usize> Mul for Dual<K> {
     }
 }
 
+#[allow(clippy::suspicious_arithmetic_impl)]
 impl<const K: usize> Div for Dual<K> {
     type Output = Self;
     #[inline(always)]
