@@ -463,3 +463,59 @@ fn the_ideal_feedforward_of_each_structure_makes_the_nominal_robot_track() {
         generated::visit_robot(robot.name, IdealFeedForward).unwrap();
     }
 }
+
+/// An experiment file's `control.inner` and `learning.injection` reach the trials of
+/// a run: trial 0 of the paper's experiment (shortened) with the PD-plus-gravity loop
+/// is bit for bit a direct simulation of that structure, in lane 0 of the swarm's
+/// eight-lane scalar and in plain `f64`, and differs from the paper's controller.
+#[test]
+fn an_experiments_controller_structure_reaches_its_trials_in_every_scalar() {
+    use runtime::experiment::{registered_robots, Experiment};
+    use runtime::run::{desired_trajectory, run_experiment, trial_settings};
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../experiments/paper.yaml");
+    let overrides = |extra: &[&str]| -> Vec<String> {
+        [
+            "duration=0.5",
+            "trials=0",
+            "cases=[{name: c, schedule: constant, gains: 0}]",
+        ]
+        .iter()
+        .chain(extra)
+        .map(|s| s.to_string())
+        .collect()
+    };
+    let load =
+        |extra: &[&str]| Experiment::load(&path, &overrides(extra), &registered_robots()).unwrap();
+    let e = load(&[
+        "control.inner=pd_gravity",
+        "feedback.kp=[17.2, 17.2, 10.5]",
+        "feedback.kv=[10.8, 10.8, 6.6]",
+    ]);
+    assert_eq!(e.control, PD_GRAVITY_TORQUE);
+    let run = |e: &Experiment| {
+        run_experiment(e, &mut ()).unwrap().cases[0].trials[0]
+            .max_abs_error
+            .clone()
+    };
+    let from_run = run(&e);
+    type Arm = generated::PaperArm;
+    let nominal = Arm::nominal_params();
+    let plant = true_params(&nominal, &Arm::LINK_NAMES, &e.uncertainty).unwrap();
+    let inputs = TrialInputs::first_trial(&desired_trajectory::<3>(&e), e.intervals);
+    let settings = trial_settings::<3>(&e);
+    assert_eq!(settings.control, PD_GRAVITY_TORQUE);
+    let plain = BatchSimulator::<Arm, f64, 3>::new(&nominal, &plant, settings.clone()).simulate(
+        &inputs,
+        &[[0.0; 3]],
+        &mut runtime::trial::NoRecording,
+    )[0];
+    let eight = BatchSimulator::<Arm, runtime::lanes::F64x8, 3>::new(&nominal, &plant, settings)
+        .simulate(&inputs, &[[0.0; 3]; 3], &mut runtime::trial::NoRecording)[0];
+    assert_eq!(from_run, plain.max_abs_error.to_vec());
+    assert_eq!(from_run, eight.max_abs_error.to_vec());
+    let paper = run(&load(&[]));
+    assert!(
+        from_run.iter().zip(&paper).all(|(a, b)| a != b),
+        "{from_run:?} vs {paper:?}"
+    );
+}
