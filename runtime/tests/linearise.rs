@@ -519,3 +519,40 @@ fn an_experiments_controller_structure_reaches_its_trials_in_every_scalar() {
         "{from_run:?} vs {paper:?}"
     );
 }
+
+/// Through the adaptive integrator the partials are those of the steps it chose: both
+/// integrators approximate the derivatives of the same exact flow, so Dormand–Prince
+/// at 1e-12 and RK4 with 4 substeps of 2.5 ms agree closely, and a single 10 ms RK4
+/// step per sample is about 4⁴ times further off (RK4's order, `O(h⁴)`).
+#[test]
+fn dormand_prince_and_rk4_linearisations_approach_the_same_flow() {
+    type Arm = generated::PaperArm;
+    let nominal = Arm::nominal_params();
+    let (duration, intervals) = (1.0, 100);
+    let trajectory = motion::<3>(duration);
+    let lin = |method| {
+        let s = settings::<Arm, 3>(duration, intervals, PD_GRAVITY_TORQUE, method);
+        let points =
+            OperatingPoint::along_desired::<Arm>(&trajectory, intervals, s.control, &nominal);
+        linearise::<Arm, 3>(&nominal, &nominal, &s, &trajectory, &points).unwrap()
+    };
+    let reference = lin(IntegrationMethod::DormandPrince(Default::default()));
+    let largest_difference = |other: &ClosedLoopLinearisation| {
+        let pairs = reference
+            .a
+            .iter()
+            .zip(&other.a)
+            .chain(reference.b.iter().zip(&other.b));
+        pairs.map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+    };
+    let fine = largest_difference(&lin(IntegrationMethod::Rk4 { substeps: 4 }));
+    let coarse = largest_difference(&lin(IntegrationMethod::Rk4 { substeps: 1 }));
+    eprintln!("largest |Δ| of A_k, B_k against dopri5: RK4 x4 {fine:.3e}, RK4 x1 {coarse:.3e}");
+    assert!(fine < 1e-9, "{fine}");
+    // RK4's fourth order carries over to its derivatives: 4 substeps, 4⁴ = 256 times closer
+    let ratio = coarse / fine;
+    assert!(
+        (150.0..400.0).contains(&ratio),
+        "{coarse} vs {fine}: ratio {ratio}"
+    );
+}
