@@ -52,7 +52,13 @@ impl Experiment {
             }),
         );
         top.insert("feedback".into(), json!({ "kp": self.kp, "kv": self.kv }));
-        top.insert("learning".into(), learning(&self.learning));
+        top.insert(
+            "control".into(),
+            json!({ "inner": self.control.inner.name() }),
+        );
+        let mut learning = learning(&self.learning);
+        learning["injection"] = json!(self.control.injection.name());
+        top.insert("learning".into(), learning);
         top.insert("error_bound".into(), json!(self.error_bound));
         top.insert(
             "divergence".into(),

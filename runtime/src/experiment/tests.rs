@@ -703,6 +703,6 @@ fn the_resolved_experiment_reads_back_to_the_same_experiment() {
 fn the_run_folder_named_in_the_readme_is_the_one_a_run_uses() {
     let readme = include_str!("../../../experiments/README.md");
     let folder = parse(PAPER, &["trials=80"]).unwrap().overridden_output();
-    assert_eq!(folder, PathBuf::from("results/paper+345f8ecd"));
-    assert!(readme.contains("results go to results/paper+345f8ecd: "));
+    assert_eq!(folder, PathBuf::from("results/paper+7753313e"));
+    assert!(readme.contains("results go to results/paper+7753313e: "));
 }
