@@ -1,6 +1,7 @@
 //! `rodilc`: run iterative-learning-control experiments on the generated robots
 //! (docs/method.md §3–§5), list the robots, evaluate their dynamics, and convert
-//! robots to and from URDF, and run studies (sweeps of an experiment).
+//! robots to and from URDF, run studies (sweeps of an experiment), and draw a run's
+//! figures (`rodilc plot`).
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, Parser, Subcommand};
@@ -53,6 +54,7 @@ macro_rules! errln {
     }};
 }
 
+mod plot;
 mod recording_args;
 mod study_cli;
 mod urdf_cli;
@@ -91,6 +93,9 @@ enum Command {
     ImportUrdf(urdf_cli::ImportUrdfArgs),
     /// Write a robot as URDF (world-aligned frames, exact inertials)
     ExportUrdf(urdf_cli::ExportUrdfArgs),
+    /// Draw a finished run's figures (SVG and PNG): convergence against the bound, the
+    /// final trial, the learning gains, the swarm's cost
+    Plot(plot::PlotArgs),
 }
 
 /// Options of `rodilc run` (observers such as recorders add their flags here).
@@ -177,6 +182,7 @@ fn dispatch(cli: Cli) -> Result<()> {
         Some(Command::Dynamics(args)) => dynamics(&args),
         Some(Command::ImportUrdf(args)) => urdf_cli::import_urdf(&args),
         Some(Command::ExportUrdf(args)) => urdf_cli::export_urdf(&args),
+        Some(Command::Plot(args)) => plot::plot(&args),
     }
 }
 
