@@ -2,7 +2,7 @@
 //! code (`RobotModel::link_poses`, docs/method.md §1 `A_i`, `r_{O_i}`) and triangle meshes
 //! of the links' frustums in their reference-configuration frames.
 
-use generated::{LinkShape, Pose, RobotModel, RobotVisitor};
+use generated::{LinkParams, LinkShape, Pose, RobotModel, RobotVisitor};
 use std::marker::PhantomData;
 
 /// Forward kinematics and shapes of a robot, on `f64` slices of length `dof`.
@@ -13,6 +13,11 @@ pub trait ArmKinematics: Send {
     fn shapes(&self) -> Vec<LinkShape>;
     /// Pose of every link frame at `q` (`q.len() == dof`), appended to `out`.
     fn link_poses(&self, q: &[f64], out: &mut Vec<Pose<f64>>);
+    /// The model's inertial parameters of every link (none known: empty), from which a
+    /// link without a shape is drawn as its [`equivalent_inertia_box`].
+    fn inertials(&self) -> Vec<LinkParams<f64>> {
+        Vec::new()
+    }
 }
 
 /// What the recording needs to know about a robot: its file and kinematics.
@@ -47,6 +52,9 @@ impl<R: RobotModel<N>, const N: usize> ArmKinematics for ModelArm<R, N> {
         let mut joints = [0.0; N];
         joints.copy_from_slice(&q[..N]);
         out.extend_from_slice(&R::link_poses(&joints));
+    }
+    fn inertials(&self) -> Vec<LinkParams<f64>> {
+        R::nominal_params().links.to_vec()
     }
 }
 
@@ -99,6 +107,54 @@ pub fn reach(poses_at_reference: &[Pose<f64>], shapes: &[LinkShape]) -> f64 {
         .zip(shapes)
         .map(|(pose, shape)| norm(link_tip(pose, shape)).max(norm(pose.translation)))
         .fold(0.0, f64::max)
+}
+
+/// The uniform solid box with a link's mass and central inertia, in the link's frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InertiaBox {
+    /// The centre of mass `rho_i` (docs/method.md §1.2).
+    pub center: [f64; 3],
+    /// Half the box's sides along its axes.
+    pub half_sizes: [f64; 3],
+    /// The box's axes (the principal axes of inertia) as a unit quaternion `[x, y, z, w]`.
+    pub rotation_xyzw: [f64; 4],
+}
+
+/// The box of uniform density with mass `m` and the central inertia `J` of a link
+/// (`[xx, yy, zz, xy, xz, yz]`, tensor entries as in docs/method.md §1.2): its axes are
+/// `J`'s principal axes and its sides `a_k` solve `I_k = m (a_l² + a_n²) / 12`, i.e.
+/// `a_k² = 6 (I_l + I_n − I_k) / m`. A side the triangle inequality of the moments
+/// leaves at zero or below is drawn at 2 % of the largest; `None` without mass.
+pub fn equivalent_inertia_box(link: &LinkParams<f64>) -> Option<InertiaBox> {
+    let m = link.mass;
+    let [xx, yy, zz, xy, xz, yz] = link.inertia;
+    if !(m.is_finite() && m > 0.0) || link.inertia.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    let tensor = nalgebra::Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz);
+    let eigen = nalgebra::SymmetricEigen::new(tensor);
+    let moments = eigen.eigenvalues;
+    let mut axes = eigen.eigenvectors;
+    if axes.determinant() < 0.0 {
+        axes.set_column(2, &(-axes.column(2)));
+    }
+    let squared: Vec<f64> = (0..3)
+        .map(|k| 6.0 * (moments[(k + 1) % 3] + moments[(k + 2) % 3] - moments[k]) / m)
+        .collect();
+    let largest = squared.iter().copied().fold(0.0f64, f64::max).sqrt();
+    if largest <= 0.0 {
+        return None;
+    }
+    let side = |s: f64| s.max(0.0).sqrt().max(0.02 * largest);
+    let rotation = nalgebra::UnitQuaternion::from_rotation_matrix(
+        &nalgebra::Rotation3::from_matrix_unchecked(axes),
+    );
+    let q = rotation.into_inner().coords;
+    Some(InertiaBox {
+        center: link.com,
+        half_sizes: [0, 1, 2].map(|k| side(squared[k]) / 2.0),
+        rotation_xyzw: [q[0], q[1], q[2], q[3]],
+    })
 }
 
 fn norm(v: [f64; 3]) -> f64 {
@@ -263,6 +319,58 @@ mod tests {
         // Every edge is shared by exactly two triangles: the surface is closed
         // apart from the seams between side and caps, which share positions.
         assert_eq!(mesh.positions.len(), mesh.normals.len());
+    }
+
+    /// A box of known sides turned about a skew axis: its inertia tensor (closed form
+    /// `m (b² + c²) / 12` about each axis, rotated) gives back its sides, centre and axes.
+    #[test]
+    fn a_box_is_recovered_from_its_mass_and_inertia() {
+        let (m, sides) = (2.5, [0.4, 0.2, 0.1]);
+        let principal = [
+            m * (sides[1] * sides[1] + sides[2] * sides[2]) / 12.0,
+            m * (sides[0] * sides[0] + sides[2] * sides[2]) / 12.0,
+            m * (sides[0] * sides[0] + sides[1] * sides[1]) / 12.0,
+        ];
+        let turn = nalgebra::Rotation3::from_axis_angle(
+            &nalgebra::Unit::new_normalize(nalgebra::Vector3::new(0.3, -0.5, 0.8)),
+            0.7,
+        );
+        let r = turn.matrix();
+        let j = r
+            * nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::from(principal))
+            * r.transpose();
+        let link = LinkParams {
+            mass: m,
+            com: [0.1, -0.2, 0.3],
+            inertia: [
+                j[(0, 0)],
+                j[(1, 1)],
+                j[(2, 2)],
+                j[(0, 1)],
+                j[(0, 2)],
+                j[(1, 2)],
+            ],
+            armature: 0.0,
+        };
+        let found = equivalent_inertia_box(&link).unwrap();
+        assert_eq!(found.center, [0.1, -0.2, 0.3]);
+        let [x, y, z, w] = found.rotation_xyzw;
+        let q = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(w, x, y, z));
+        for k in 0..3 {
+            let axis = q * nalgebra::Vector3::ith(k, 1.0);
+            // the box axis of this half size is one of the turned box's axes, that of the same side
+            let side = 2.0 * found.half_sizes[k];
+            let original = sides.iter().position(|s| (s - side).abs() < 1e-9).unwrap();
+            let along = r * nalgebra::Vector3::ith(original, 1.0);
+            assert!((axis.dot(&along).abs() - 1.0).abs() < 1e-9, "axis {k}");
+        }
+        let mut halves = found.half_sizes;
+        halves.sort_by(f64::total_cmp);
+        for (h, s) in halves.iter().zip([0.05, 0.1, 0.2]) {
+            assert!((h - s).abs() < 1e-12, "{halves:?}");
+        }
+        let massless = LinkParams { mass: 0.0, ..link };
+        assert_eq!(equivalent_inertia_box(&massless), None);
     }
 
     #[test]

@@ -40,7 +40,8 @@ pub(crate) fn log_robot_file(
 }
 
 /// The case's arm: its base (cases side by side), its label and a mesh per link
-/// (a small sphere for a link without a shape).
+/// (its equivalent inertia box for a link without a shape, a small sphere for one
+/// without mass either).
 pub(crate) fn log_arm(
     rec: &RecordingStream,
     case: &CaseInfo,
@@ -49,6 +50,7 @@ pub(crate) fn log_arm(
 ) -> Result<Arm, RecordingError> {
     let shapes = kinematics.shapes();
     let link_names = kinematics.link_names();
+    let inertials = kinematics.inertials();
     let mut reference = Vec::new();
     kinematics.link_poses(&vec![0.0; kinematics.dof()], &mut reference);
     let reach = arm::reach(&reference, &shapes).max(0.2);
@@ -82,8 +84,24 @@ pub(crate) fn log_arm(
                     .with_triangle_indices(mesh.triangles)
                     .with_albedo_factor(c),
             )?;
+        } else if let Some(body) = inertials.get(i).and_then(arm::equivalent_inertia_box) {
+            // A link without a shape (a `body:`, every URDF import): its equivalent
+            // inertia box, at its centre of mass along its principal axes.
+            let c = style::LINK_COLORS[i % style::LINK_COLORS.len()];
+            rec.log_static(
+                paths::link(&case.name, name),
+                &rerun::Boxes3D::from_centers_and_half_sizes(
+                    [to_f32(body.center)],
+                    [to_f32(body.half_sizes)],
+                )
+                .with_quaternions([rerun::Quaternion::from_xyzw(
+                    body.rotation_xyzw.map(|v| v as f32),
+                )])
+                .with_fill_mode(rerun::FillMode::Solid)
+                .with_colors([color(c)]),
+            )?;
         } else {
-            // A link without a shape: a small sphere at its joint.
+            // Neither shape nor mass: a small sphere at its joint.
             rec.log_static(
                 paths::link(&case.name, name),
                 &rerun::Points3D::new([[0.0f32, 0.0, 0.0]]).with_radii([0.03f32]),

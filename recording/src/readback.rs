@@ -169,6 +169,12 @@ impl Recording {
         [f32; 3]
     );
     typed_rows!(
+        /// The `[f32; 4]` rows of `field` (e.g. `Boxes3D:quaternions`, `[x, y, z, w]`),
+        /// ordered like [`Self::f64_rows`].
+        vec4_rows,
+        [f32; 4]
+    );
+    typed_rows!(
         /// The `u32` rows of `field` (e.g. `Points3D:colors`, packed RGBA), ordered
         /// like [`Self::f64_rows`].
         u32_rows,
