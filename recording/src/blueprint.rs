@@ -114,6 +114,8 @@ pub fn arm_eye(cases: usize, spacing: f64, reach: f64) -> ArmEye {
 pub struct CaseLayout {
     pub name: String,
     pub has_swarm: bool,
+    /// Joints (and gain dimensions): the swarm is shown three dimensions per view.
+    pub dof: usize,
 }
 
 /// Blueprint paths of the time-series views made so far (their legends go to the
@@ -169,13 +171,20 @@ pub fn layout(cases: &[CaseLayout], error_bound: f64, arm_eye: Option<ArmEye>) -
     let swarms: Vec<ContainerLike> = cases
         .iter()
         .filter(|c| c.has_swarm)
-        .map(|c| {
-            Spatial3DView::new(format!(
-                "{}: PSO swarm in gain space (M1, M2, M3), yellow = low cost, red = global best path",
-                c.name
-            ))
-            .with_origin(paths::swarm(&c.name))
-            .into()
+        .flat_map(|c| {
+            (0..paths::swarm_groups(c.dof)).map(move |group| {
+                let dims: Vec<String> = (3 * group..(3 * group + 3).min(c.dof.max(1)))
+                    .map(|d| format!("M{}", d + 1))
+                    .collect();
+                ContainerLike::from(
+                    Spatial3DView::new(format!(
+                        "{}: PSO swarm in gain space ({}), cost yellow (low) to purple (high), red = global best path",
+                        c.name,
+                        dims.join(", ")
+                    ))
+                    .with_origin(paths::swarm_group(&c.name, group)),
+                )
+            })
         })
         .collect();
 

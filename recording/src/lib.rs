@@ -102,6 +102,19 @@ pub mod paths {
     pub fn swarm(case: &str) -> String {
         format!("/{case}/swarm")
     }
+    /// The swarm in gain dimensions `M_{3g+1} ..= M_{3g+3}` (`g = group`): group 0 is
+    /// [`swarm`], the others (robots with more than three joints) `/<case>/swarm_M4-M6`, ...
+    pub fn swarm_group(case: &str, group: usize) -> String {
+        if group == 0 {
+            swarm(case)
+        } else {
+            format!("/{case}/swarm_M{}-M{}", 3 * group + 1, 3 * group + 3)
+        }
+    }
+    /// How many groups of three gain dimensions `dims` gains make (at least one).
+    pub fn swarm_groups(dims: usize) -> usize {
+        dims.div_ceil(3).max(1)
+    }
     pub fn robot(name: &str) -> String {
         format!("/robots/{name}")
     }

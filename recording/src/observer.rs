@@ -130,13 +130,24 @@ pub struct RecordingSummary {
 /// Looks up a robot's file and kinematics by registry name.
 pub type RobotLookup = Box<dyn Fn(&str) -> Option<RobotDrawing> + Send>;
 
+/// One trial's swarm, every gain dimension kept (the views show them three at a time).
 struct SwarmBuffer {
     trial: usize,
-    dims: usize,
-    positions: Vec<[f32; 3]>,
+    /// Every evaluated particle's gains, `dims` values each.
+    positions: Vec<Vec<f64>>,
     costs: Vec<f64>,
-    global_best: Vec<[f32; 3]>,
+    /// The global best after each iteration.
+    global_best: Vec<Vec<f64>>,
     global_best_cost: f64,
+}
+
+/// The gain dimensions `3 group .. 3 group + 3` of `x`, zero where `x` has none.
+fn gain_group(x: &[f64], group: usize) -> [f32; 3] {
+    let mut p = [0f32; 3];
+    for (d, v) in x.iter().skip(3 * group).take(3).enumerate() {
+        p[d] = *v as f32;
+    }
+    p
 }
 
 struct CaseState {
@@ -301,6 +312,7 @@ impl RerunObserver {
             .map(|c| CaseLayout {
                 name: c.info.name.clone(),
                 has_swarm: c.info.schedule == ScheduleKind::Pso,
+                dof: c.info.dof,
             })
             .collect();
         let bound = self
@@ -359,14 +371,23 @@ impl RerunObserver {
 
     /// The PSO search box and labelled axes in gain space.
     fn log_gain_box(&self, case: &CaseInfo) -> Result<(), RecordingError> {
-        let dims = case.gain_lower.len().min(3);
+        for group in 0..paths::swarm_groups(case.gain_lower.len()) {
+            self.log_gain_box_group(case, group)?;
+        }
+        Ok(())
+    }
+
+    /// The search box and axes of gain dimensions `3 group + 1 ..= 3 group + 3`.
+    fn log_gain_box_group(&self, case: &CaseInfo, group: usize) -> Result<(), RecordingError> {
+        let first = 3 * group;
+        let dims = case.gain_lower.len().saturating_sub(first).min(3);
         let mut lo = [0f32; 3];
         let mut size = [0f32; 3];
         for d in 0..dims {
-            lo[d] = case.gain_lower[d] as f32;
-            size[d] = (case.gain_upper[d] - case.gain_lower[d]) as f32;
+            lo[d] = case.gain_lower[first + d] as f32;
+            size[d] = (case.gain_upper[first + d] - case.gain_lower[first + d]) as f32;
         }
-        let swarm = paths::swarm(&case.name);
+        let swarm = paths::swarm_group(&case.name, group);
         self.rec.log_static(
             format!("{swarm}/search_box"),
             &rerun::Boxes3D::from_mins_and_sizes([lo], [size])
@@ -383,7 +404,7 @@ impl RerunObserver {
             format!("{swarm}/axes"),
             &rerun::Arrows3D::from_vectors(vectors)
                 .with_origins(std::iter::repeat_n(lo, dims))
-                .with_labels((0..dims).map(|d| {
+                .with_labels((first..first + dims).map(|d| {
                     format!(
                         "M{} [{}, {}]",
                         d + 1,
@@ -391,7 +412,7 @@ impl RerunObserver {
                         case.gain_upper[d]
                     )
                 }))
-                .with_colors((0..dims).map(|d| color(style::joint_color(0, d)))),
+                .with_colors((first..first + dims).map(|d| color(style::joint_color(0, d)))),
         )?;
         Ok(())
     }
@@ -632,13 +653,28 @@ impl RerunObserver {
         swarm: &SwarmBuffer,
         record: &TrialRecord,
     ) -> Result<(), RecordingError> {
-        let path = paths::swarm(&case.name);
+        for group in 0..paths::swarm_groups(case.gain_lower.len()) {
+            self.log_swarm_group(case, swarm, record, group)?;
+        }
+        Ok(())
+    }
+
+    /// The swarm in gain dimensions `3 group + 1 ..= 3 group + 3`.
+    fn log_swarm_group(
+        &self,
+        case: &CaseInfo,
+        swarm: &SwarmBuffer,
+        record: &TrialRecord,
+        group: usize,
+    ) -> Result<(), RecordingError> {
+        let path = paths::swarm_group(&case.name, group);
         let point = self.trial_start_point(swarm.trial);
         // Radius relative to the search box, so the cloud reads at any gain scale.
         let extent = case
             .gain_upper
             .iter()
             .zip(&case.gain_lower)
+            .skip(3 * group)
             .take(3)
             .map(|(u, l)| (u - l).abs())
             .fold(0.0f64, f64::max)
@@ -647,21 +683,18 @@ impl RerunObserver {
         self.send_row(
             &format!("{path}/particles"),
             point.clone(),
-            &rerun::Points3D::new(swarm.positions.iter().copied())
+            &rerun::Points3D::new(swarm.positions.iter().map(|p| gain_group(p, group)))
                 .with_colors(style::cost_colors(&swarm.costs).into_iter().map(color))
                 .with_radii([radius]),
         )?;
         self.send_row(
             &format!("{path}/global_best_path"),
             point.clone(),
-            &rerun::LineStrips3D::new([swarm.global_best.iter().copied()])
+            &rerun::LineStrips3D::new([swarm.global_best.iter().map(|p| gain_group(p, group))])
                 .with_colors([color(style::GBEST_COLOR)])
                 .with_radii([radius * 0.4]),
         )?;
-        let mut chosen = [0f32; 3];
-        for (d, g) in record.gains.iter().take(swarm.dims).enumerate() {
-            chosen[d] = *g as f32;
-        }
+        let chosen = gain_group(&record.gains, group);
         let label = format!(
             "trial {}: M = ({}), J = {:.4e}",
             swarm.trial,
@@ -887,20 +920,11 @@ impl Observer for RerunObserver {
         let Some(ci) = self.case_index(&case.name) else {
             return;
         };
-        let dims = case.dof.min(3);
-        let pad = |x: &[f64]| {
-            let mut p = [0f32; 3];
-            for (d, v) in x.iter().take(dims).enumerate() {
-                p[d] = *v as f32;
-            }
-            p
-        };
         let state = &mut self.cases[ci];
         let buffer = match &mut state.swarm {
             Some(b) if b.trial == swarm.trial => b,
             slot => slot.insert(SwarmBuffer {
                 trial: swarm.trial,
-                dims,
                 positions: Vec::new(),
                 costs: Vec::new(),
                 global_best: Vec::new(),
@@ -909,9 +933,9 @@ impl Observer for RerunObserver {
         };
         buffer
             .positions
-            .extend(swarm.positions.iter().map(|p| pad(p)));
+            .extend(swarm.positions.iter().map(|p| p.to_vec()));
         buffer.costs.extend_from_slice(swarm.costs);
-        buffer.global_best.push(pad(swarm.global_best));
+        buffer.global_best.push(swarm.global_best.to_vec());
         buffer.global_best_cost = swarm.global_best_cost;
     }
 

@@ -106,3 +106,102 @@ fn links_without_a_shape_are_drawn_as_their_inertia_box() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A short run of the PUMA 560 (six joints, six body links) into `dir`.
+fn puma_run(dir: &Path) -> (Recording, serde_json::Value) {
+    let six = |v: &str| format!("[{v},{v},{v},{v},{v},{v}]");
+    let sets = [
+        "robot=puma560".to_string(),
+        format!("trajectory.start={}", six("0")),
+        "trajectory.goal=[0.5,0.4,-0.3,0.3,0.3,0.3]".to_string(),
+        format!("feedback.kp={}", six("10")),
+        format!("feedback.kv={}", six("6.3")),
+        format!("pso.lower={}", six("0")),
+        "pso.upper=[1,0.5,0.3,0.2,0.1,0.05]".to_string(),
+        format!("cases.1.gains={}", six("0.05")),
+        "trials=2".to_string(),
+        "pso.particles=5".to_string(),
+        "pso.iterations=2".to_string(),
+        "duration=0.5".to_string(),
+    ];
+    let mut args = vec!["run".to_string(), "experiments/paper.yaml".to_string()];
+    for set in sets {
+        args.extend(["--set".to_string(), set]);
+    }
+    args.extend(["--quiet", "--no-table", "--output"].map(String::from));
+    args.push(dir.display().to_string());
+    let out = rodilc_command(&args).output().unwrap();
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let summary = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    (
+        Recording::read(&dir.join("recording.rrd")).unwrap(),
+        serde_json::from_str(&summary).unwrap(),
+    )
+}
+
+/// Every gain dimension of a 6-joint robot is in the swarm views: M1–M3 at the swarm's
+/// path, M4–M6 at `swarm_M4-M6`, each inside its part of the PSO box, the chosen
+/// gains (the global best) equal to summary.json's gains of the trial, the axes
+/// labelled with their box, and a view for each in the layout. Each body link is a box.
+#[test]
+fn a_six_joint_robot_shows_every_gain_dimension_and_its_body_links() {
+    let dir = scratch("rodilc-views", "puma");
+    let (rec, summary) = puma_run(&dir);
+    let upper = [1.0, 0.5, 0.3, 0.2, 0.1, 0.05];
+    let trials = summary["cases"][0]["trials"].as_array().unwrap();
+    for group in 0..2 {
+        let path = paths::swarm_group("pso", group);
+        let particles = rec.vec3_rows(&format!("{path}/particles"), "Points3D:positions", "trial");
+        assert_eq!(
+            particles.iter().map(|r| r.time).collect::<Vec<_>>(),
+            vec![Some(1), Some(2)],
+            "{path}"
+        );
+        for row in &particles {
+            assert_eq!(row.values.len(), 5 * (2 + 1), "{path}");
+            for p in &row.values {
+                for d in 0..3 {
+                    let bound = upper[3 * group + d] as f32;
+                    assert!(
+                        p[d] >= 0.0 && p[d] <= bound,
+                        "{path}: {p:?} outside the box"
+                    );
+                }
+            }
+        }
+        let best = rec.vec3_rows(
+            &format!("{path}/global_best"),
+            "Points3D:positions",
+            "trial",
+        );
+        assert_eq!(best.len(), 2, "{path}");
+        for row in &best {
+            let gains: Vec<f32> = trials[row.time.unwrap() as usize]["gains"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|g| g.as_f64().unwrap() as f32)
+                .collect();
+            assert_eq!(
+                row.values[0].to_vec(),
+                gains[3 * group..3 * group + 3],
+                "{path}"
+            );
+        }
+        let labels = rec.strings(&format!("{path}/axes"), "Arrows3D:labels", "trial");
+        let want: Vec<String> = (3 * group..3 * group + 3)
+            .map(|d| format!("M{} [0, {}]", d + 1, upper[d]))
+            .collect();
+        assert_eq!(labels, want, "{path}");
+    }
+    assert_eq!(paths::swarm_group("pso", 1), "/pso/swarm_M4-M6");
+    assert!(rec
+        .entity_paths()
+        .iter()
+        .all(|p| !p.starts_with("/constant/swarm")));
+    for link in ["waist", "shoulder", "elbow"] {
+        let entity = paths::link("pso", link);
+        assert_eq!(rec.row_count(&entity, "Boxes3D:half_sizes"), 1, "{entity}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
