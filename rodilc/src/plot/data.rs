@@ -71,7 +71,7 @@ pub struct TrialMetrics {
 /// The columns of `<case>_final_trial.csv` the figures use.
 #[derive(Debug, Clone, Default)]
 pub struct FinalTrial {
-    /// Time of each sample [s].
+    /// Time of each sample, in seconds.
     pub t: Vec<f64>,
     /// `e_i(t)` per joint (outer index the joint).
     pub e: Vec<Vec<f64>>,
