@@ -15,7 +15,7 @@ pub const GAP: f32 = 0.6;
 pub struct ErrorChart {
     /// Left edge of the chart.
     pub x0: f32,
-    /// Half-range of the vertical axis (rad).
+    /// Half-range of the vertical axis (rad, or m for prismatic joints).
     pub y_max: f64,
     pub frame: Vec<[f32; 2]>,
     pub zero_line: Vec<[f32; 2]>,
@@ -44,7 +44,8 @@ pub fn nice_ceiling(x: f64) -> f64 {
 }
 
 /// Builds the chart of `e` (row-major, `dof` per sample) over `t`, at chart
-/// slot `slot` (0, 1, … from the left).
+/// slot `slot` (0, 1, … from the left); `units` are the joints' (`rad`, `m`): the axis
+/// shows the common one, and when they differ the legend shows each joint's.
 pub fn error_chart(
     slot: usize,
     title: &str,
@@ -53,7 +54,13 @@ pub fn error_chart(
     dof: usize,
     indices: &[usize],
     bound: f64,
+    units: &[&str],
 ) -> ErrorChart {
+    let mixed = units.iter().any(|u| *u != units[0]);
+    let axis_unit = match units.first() {
+        Some(unit) if !mixed => unit.to_string(),
+        _ => "rad | m".to_string(),
+    };
     let x0 = slot as f32 * (WIDTH + GAP);
     let peak = indices
         .iter()
@@ -92,8 +99,8 @@ pub fn error_chart(
     };
     let mut labels = vec![
         ([x0 + WIDTH / 2.0, -HALF_HEIGHT - 0.08], title.to_string()),
-        ([x0 - 0.02, -HALF_HEIGHT], format!("+{y_max} rad")),
-        ([x0 - 0.02, HALF_HEIGHT], format!("-{y_max} rad")),
+        ([x0 - 0.02, -HALF_HEIGHT], format!("+{y_max} {axis_unit}")),
+        ([x0 - 0.02, HALF_HEIGHT], format!("-{y_max} {axis_unit}")),
         ([x0 - 0.02, 0.0], "0".to_string()),
         ([x0 + 0.08, HALF_HEIGHT + 0.07], "0 s".to_string()),
         ([x0 + WIDTH, HALF_HEIGHT + 0.07], format!("{t_end} s")),
@@ -105,7 +112,10 @@ pub fn error_chart(
         .map(|i| {
             (
                 [x0 + WIDTH + 0.08, 0.1 + 0.14 * i as f32],
-                format!("e{}", i + 1),
+                match units.get(i) {
+                    Some(unit) if mixed => format!("e{} [{unit}]", i + 1),
+                    _ => format!("e{}", i + 1),
+                },
             )
         })
         .collect();
@@ -140,7 +150,7 @@ mod tests {
         let t = [0.0, 1.0, 2.0];
         // Two joints; joint 1 peaks at -0.015.
         let e = [0.0, 0.001, 0.01, -0.002, -0.015, 0.0];
-        let chart = error_chart(1, "pso, trial 3", &t, &e, 2, &[0, 1, 2], 0.008);
+        let chart = error_chart(1, "pso, trial 3", &t, &e, 2, &[0, 1, 2], 0.008, &["rad"; 2]);
         assert_eq!(chart.y_max, 0.02);
         assert_eq!(chart.x0, WIDTH + GAP);
         // Joint 1 at t = 2 s: right edge; -0.015 rad is 3/4 of the half-height downwards
@@ -155,5 +165,10 @@ mod tests {
         assert!(chart.labels.iter().any(|(_, s)| s == "2 s"));
         let legend: Vec<&str> = chart.legend.iter().map(|(_, s)| s.as_str()).collect();
         assert_eq!(legend, ["e1", "e2"]);
+        // a revolute and a prismatic joint: both units on the axis, each in the legend
+        let chart = error_chart(0, "scara", &t, &e, 2, &[0, 1, 2], 0.008, &["rad", "m"]);
+        assert!(chart.labels.iter().any(|(_, s)| s == "+0.02 rad | m"));
+        let legend: Vec<&str> = chart.legend.iter().map(|(_, s)| s.as_str()).collect();
+        assert_eq!(legend, ["e1 [rad]", "e2 [m]"]);
     }
 }

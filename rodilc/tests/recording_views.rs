@@ -1,5 +1,6 @@
 //! What the recording draws of robots other than the paper's arm: links without a
-//! shape (`body:` with mass and inertia only) as their equivalent inertia box.
+//! shape (`body:` with mass and inertia only) as their equivalent inertia box, every
+//! gain dimension of a six-joint robot, the units of a prismatic joint.
 
 mod common;
 
@@ -100,6 +101,22 @@ fn links_without_a_shape_are_drawn_as_their_inertia_box() {
             }
             assert_eq!(rec.row_count(&entity, "Mesh3D:vertex_positions"), 0);
         }
+        // the quill's error is in metres: each joint's unit in the error chart's legend
+        let legend = rec.strings(
+            &format!("{}/legend", paths::error_chart(case)),
+            "Points2D:labels",
+            "trial",
+        );
+        assert!(
+            legend.ends_with(&["e1 [rad]", "e2 [rad]", "e3 [m]"].map(String::from)),
+            "{legend:?}"
+        );
+        let labels = rec.strings(
+            &format!("{}/labels", paths::error_chart(case)),
+            "Points2D:labels",
+            "trial",
+        );
+        assert!(labels.iter().any(|l| l.ends_with(" rad | m")), "{labels:?}");
         let quill = paths::link(case, "quill");
         assert_eq!(rec.row_count(&quill, "Mesh3D:vertex_positions"), 1);
         assert_eq!(rec.row_count(&quill, "Boxes3D:half_sizes"), 0);
