@@ -1,0 +1,224 @@
+//! What the recording draws of robots other than the paper's arm: links without a
+//! shape (`body:` with mass and inertia only) as their equivalent inertia box, every
+//! gain dimension of a six-joint robot, the units of a prismatic joint.
+
+mod common;
+
+use common::cli::{rodilc_command, scratch, text, ROOT};
+use recording::paths;
+use recording::readback::Recording;
+use std::path::Path;
+
+/// A short run of the SCARA (two body-only links, a frustum quill) into `dir`.
+fn scara_run(dir: &Path) -> Recording {
+    let out = rodilc_command(&[
+        "run",
+        "experiments/paper.yaml",
+        "--set",
+        "robot=scara_rrp",
+        "--set",
+        "trajectory.goal=[0.5,0.3,0.1]",
+        "--set",
+        "trials=1",
+        "--set",
+        "pso.particles=4",
+        "--set",
+        "pso.iterations=1",
+        "--set",
+        "duration=0.5",
+        "--quiet",
+        "--no-table",
+        "--output",
+        dir.to_str().unwrap(),
+    ])
+    .output()
+    .unwrap();
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    Recording::read(&dir.join("recording.rrd")).unwrap()
+}
+
+/// Each body-only link of scara_rrp is one solid box centred on its centre of mass
+/// whose inertia about its own axes has the robot file's trace, `m (a² + b² + c²) / 6`
+/// for sides `a, b, c`; the inner arm's long side lies along the arm (x); the quill
+/// keeps its frustum mesh.
+#[test]
+fn links_without_a_shape_are_drawn_as_their_inertia_box() {
+    let dir = scratch("rodilc-views", "scara");
+    let rec = scara_run(&dir);
+    // mass, centre of mass and xx + yy + zz of robots/scara_rrp.yaml
+    let file = std::fs::read_to_string(Path::new(ROOT).join("robots/scara_rrp.yaml")).unwrap();
+    assert!(file.contains("mass: 6.0") && file.contains("mass: 3.5"));
+    let links = [
+        ("inner_arm", 6.0, [0.16, 0.0, 0.03], 0.012 + 0.075 + 0.078),
+        (
+            "outer_arm",
+            3.5,
+            [0.14, 0.005, -0.01],
+            0.006 + 0.032 + 0.034,
+        ),
+    ];
+    for case in ["pso", "constant"] {
+        for (link, mass, com, trace) in links {
+            let entity = paths::link(case, link);
+            let halves = rec.vec3_rows(&entity, "Boxes3D:half_sizes", "trial");
+            assert_eq!(halves.len(), 1, "{entity}: {halves:?}");
+            let h = halves[0].values[0].map(f64::from);
+            let drawn = 2.0 / 3.0 * mass * (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
+            assert!(
+                (drawn - trace).abs() < 1e-6 * trace,
+                "{entity}: {drawn} vs {trace}"
+            );
+            let centre = rec.vec3_rows(&entity, "Boxes3D:centers", "trial")[0].values[0];
+            for (c, want) in centre.iter().zip(com) {
+                assert!((f64::from(*c) - want).abs() < 1e-6, "{entity}: {centre:?}");
+            }
+            if link == "inner_arm" {
+                let [x, y, z, w] = rec.vec4_rows(&entity, "Boxes3D:quaternions", "trial")[0].values
+                    [0]
+                .map(f64::from);
+                let longest = (0..3).max_by(|&a, &b| h[a].total_cmp(&h[b])).unwrap();
+                // the box axis `longest` in link axes: column `longest` of R(q)
+                let column = [
+                    [
+                        1.0 - 2.0 * (y * y + z * z),
+                        2.0 * (x * y + w * z),
+                        2.0 * (x * z - w * y),
+                    ],
+                    [
+                        2.0 * (x * y - w * z),
+                        1.0 - 2.0 * (x * x + z * z),
+                        2.0 * (y * z + w * x),
+                    ],
+                    [
+                        2.0 * (x * z + w * y),
+                        2.0 * (y * z - w * x),
+                        1.0 - 2.0 * (x * x + y * y),
+                    ],
+                ][longest];
+                assert!(column[0].abs() > 0.99, "{entity}: long axis {column:?}");
+                // 0.375 m long: a² = 6 (yy + zz − xx) / m, the product of inertia being small
+                assert!((2.0 * h[longest] - 0.375).abs() < 0.01, "{entity}: {h:?}");
+            }
+            assert_eq!(rec.row_count(&entity, "Mesh3D:vertex_positions"), 0);
+        }
+        // the quill's error is in metres: each joint's unit in the error chart's legend
+        let legend = rec.strings(
+            &format!("{}/legend", paths::error_chart(case)),
+            "Points2D:labels",
+            "trial",
+        );
+        assert!(
+            legend.ends_with(&["e1 [rad]", "e2 [rad]", "e3 [m]"].map(String::from)),
+            "{legend:?}"
+        );
+        let labels = rec.strings(
+            &format!("{}/labels", paths::error_chart(case)),
+            "Points2D:labels",
+            "trial",
+        );
+        assert!(labels.iter().any(|l| l.ends_with(" rad | m")), "{labels:?}");
+        let quill = paths::link(case, "quill");
+        assert_eq!(rec.row_count(&quill, "Mesh3D:vertex_positions"), 1);
+        assert_eq!(rec.row_count(&quill, "Boxes3D:half_sizes"), 0);
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A short run of the PUMA 560 (six joints, six body links) into `dir`.
+fn puma_run(dir: &Path) -> (Recording, serde_json::Value) {
+    let six = |v: &str| format!("[{v},{v},{v},{v},{v},{v}]");
+    let sets = [
+        "robot=puma560".to_string(),
+        format!("trajectory.start={}", six("0")),
+        "trajectory.goal=[0.5,0.4,-0.3,0.3,0.3,0.3]".to_string(),
+        format!("feedback.kp={}", six("10")),
+        format!("feedback.kv={}", six("6.3")),
+        format!("pso.lower={}", six("0")),
+        "pso.upper=[1,0.5,0.3,0.2,0.1,0.05]".to_string(),
+        format!("cases.1.gains={}", six("0.05")),
+        "trials=2".to_string(),
+        "pso.particles=5".to_string(),
+        "pso.iterations=2".to_string(),
+        "duration=0.5".to_string(),
+    ];
+    let mut args = vec!["run".to_string(), "experiments/paper.yaml".to_string()];
+    for set in sets {
+        args.extend(["--set".to_string(), set]);
+    }
+    args.extend(["--quiet", "--no-table", "--output"].map(String::from));
+    args.push(dir.display().to_string());
+    let out = rodilc_command(&args).output().unwrap();
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let summary = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    (
+        Recording::read(&dir.join("recording.rrd")).unwrap(),
+        serde_json::from_str(&summary).unwrap(),
+    )
+}
+
+/// Every gain dimension of a 6-joint robot is in the swarm views: M1–M3 at the swarm's
+/// path, M4–M6 at `swarm_M4-M6`, each inside its part of the PSO box, the chosen
+/// gains (the global best) equal to summary.json's gains of the trial, the axes
+/// labelled with their box, and a view for each in the layout. Each body link is a box.
+#[test]
+fn a_six_joint_robot_shows_every_gain_dimension_and_its_body_links() {
+    let dir = scratch("rodilc-views", "puma");
+    let (rec, summary) = puma_run(&dir);
+    let upper = [1.0, 0.5, 0.3, 0.2, 0.1, 0.05];
+    let trials = summary["cases"][0]["trials"].as_array().unwrap();
+    for group in 0..2 {
+        let path = paths::swarm_group("pso", group);
+        let particles = rec.vec3_rows(&format!("{path}/particles"), "Points3D:positions", "trial");
+        assert_eq!(
+            particles.iter().map(|r| r.time).collect::<Vec<_>>(),
+            vec![Some(1), Some(2)],
+            "{path}"
+        );
+        for row in &particles {
+            assert_eq!(row.values.len(), 5 * (2 + 1), "{path}");
+            for p in &row.values {
+                for d in 0..3 {
+                    let bound = upper[3 * group + d] as f32;
+                    assert!(
+                        p[d] >= 0.0 && p[d] <= bound,
+                        "{path}: {p:?} outside the box"
+                    );
+                }
+            }
+        }
+        let best = rec.vec3_rows(
+            &format!("{path}/global_best"),
+            "Points3D:positions",
+            "trial",
+        );
+        assert_eq!(best.len(), 2, "{path}");
+        for row in &best {
+            let gains: Vec<f32> = trials[row.time.unwrap() as usize]["gains"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|g| g.as_f64().unwrap() as f32)
+                .collect();
+            assert_eq!(
+                row.values[0].to_vec(),
+                gains[3 * group..3 * group + 3],
+                "{path}"
+            );
+        }
+        let labels = rec.strings(&format!("{path}/axes"), "Arrows3D:labels", "trial");
+        let want: Vec<String> = (3 * group..3 * group + 3)
+            .map(|d| format!("M{} [0, {}]", d + 1, upper[d]))
+            .collect();
+        assert_eq!(labels, want, "{path}");
+    }
+    assert_eq!(paths::swarm_group("pso", 1), "/pso/swarm_M4-M6");
+    assert!(rec
+        .entity_paths()
+        .iter()
+        .all(|p| !p.starts_with("/constant/swarm")));
+    for link in ["waist", "shoulder", "elbow"] {
+        let entity = paths::link("pso", link);
+        assert_eq!(rec.row_count(&entity, "Boxes3D:half_sizes"), 1, "{entity}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
