@@ -13,12 +13,15 @@ use runtime::study::plan::{
     experiment_stem, experiment_text, plan_study, points_jsonl, read_points_jsonl, Shard,
 };
 use runtime::study::results::{
-    collect, point_dir, read_record, summary_table, write_atomically, write_study_results,
-    Collected, PointRecord, PointStatus, PLAN_FILE, POINTS_DIR, POINT_FILE,
+    collect, collect_with, point_dir, read_record, read_records, run_outcome, summary_table,
+    write_atomically, write_study_results, Collected, Outcome, PointRecord, PointStatus, PLAN_FILE,
+    POINTS_DIR, POINT_FILE,
 };
-use runtime::study::{read_study, PlannedPoint, PLAN_VERSION};
+use runtime::study::{read_study, Plan, PlannedPoint, PLAN_VERSION};
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
 use std::time::Instant;
 
 /// The study's own recording in its output folder (`--rrd`).
@@ -95,6 +98,10 @@ enum StudyCommand {
     Collect {
         /// The study's output folder
         dir: PathBuf,
+        /// Also write study.rrd: the first converged trial against each axis value,
+        /// as `rodilc study FILE --rrd` does
+        #[arg(long)]
+        rrd: bool,
     },
 }
 
@@ -112,7 +119,7 @@ pub fn study(args: StudyArgs) -> Result<()> {
             output,
             execution,
         }) => run_point(&points, index, output, execution),
-        Some(StudyCommand::Collect { dir }) => collect_cmd(&dir),
+        Some(StudyCommand::Collect { dir, rrd }) => collect_cmd(&dir, rrd),
         None => {
             let file = args.file.clone().context("give a study file")?;
             run_study(&file, &args)
@@ -128,9 +135,9 @@ fn default_output(file: &Path) -> PathBuf {
     PathBuf::from("results").join("studies").join(stem)
 }
 
-/// The study's points (all of them) and the base experiment's text; every problem
-/// reported before any point runs.
-fn load_plan(file: &Path, output: &Path) -> Result<(Vec<PlannedPoint>, String)> {
+/// The study's points (all of them), the base experiment's text and every point's
+/// experiment; every problem reported before any point runs.
+fn load_plan(file: &Path, output: &Path) -> Result<Plan> {
     let report = |problems: Vec<robot::diagnostic::Diagnostic>| {
         for d in &problems {
             errln!("{d}");
@@ -140,8 +147,7 @@ fn load_plan(file: &Path, output: &Path) -> Result<(Vec<PlannedPoint>, String)> 
         anyhow::anyhow!("invalid study {}: {count} {noun} (above)", file.display())
     };
     let study = read_study(file).map_err(report)?;
-    let plan = plan_study(&study, output, &registered_robots()).map_err(report)?;
-    Ok((plan.points, plan.experiment_text))
+    plan_study(&study, output, &registered_robots()).map_err(report)
 }
 
 fn shard_of(given: Option<&str>) -> Result<Option<Shard>> {
@@ -151,7 +157,7 @@ fn shard_of(given: Option<&str>) -> Result<Option<Shard>> {
 fn plan(file: &Path, out: &Path, study_output: Option<PathBuf>, shard: Option<&str>) -> Result<()> {
     let shard = shard_of(shard)?;
     let output = study_output.unwrap_or_else(|| default_output(file));
-    let (points, _) = load_plan(file, &output)?;
+    let points = load_plan(file, &output)?.points;
     let selected: Vec<&PlannedPoint> = points
         .iter()
         .filter(|p| shard.is_none_or(|s| s.contains(p.index)))
@@ -220,20 +226,27 @@ fn configure_threads(threads: Option<usize>) -> Result<()> {
 fn run_study(file: &Path, args: &StudyArgs) -> Result<()> {
     let shard = shard_of(args.shard.as_deref())?;
     let dir = args.output.clone().unwrap_or_else(|| default_output(file));
-    let (points, text) = load_plan(file, &dir)?;
+    let Plan {
+        points,
+        experiment_text: text,
+        experiments,
+    } = load_plan(file, &dir)?;
     configure_threads(args.execution.threads)?;
     let _lock = runtime::output::lock_output(&dir).map_err(anyhow::Error::msg)?;
     prepare_dir(&dir, &points)?;
     remove_leftovers(&dir);
     runtime::interrupt::install_handler().map_err(anyhow::Error::msg)?;
-    let selected: Vec<&PlannedPoint> = points
+    let selected: Vec<(&PlannedPoint, &Experiment)> = points
         .iter()
-        .filter(|p| shard.is_none_or(|s| s.contains(p.index)))
+        .zip(&experiments)
+        .filter(|(p, _)| shard.is_none_or(|s| s.contains(p.index)))
         .collect();
-    let todo: Vec<&PlannedPoint> = selected
+    let records = read_records(&dir, &selected.iter().map(|s| s.0).collect::<Vec<_>>());
+    let todo: Vec<(&PlannedPoint, &Experiment)> = selected
         .iter()
-        .copied()
-        .filter(|p| read_record(&dir, p).is_none_or(|r| r.status != PointStatus::Ok))
+        .zip(records)
+        .filter(|(_, r)| r.as_ref().is_none_or(|r| r.status != PointStatus::Ok))
+        .map(|(s, _)| *s)
         .collect();
     outln!(
         "study {}: {} points, {} to run, {} done before",
@@ -244,12 +257,18 @@ fn run_study(file: &Path, args: &StudyArgs) -> Result<()> {
     );
     let started = Instant::now();
     let progress = Progress::new(todo.len(), args.quiet);
-    let run = |p: &&PlannedPoint| {
+    // the outcomes of the points run here, kept for the results instead of read back
+    let outcomes: Mutex<HashMap<String, Outcome>> = Mutex::new(HashMap::new());
+    let run = |(p, experiment): &(&PlannedPoint, &Experiment)| {
         if runtime::interrupt::requested() {
             return;
         }
-        let outcome = run_one(p, &text, &dir, args.execution.rrd);
-        progress.finished(p, &outcome);
+        let ended = run_one(p, (*experiment).clone(), &text, &dir, args.execution.rrd);
+        progress.finished(p, &ended);
+        if let Ok(PointEnd::Ran(_, outcome)) = ended {
+            let mut outcomes = outcomes.lock().unwrap_or_else(|e| e.into_inner());
+            outcomes.insert(p.hash.clone(), outcome);
+        }
     };
     if args.one_point_at_a_time {
         todo.iter().for_each(run);
@@ -264,12 +283,10 @@ fn run_study(file: &Path, args: &StudyArgs) -> Result<()> {
         "ran {ran} points in {elapsed:.2} s ({:.3} points/s)",
         ran as f64 / elapsed.max(1e-9)
     );
-    let collected = write_collected(&dir, &points)?;
+    let mut outcomes = outcomes.into_inner().unwrap_or_else(|e| e.into_inner());
+    let collected = write_collected(&dir, collect_with(&dir, &points, &mut outcomes))?;
     if args.execution.rrd {
-        let path = dir.join(STUDY_RRD);
-        recording::study::record_study(&path, &collected)
-            .with_context(|| format!("cannot write the study's recording {}", path.display()))?;
-        outln!("  {}", path.display());
+        record_study(&dir, &collected)?;
     }
     if runtime::interrupt::requested() {
         errln!("interrupted: the finished points are kept; run the study again to go on");
@@ -310,9 +327,9 @@ impl Progress {
 
     fn finished(&self, point: &PlannedPoint, outcome: &Result<PointEnd>) {
         let failure = match outcome {
-            Ok(PointEnd::Ran(record)) if record.status == PointStatus::Ok => None,
-            Ok(PointEnd::Ran(record)) => Some(record.error.clone().unwrap_or_default()),
-            Ok(PointEnd::Skipped | PointEnd::Interrupted) => return,
+            Ok(PointEnd::Ran(record, _)) if record.status == PointStatus::Ok => None,
+            Ok(PointEnd::Ran(record, _)) => Some(record.error.clone().unwrap_or_default()),
+            Ok(PointEnd::Interrupted) => return,
             Err(e) => Some(format!("{e:#}")),
         };
         self.done.fetch_add(1, Ordering::SeqCst);
@@ -326,9 +343,8 @@ impl Progress {
     }
 }
 
-/// Aggregates the study folder and prints its table.
-fn write_collected(dir: &Path, points: &[PlannedPoint]) -> Result<Collected> {
-    let collected = collect(dir, points);
+/// Writes the results of `collected` into the study folder and prints its table.
+fn write_collected(dir: &Path, collected: Collected) -> Result<Collected> {
     let (summary, files) = write_study_results(dir, &collected).map_err(|e| {
         anyhow::anyhow!(
             "cannot write the study's results to {}: {}",
@@ -343,7 +359,16 @@ fn write_collected(dir: &Path, points: &[PlannedPoint]) -> Result<Collected> {
     Ok(collected)
 }
 
-fn collect_cmd(dir: &Path) -> Result<()> {
+/// Writes the study's recording, `study.rrd` in `dir`.
+fn record_study(dir: &Path, collected: &Collected) -> Result<()> {
+    let path = dir.join(STUDY_RRD);
+    recording::study::record_study(&path, collected)
+        .with_context(|| format!("cannot write the study's recording {}", path.display()))?;
+    outln!("  {}", path.display());
+    Ok(())
+}
+
+fn collect_cmd(dir: &Path, rrd: bool) -> Result<()> {
     let plan_path = dir.join(PLAN_FILE);
     let text = std::fs::read_to_string(&plan_path).map_err(|e| {
         anyhow::anyhow!(
@@ -354,7 +379,11 @@ fn collect_cmd(dir: &Path) -> Result<()> {
         )
     })?;
     let points = read_points_jsonl(&text, &plan_path)?;
-    write_collected(dir, &points).map(drop)
+    let collected = write_collected(dir, collect(dir, &points))?;
+    if rrd {
+        record_study(dir, &collected)?;
+    }
+    Ok(())
 }
 
 fn run_point(
@@ -382,16 +411,23 @@ fn run_point(
         );
     };
     let dir = output.unwrap_or_else(|| PathBuf::from(&point.output));
-    let experiment = experiment_text(point).map_err(anyhow::Error::msg)?;
+    let text = experiment_text(point).map_err(anyhow::Error::msg)?;
     configure_threads(execution.threads)?;
     prepare_dir(&dir, &points)?;
-    match run_one(point, &experiment, &dir, execution.rrd)? {
-        PointEnd::Skipped => outln!(
+    if read_record(&dir, point).is_some_and(|r| r.status == PointStatus::Ok) {
+        outln!(
             "point {index} was done before: {}",
             point_dir(&dir, &point.hash).display()
-        ),
+        );
+        return Ok(());
+    }
+    let ended = match parse_point(point, &text) {
+        Ok(experiment) => run_one(point, experiment, &text, &dir, execution.rrd)?,
+        Err(error) => record_failure(point, &dir, &error)?,
+    };
+    match ended {
         PointEnd::Interrupted => std::process::exit(runtime::interrupt::EXIT_CODE),
-        PointEnd::Ran(record) => match record.status {
+        PointEnd::Ran(record, _) => match record.status {
             PointStatus::Ok => outln!(
                 "point {index} ran in {:.2} s: {}",
                 record.wall_time_s,
@@ -407,37 +443,79 @@ fn run_point(
 
 /// How running one point ended.
 enum PointEnd {
-    /// It ran (or failed) and its folder is in place.
-    Ran(PointRecord),
-    /// Its folder was complete already.
-    Skipped,
+    /// It ran (or failed) and its folder is in place, with what the folder says.
+    Ran(PointRecord, Outcome),
     /// Ctrl-C stopped it: nothing was kept.
     Interrupted,
 }
 
-/// Runs `point` into `dir/points/<hash>/`: a temporary sibling folder receives the
+/// The experiment of `point`, resolved by the reader from the base `text`.
+fn parse_point(point: &PlannedPoint, text: &str) -> Result<Experiment, String> {
+    let source = Path::new(&point.experiment);
+    Experiment::parse(
+        text,
+        source,
+        &experiment_stem(source),
+        &point.overrides,
+        &registered_robots(),
+    )
+    .map_err(|errors| errors.to_string())
+}
+
+/// Records `point` as failed with `error` before it could run (its experiment does
+/// not resolve), in its folder as [`run_one`] does.
+fn record_failure(point: &PlannedPoint, dir: &Path, error: &str) -> Result<PointEnd> {
+    finish_point(point, dir, Some(error.to_string()), None, 0.0)
+}
+
+/// Runs `point`, whose resolved experiment is `experiment` (`text` the base
+/// experiment's), into `dir/points/<hash>/`: a temporary sibling folder receives the
 /// result files and `point.json`, then is renamed into place, so that a killed run
-/// never leaves a folder that looks finished.
-fn run_one(point: &PlannedPoint, text: &str, dir: &Path, rrd: bool) -> Result<PointEnd> {
-    let target = point_dir(dir, &point.hash);
-    if read_record(dir, point).is_some_and(|r| r.status == PointStatus::Ok) {
-        return Ok(PointEnd::Skipped);
-    }
-    let temporary =
-        dir.join(POINTS_DIR)
-            .join(format!(".{}.{}.tmp", point.hash, std::process::id()));
+/// never leaves a folder that looks finished. The caller has checked that the point
+/// has no finished folder.
+fn run_one(
+    point: &PlannedPoint,
+    experiment: Experiment,
+    text: &str,
+    dir: &Path,
+    rrd: bool,
+) -> Result<PointEnd> {
+    let temporary = temporary_dir(dir, point);
     let _ = std::fs::remove_dir_all(&temporary);
     std::fs::create_dir_all(&temporary)
         .with_context(|| format!("cannot create {}", temporary.display()))?;
     let started = Instant::now();
-    let error = match execute(point, text, &temporary, rrd) {
-        Ok(true) => None,
-        Ok(false) => {
+    let (error, result) = match execute(point, experiment, text, &temporary, rrd) {
+        Ok(Some(result)) => (None, Some(result)),
+        Ok(None) => {
             let _ = std::fs::remove_dir_all(&temporary);
             return Ok(PointEnd::Interrupted);
         }
-        Err(e) => Some(format!("{e:#}")),
+        Err(e) => (Some(format!("{e:#}")), None),
     };
+    let wall_time_s = started.elapsed().as_secs_f64();
+    finish_point(point, dir, error, result.as_ref(), wall_time_s)
+}
+
+/// The hidden folder a point runs into before it is renamed into place.
+fn temporary_dir(dir: &Path, point: &PlannedPoint) -> PathBuf {
+    dir.join(POINTS_DIR)
+        .join(format!(".{}.{}.tmp", point.hash, std::process::id()))
+}
+
+/// Writes `point.json` into the point's temporary folder (created when missing) and
+/// renames the folder into place; the outcome is `result`'s when this folder is the
+/// one in place, else the folder's.
+fn finish_point(
+    point: &PlannedPoint,
+    dir: &Path,
+    error: Option<String>,
+    result: Option<&runtime::run::ExperimentResult>,
+    wall_time_s: f64,
+) -> Result<PointEnd> {
+    let temporary = temporary_dir(dir, point);
+    std::fs::create_dir_all(&temporary)
+        .with_context(|| format!("cannot create {}", temporary.display()))?;
     let record = PointRecord {
         study: point.study.clone(),
         version: PLAN_VERSION,
@@ -450,24 +528,33 @@ fn run_one(point: &PlannedPoint, text: &str, dir: &Path, rrd: bool) -> Result<Po
             PointStatus::Ok
         },
         error,
-        wall_time_s: started.elapsed().as_secs_f64(),
+        wall_time_s,
     };
     let json = serde_json::to_string_pretty(&record)? + "\n";
     std::fs::write(temporary.join(POINT_FILE), json)
         .with_context(|| format!("cannot write {}", temporary.join(POINT_FILE).display()))?;
-    put_in_place(dir, point, &temporary, &target)?;
-    Ok(PointEnd::Ran(record))
+    let target = point_dir(dir, &point.hash);
+    let outcome = if put_in_place(dir, point, &temporary, &target)? {
+        run_outcome(result, &record)
+    } else {
+        collect(dir, std::slice::from_ref(point))
+            .outcomes
+            .pop()
+            .unwrap_or(Outcome::Missing)
+    };
+    Ok(PointEnd::Ran(record, outcome))
 }
 
 /// Renames the finished `temporary` folder to `target`, replacing a failed point's
-/// folder; when another process finished the point meanwhile, keeps its folder.
-fn put_in_place(dir: &Path, point: &PlannedPoint, temporary: &Path, target: &Path) -> Result<()> {
+/// folder; when another process finished the point meanwhile, keeps its folder
+/// (`false`).
+fn put_in_place(dir: &Path, point: &PlannedPoint, temporary: &Path, target: &Path) -> Result<bool> {
     if std::fs::rename(temporary, target).is_ok() {
-        return Ok(());
+        return Ok(true);
     }
     if read_record(dir, point).is_some_and(|r| r.status == PointStatus::Ok) {
         let _ = std::fs::remove_dir_all(temporary);
-        return Ok(());
+        return Ok(false);
     }
     let old = temporary.with_extension("old");
     let _ = std::fs::remove_dir_all(&old);
@@ -478,21 +565,18 @@ fn put_in_place(dir: &Path, point: &PlannedPoint, temporary: &Path, target: &Pat
     std::fs::rename(temporary, target)
         .with_context(|| format!("cannot rename {} into place", temporary.display()))?;
     let _ = std::fs::remove_dir_all(&old);
-    Ok(())
+    Ok(true)
 }
 
-/// Runs the experiment of `point` with its result files in `folder`, as `rodilc run`
-/// does; `false` when Ctrl-C stopped it.
-fn execute(point: &PlannedPoint, text: &str, folder: &Path, rrd: bool) -> Result<bool> {
-    let source = Path::new(&point.experiment);
-    let mut experiment = Experiment::parse(
-        text,
-        source,
-        &experiment_stem(source),
-        &point.overrides,
-        &registered_robots(),
-    )
-    .map_err(|errors| anyhow::anyhow!("{errors}"))?;
+/// Runs `experiment` (the resolved experiment of `point`) with its result files in
+/// `folder`, as `rodilc run` does; `None` when Ctrl-C stopped it.
+fn execute(
+    point: &PlannedPoint,
+    mut experiment: Experiment,
+    text: &str,
+    folder: &Path,
+    rrd: bool,
+) -> Result<Option<runtime::run::ExperimentResult>> {
     let limits = runtime::experiment::limits::check_experiment_limits(&experiment);
     if let Some(message) = limits.error_message(&experiment.robot) {
         bail!("{}: {message}", point.experiment);
@@ -521,7 +605,7 @@ fn execute(point: &PlannedPoint, text: &str, folder: &Path, rrd: bool) -> Result
     };
     let result = runtime::run::run_experiment(&experiment, &mut recorder)?;
     if result.interrupted {
-        return Ok(false);
+        return Ok(None);
     }
     let failure = recorder.and_then(|r| crate::recording_args::failure(r.0.finish()));
     runtime::output::write_results_to(&result, folder).map_err(|e| {
@@ -534,7 +618,7 @@ fn execute(point: &PlannedPoint, text: &str, folder: &Path, rrd: bool) -> Result
     if let Some(failure) = failure {
         bail!("{}", failure.message(true));
     }
-    Ok(true)
+    Ok(Some(result))
 }
 
 /// A point's recorder without its "recording: PATH" line (the path is the point's

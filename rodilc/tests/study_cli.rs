@@ -424,3 +424,86 @@ fn rrd_records_every_point_and_the_first_converged_trial_against_each_axis_value
     assert!(summary.contains("uncertainty.mass_scale=1.3"), "{summary}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn collect_rrd_records_what_the_one_machine_study_records() {
+    use recording::readback::Recording;
+    let dir = scratch("rodilc-study", "collect-rrd");
+    let study = study_file(
+        &dir,
+        "axes:\n  uncertainty.mass_scale: [1.0, 1.3]\n  pso.w_u: [0.0, 0.001]\nseeds: [1, 2]\n",
+    );
+    // as in the study-rrd test: converged runs to plot, the PSO case's seeds apart
+    let small = std::fs::read_to_string(dir.join("small.yaml"))
+        .unwrap()
+        .replace("trials: 3 ", "trials: 15 ")
+        .replace("error_bound: 0.008", "error_bound: 0.02");
+    std::fs::write(dir.join("small.yaml"), small).unwrap();
+    let whole = dir.join("whole");
+    run_ok(&[
+        "study",
+        s(&study),
+        "--output",
+        s(&whole),
+        "--quiet",
+        "--rrd",
+    ]);
+    let points = dir.join("points.jsonl");
+    run_ok(&["study", "plan", s(&study), "-o", s(&points)]);
+    let spread = dir.join("spread");
+    for k in 0..8 {
+        let index = k.to_string();
+        let args = ["study", "run-point", s(&points), "--index", &index];
+        run_ok(&[&args[..], &["--output", s(&spread)]].concat());
+    }
+    run_ok(&["study", "collect", s(&spread)]);
+    assert!(!spread.join("study.rrd").exists(), "collect without --rrd");
+    let said = run_ok(&["study", "collect", s(&spread), "--rrd"]);
+    assert!(said.contains("study.rrd"), "{said}");
+    let ours = Recording::read(&spread.join("study.rrd")).unwrap();
+    let theirs = Recording::read(&whole.join("study.rrd")).unwrap();
+    // not two empty recordings: the first converged trials of seed 2 at mass scale
+    // 1.0 are there, with the values of results.csv
+    let csv = std::fs::read_to_string(whole.join("results.csv")).unwrap();
+    let mut firsts: Vec<f64> = csv
+        .lines()
+        .filter(|l| l.contains(",ok,1.0,") && l.contains(",2,pso,"))
+        .filter_map(|l| l.split(',').nth(7).unwrap().parse().ok())
+        .collect();
+    assert!(!firsts.is_empty(), "{csv}");
+    let timeline = "axis: uncertainty.mass_scale";
+    let seed_2 = ours.scalars("/study/pso/uncertainty.mass_scale/seed_2", timeline);
+    let mut at_1: Vec<f64> = seed_2
+        .iter()
+        .filter(|r| r.time == Some(0))
+        .flat_map(|r| r.values.clone())
+        .collect();
+    firsts.sort_by(f64::total_cmp);
+    at_1.sort_by(f64::total_cmp);
+    assert_eq!(at_1, firsts);
+    // the same entities, timelines, values and summary as the one-machine study's
+    let entities = ours.entity_paths();
+    assert_eq!(entities, theirs.entity_paths());
+    assert!(entities.len() >= 6, "{entities:?}");
+    let timelines = ours.timelines();
+    assert_eq!(timelines, theirs.timelines());
+    // the study's own timelines (Rerun's `log_time` is the clock at logging)
+    let axes: Vec<&String> = timelines
+        .iter()
+        .filter(|t| t.starts_with("axis: "))
+        .collect();
+    assert_eq!(axes.len(), 2, "{timelines:?}");
+    for entity in &entities {
+        for timeline in &axes {
+            assert_eq!(
+                ours.scalars(entity, timeline),
+                theirs.scalars(entity, timeline),
+                "{entity} on {timeline}"
+            );
+        }
+    }
+    let summary = ours.text_document("/study/summary").unwrap();
+    assert!(summary.contains("pso.w_u=0.001"), "{summary}");
+    assert_eq!(Some(summary), theirs.text_document("/study/summary"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -43,6 +43,9 @@ pub struct PlannedPoint {
 pub struct Plan {
     pub points: Vec<PlannedPoint>,
     pub experiment_text: String,
+    /// Every point's experiment as the reader resolved it while checking the plan,
+    /// in the order of `points`: what the point runs, so that it is read once.
+    pub experiments: Vec<Experiment>,
 }
 
 /// A problem with a points file or a shard (the study file's problems are
@@ -126,6 +129,7 @@ pub fn plan_study(
     let stem = experiment_stem(&study.experiment);
     let mut problems: Vec<Diagnostic> = Vec::new();
     let mut points: Vec<PlannedPoint> = Vec::with_capacity(drafts.len());
+    let mut experiments: Vec<Experiment> = Vec::with_capacity(drafts.len());
     for (index, draft) in drafts.iter().enumerate() {
         let mut overrides: Vec<String> = draft
             .overrides
@@ -136,13 +140,15 @@ pub fn plan_study(
             overrides.push(format!("{SEED_FIELD}={seed}"));
         }
         if problems.len() < 20 {
-            if let Err(errors) =
-                Experiment::parse(&text, &study.experiment, &stem, &overrides, robots)
-            {
-                for d in errors.0 {
-                    let d = in_study(study, draft, &overrides, d);
-                    if !problems.contains(&d) {
-                        problems.push(d);
+            match Experiment::parse(&text, &study.experiment, &stem, &overrides, robots) {
+                Ok(experiment) if problems.is_empty() => experiments.push(experiment),
+                Ok(_) => {}
+                Err(errors) => {
+                    for d in errors.0 {
+                        let d = in_study(study, draft, &overrides, d);
+                        if !problems.contains(&d) {
+                            problems.push(d);
+                        }
                     }
                 }
             }
@@ -187,6 +193,7 @@ pub fn plan_study(
         Ok(Plan {
             points,
             experiment_text: text,
+            experiments,
         })
     } else {
         Err(problems)

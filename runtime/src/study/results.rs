@@ -6,7 +6,9 @@
 //! `rodilc study collect`.
 
 use super::plan::PlannedPoint;
+use crate::run::ExperimentResult;
 use serde::{Deserialize, Serialize};
+use std::collections::{HashMap, HashSet};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -86,10 +88,93 @@ pub struct Collected {
 
 /// Reads the outcome of every point of `points` from the study folder `dir`.
 pub fn collect(dir: &Path, points: &[PlannedPoint]) -> Collected {
-    let outcomes = points.iter().map(|p| outcome(dir, p)).collect();
+    collect_with(dir, points, &mut HashMap::new())
+}
+
+/// The outcome of every point of `points`: taken from `known` (by point hash) for
+/// the points this process ran, read from the study folder `dir` for the others.
+/// `known` holds what reading the folder would give ([`run_outcome`]), so the
+/// files are those of [`collect`]; only folders that exist are read.
+pub fn collect_with(
+    dir: &Path,
+    points: &[PlannedPoint],
+    known: &mut HashMap<String, Outcome>,
+) -> Collected {
+    let present = point_folders(dir);
+    let outcomes = points
+        .iter()
+        .map(|p| match known.remove(&p.hash) {
+            Some(outcome) => outcome,
+            None if present.contains(&p.hash) => outcome(dir, p),
+            None => Outcome::Missing,
+        })
+        .collect();
     Collected {
         points: points.to_vec(),
         outcomes,
+    }
+}
+
+/// The names of the folders in `dir/points` (one listing instead of a failed open
+/// per point that has not run).
+fn point_folders(dir: &Path) -> HashSet<String> {
+    let Ok(entries) = std::fs::read_dir(dir.join(POINTS_DIR)) else {
+        return HashSet::new();
+    };
+    entries
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect()
+}
+
+/// The record of every point of `points` that has a finished folder in `dir`
+/// (`None` for the others), with one listing of `dir/points`.
+pub fn read_records(dir: &Path, points: &[&PlannedPoint]) -> Vec<Option<PointRecord>> {
+    let present = point_folders(dir);
+    points
+        .iter()
+        .map(|p| {
+            present
+                .contains(&p.hash)
+                .then(|| read_record(dir, p))
+                .flatten()
+        })
+        .collect()
+}
+
+/// The outcome of a point that ran in this process, from its `record` and its
+/// result in memory (`None` when it failed): the values its `summary.json` gives when read back
+/// (JSON has no infinities or NaN: a non-finite error reads back as NaN, a
+/// non-finite cost as infinite).
+pub fn run_outcome(result: Option<&ExperimentResult>, record: &PointRecord) -> Outcome {
+    let Some(result) = result.filter(|_| record.status == PointStatus::Ok) else {
+        return Outcome::Failed {
+            wall_time_s: record.wall_time_s,
+            error: record.error.clone().unwrap_or_default(),
+        };
+    };
+    let finite_or = |x: f64, other: f64| if x.is_finite() { x } else { other };
+    let cases = result
+        .cases
+        .iter()
+        .filter_map(|case| {
+            let last = case.trials.last()?;
+            Some(CaseOutcome {
+                name: case.info.name.clone(),
+                first_converged_trial: case.first_converged_trial.map(|k| k as u64),
+                max_abs_error: last
+                    .max_abs_error
+                    .iter()
+                    .map(|&e| finite_or(e, f64::NAN))
+                    .collect(),
+                cost: finite_or(last.cost, f64::INFINITY),
+                diverged: case.trials.iter().any(|t| t.diverged),
+            })
+        })
+        .collect();
+    Outcome::Ok {
+        wall_time_s: record.wall_time_s,
+        cases,
     }
 }
 
