@@ -36,7 +36,7 @@ pub struct StudyArgs {
     /// Study file (YAML, see experiments/studies/)
     #[arg(required = true)]
     file: Option<PathBuf>,
-    /// The study's output folder (default: results/studies/<study file name>)
+    /// The study's output folder (default: results/studies/STUDY, the study file's name without .yaml)
     #[arg(long, value_name = "DIR")]
     output: Option<PathBuf>,
     #[command(flatten)]
@@ -74,7 +74,7 @@ enum StudyCommand {
         /// The points file to write
         #[arg(short, long, value_name = "FILE")]
         output: PathBuf,
-        /// The study's output folder recorded in the points (default: results/studies/<name>)
+        /// The study's output folder recorded in the points (default: results/studies/STUDY)
         #[arg(long, value_name = "DIR")]
         study_output: Option<PathBuf>,
         /// Only the points `i`, `i + n`, ... (0 <= i < n)
