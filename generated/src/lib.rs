@@ -40,10 +40,11 @@
 //! assert_eq!(generated::visit_robot("no_such_robot", Dof), None);
 //! ```
 
+mod ldl;
 mod registry;
 mod scalar;
 
-pub use registry::{info, Dyn, DynRobot, RobotInfo, RobotVisitor};
+pub use registry::{info, Dyn, DynDerivatives, DynRobot, RobotInfo, RobotVisitor};
 pub use scalar::Scalar;
 
 /// Joint type of a generated robot (docs/method.md §1: `xi = 1` prismatic, `0` revolute).
@@ -128,6 +129,35 @@ pub struct Pose<S> {
 pub struct JointTrig<S, const N: usize> {
     pub sin: [S; N],
     pub cos: [S; N],
+}
+
+/// The inverse dynamics `Qu = a(q) qdd + K(q, qd) − Qg(q)` and its partial
+/// derivatives (docs/method.md §1.17, eq. (1.44)); a matrix entry `[i][j]` is the
+/// derivative of `Qu_i` with respect to the `j`-th coordinate. The derivative with
+/// respect to `qdd` is the mass matrix `a(q)` ([`RobotModel::mass_matrix`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InverseDynamicsDerivatives<S, const N: usize> {
+    /// `Qu`, as [`RobotModel::inverse_dynamics`] gives it.
+    pub torque: [S; N],
+    /// `d_q[i][j] = ∂Qu_i/∂q_j`.
+    pub d_q: [[S; N]; N],
+    /// `d_qd[i][j] = ∂Qu_i/∂qd_j`.
+    pub d_qd: [[S; N]; N],
+}
+
+/// The forward dynamics `qdd = a(q)⁻¹ (Qu − K(q, qd) + Qg(q))` and its partial
+/// derivatives (docs/method.md §1.17, eqs. (1.45)–(1.46)); a matrix entry `[i][j]` is
+/// the derivative of `qdd_i` with respect to the `j`-th coordinate.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ForwardDynamicsDerivatives<S, const N: usize> {
+    /// `qdd`, as [`RobotModel::forward_dynamics`] gives it.
+    pub qdd: [S; N],
+    /// `d_q[i][j] = ∂qdd_i/∂q_j = −(a⁻¹ ∂Qu/∂q)_ij` at `qdd`.
+    pub d_q: [[S; N]; N],
+    /// `d_qd[i][j] = ∂qdd_i/∂qd_j = −(a⁻¹ ∂Qu/∂qd)_ij` at `qdd`.
+    pub d_qd: [[S; N]; N],
+    /// `d_tau[i][j] = ∂qdd_i/∂tau_j = (a⁻¹)_ij`.
+    pub d_tau: [[S; N]; N],
 }
 
 /// Geometric shape of a link, in the link frame at the reference configuration.
@@ -246,6 +276,38 @@ pub trait RobotModel<const N: usize>: Copy + Default + Send + Sync + 'static {
     fn potential_energy<S: Scalar>(p: &Params<S, N>, q: &[S; N]) -> S;
     /// Pose of every link frame (forward kinematics).
     fn link_poses<S: Scalar>(q: &[S; N]) -> [Pose<S>; N];
+    /// `Qu = a(q) qdd + K(q, qd) − Qg(q)` with `∂Qu/∂q` and `∂Qu/∂qd`, from the
+    /// symbolic derivative of the inverse dynamics (docs/method.md §1.17, eq. (1.44));
+    /// `∂Qu/∂qdd` is [`Self::mass_matrix`].
+    fn inverse_dynamics_derivatives<S: Scalar>(
+        p: &Params<S, N>,
+        q: &[S; N],
+        qd: &[S; N],
+        qdd: &[S; N],
+    ) -> InverseDynamicsDerivatives<S, N>;
+    /// `qdd = a(q)⁻¹ (tau − K(q, qd) + Qg(q))` with `∂qdd/∂q`, `∂qdd/∂qd` and
+    /// `∂qdd/∂tau` by implicit differentiation of `Qu(q, qd, qdd) = tau`
+    /// (docs/method.md §1.17, eqs. (1.45)–(1.46)): `∂qdd/∂x = −a⁻¹ ∂Qu/∂x` at
+    /// `qdd = FD(q, qd, tau)` and `∂qdd/∂tau = a⁻¹`, solved through the `LDLᵀ`
+    /// factorisation of `a` (eq. (1.35)), never by differentiating the factorisation.
+    #[inline]
+    fn forward_dynamics_derivatives<S: Scalar>(
+        p: &Params<S, N>,
+        q: &[S; N],
+        qd: &[S; N],
+        tau: &[S; N],
+    ) -> ForwardDynamicsDerivatives<S, N> {
+        let t = Self::joint_trig(q);
+        let qdd = Self::forward_dynamics_with_trig(p, &t, q, qd, tau);
+        let id = Self::inverse_dynamics_derivatives(p, q, qd, &qdd);
+        let ldl = ldl::Ldl::factor(&Self::mass_matrix(p, q));
+        ForwardDynamicsDerivatives {
+            qdd,
+            d_q: ldl.solve_columns(&id.d_q, -S::one()),
+            d_qd: ldl.solve_columns(&id.d_qd, -S::one()),
+            d_tau: ldl.inverse(),
+        }
+    }
 }
 
 /// The generated code: one module per robot, the registry and the dispatcher.

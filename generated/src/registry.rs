@@ -28,6 +28,40 @@ pub trait DynRobot: Sync {
     fn forward_dynamics(&self, q: &[f64], qd: &[f64], tau: &[f64]) -> Result<Vec<f64>, String>;
     fn kinetic_energy(&self, q: &[f64], qd: &[f64]) -> Result<f64, String>;
     fn potential_energy(&self, q: &[f64]) -> Result<f64, String>;
+    /// [`RobotModel::inverse_dynamics_derivatives`]: `value` is `Qu`, `d_tau` empty.
+    fn inverse_dynamics_derivatives(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+    ) -> Result<DynDerivatives, String>;
+    /// [`RobotModel::forward_dynamics_derivatives`]: `value` is `qdd`.
+    fn forward_dynamics_derivatives(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+    ) -> Result<DynDerivatives, String>;
+}
+
+/// Derivatives of the inverse or forward dynamics on `f64` vectors, for
+/// [`DynRobot`] (docs/method.md §1.17); matrix entry `[i][j]` is the derivative of
+/// `value_i` with respect to the `j`-th coordinate.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DynDerivatives {
+    /// `Qu` (inverse dynamics) or `qdd` (forward dynamics).
+    pub value: Vec<f64>,
+    /// Derivatives with respect to `q`.
+    pub d_q: Vec<Vec<f64>>,
+    /// Derivatives with respect to `qd`.
+    pub d_qd: Vec<Vec<f64>>,
+    /// Derivatives with respect to `tau` (forward dynamics: `a⁻¹`); empty for the
+    /// inverse dynamics.
+    pub d_tau: Vec<Vec<f64>>,
+}
+
+fn rows<const N: usize>(m: &[[f64; N]; N]) -> Vec<Vec<f64>> {
+    m.iter().map(|r| r.to_vec()).collect()
 }
 
 /// One registered robot.
@@ -119,6 +153,44 @@ impl<R: RobotModel<N>, const N: usize> DynRobot for Dyn<R, N> {
     fn potential_energy(&self, q: &[f64]) -> Result<f64, String> {
         let q = array::<N>("q", q)?;
         Ok(R::potential_energy(&nominal::<R, N>(), &q))
+    }
+    fn inverse_dynamics_derivatives(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+    ) -> Result<DynDerivatives, String> {
+        let (q, qd, qdd) = (
+            array::<N>("q", q)?,
+            array::<N>("qd", qd)?,
+            array::<N>("qdd", qdd)?,
+        );
+        let d = R::inverse_dynamics_derivatives(&nominal::<R, N>(), &q, &qd, &qdd);
+        Ok(DynDerivatives {
+            value: d.torque.to_vec(),
+            d_q: rows(&d.d_q),
+            d_qd: rows(&d.d_qd),
+            d_tau: Vec::new(),
+        })
+    }
+    fn forward_dynamics_derivatives(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+    ) -> Result<DynDerivatives, String> {
+        let (q, qd, tau) = (
+            array::<N>("q", q)?,
+            array::<N>("qd", qd)?,
+            array::<N>("tau", tau)?,
+        );
+        let d = R::forward_dynamics_derivatives(&nominal::<R, N>(), &q, &qd, &tau);
+        Ok(DynDerivatives {
+            value: d.qdd.to_vec(),
+            d_q: rows(&d.d_q),
+            d_qd: rows(&d.d_qd),
+            d_tau: rows(&d.d_tau),
+        })
     }
 }
 

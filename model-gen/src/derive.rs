@@ -89,6 +89,10 @@ pub struct Outputs {
     pub kinetic_energy: Id,
     pub potential_energy: Id,
     pub link_poses: Vec<PoseIds>,
+    /// `inverse_dynamics_d_q[i][j] = ∂Qu_i/∂q_j` (docs/method.md §1.17, eq. (1.44)).
+    pub inverse_dynamics_d_q: Vec<Vec<Id>>,
+    /// `inverse_dynamics_d_qd[i][j] = ∂Qu_i/∂qd_j` (docs/method.md §1.17, eq. (1.44)).
+    pub inverse_dynamics_d_qd: Vec<Vec<Id>>,
 }
 
 /// A robot's symbolic dynamics.
@@ -114,6 +118,10 @@ pub struct Evaluation {
     pub potential_energy: f64,
     /// Per link: rotation (row-major) and translation.
     pub link_poses: Vec<([[f64; 3]; 3], [f64; 3])>,
+    /// `[i][j] = ∂Qu_i/∂q_j` at `qdd`.
+    pub inverse_dynamics_d_q: Vec<Vec<f64>>,
+    /// `[i][j] = ∂Qu_i/∂qd_j`.
+    pub inverse_dynamics_d_qd: Vec<Vec<f64>>,
 }
 
 struct Builder<'r> {
@@ -328,6 +336,8 @@ fn derive_with_world_frame_sums(b: &mut Builder<'_>, inputs: &Inputs, kin: &Kine
         .map(|(&k, &qg)| b.g.sub(k, qg))
         .collect();
     let forward_dynamics = forward_dynamics(b, &mass_matrix, &inputs.tau, &bias);
+    let (inverse_dynamics_d_q, inverse_dynamics_d_qd) =
+        inverse_dynamics_jacobians(b, inputs, &inverse_dynamics);
     Outputs {
         mass_matrix,
         christoffel,
@@ -338,6 +348,8 @@ fn derive_with_world_frame_sums(b: &mut Builder<'_>, inputs: &Inputs, kin: &Kine
         kinetic_energy,
         potential_energy,
         link_poses: link_poses(kin),
+        inverse_dynamics_d_q,
+        inverse_dynamics_d_qd,
     }
 }
 
@@ -367,6 +379,8 @@ fn derive_in_link_frames(b: &mut Builder<'_>, inputs: &Inputs, kin: &Kinematics)
     // K - Qg: one recursion with gravity and qdd = 0
     let bias = link_frame_dynamics(b, &frames, links, qd, None, true);
     let forward_dynamics = forward_dynamics(b, &mass_matrix, &inputs.tau, &bias);
+    let (inverse_dynamics_d_q, inverse_dynamics_d_qd) =
+        inverse_dynamics_jacobians(b, inputs, &inverse_dynamics);
     Outputs {
         mass_matrix,
         christoffel,
@@ -377,7 +391,22 @@ fn derive_in_link_frames(b: &mut Builder<'_>, inputs: &Inputs, kin: &Kinematics)
         kinetic_energy,
         potential_energy,
         link_poses: link_poses(kin),
+        inverse_dynamics_d_q,
+        inverse_dynamics_d_qd,
     }
+}
+
+/// `∂Qu/∂q` and `∂Qu/∂qd` (rows: the components of `Qu`) by symbolic
+/// differentiation of the inverse dynamics (docs/method.md §1.17), built after every
+/// other output so that they add nodes without renumbering the others.
+fn inverse_dynamics_jacobians(
+    b: &mut Builder<'_>,
+    inputs: &Inputs,
+    inverse_dynamics: &[Id],
+) -> (Vec<Vec<Id>>, Vec<Vec<Id>>) {
+    let d_q = b.g.jacobian(inverse_dynamics, &inputs.q, &[]);
+    let d_qd = b.g.jacobian(inverse_dynamics, &inputs.qd, &[]);
+    (d_q, d_qd)
 }
 
 /// The graph's inputs: the state and the symbolic parameters of every link.
@@ -636,6 +665,9 @@ impl Derivation {
             Var::Armature(i) => params[i as usize].armature,
         });
         let v = |id: Id| values[id.index()];
+        let rows = |m: &[Vec<Id>]| -> Vec<Vec<f64>> {
+            m.iter().map(|r| r.iter().map(|&x| v(x)).collect()).collect()
+        };
         let o = &self.outputs;
         Evaluation {
             mass_matrix: o
@@ -663,6 +695,8 @@ impl Derivation {
                 .iter()
                 .map(|p| (p.rotation.map(|r| r.map(v)), p.translation.map(v)))
                 .collect(),
+            inverse_dynamics_d_q: rows(&o.inverse_dynamics_d_q),
+            inverse_dynamics_d_qd: rows(&o.inverse_dynamics_d_qd),
         }
     }
 }

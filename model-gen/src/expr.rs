@@ -15,6 +15,8 @@
 
 use std::collections::HashMap;
 
+mod differentiate;
+
 /// Typed index of a node in a [`Graph`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct Id(u32);
@@ -464,89 +466,6 @@ impl Graph {
         None
     }
 
-    /// Derivative of `f` with respect to the variable node `x`.
-    pub fn derivative(&mut self, f: Id, x: Id) -> Id {
-        let mut memo: HashMap<Id, Id> = HashMap::new();
-        self.derivative_memo(f, x, &mut memo)
-    }
-
-    /// Derivatives of many expressions with respect to `x`, sharing work.
-    pub fn derivatives(&mut self, fs: &[Id], x: Id) -> Vec<Id> {
-        let mut memo: HashMap<Id, Id> = HashMap::new();
-        fs.iter()
-            .map(|&f| self.derivative_memo(f, x, &mut memo))
-            .collect()
-    }
-
-    fn derivative_memo(&mut self, f: Id, x: Id, memo: &mut HashMap<Id, Id>) -> Id {
-        // iterative post-order to avoid deep recursion on long chains
-        let mut stack = vec![(f, false)];
-        while let Some((node, expanded)) = stack.pop() {
-            if memo.contains_key(&node) {
-                continue;
-            }
-            if !expanded {
-                stack.push((node, true));
-                for child in self.nodes[node.index()].children() {
-                    if !memo.contains_key(&child) {
-                        stack.push((child, false));
-                    }
-                }
-                continue;
-            }
-            let d = |memo: &HashMap<Id, Id>, id: Id| memo[&id];
-            let result = match self.nodes[node.index()] {
-                Node::Const(_) => self.zero(),
-                Node::Var(_) => {
-                    if node == x {
-                        self.one()
-                    } else {
-                        self.zero()
-                    }
-                }
-                Node::Add(a, b) => {
-                    let (da, db) = (d(memo, a), d(memo, b));
-                    self.add(da, db)
-                }
-                Node::Sub(a, b) => {
-                    let (da, db) = (d(memo, a), d(memo, b));
-                    self.sub(da, db)
-                }
-                Node::Neg(a) => {
-                    let da = d(memo, a);
-                    self.neg(da)
-                }
-                Node::Mul(a, b) => {
-                    let (da, db) = (d(memo, a), d(memo, b));
-                    let l = self.mul(da, b);
-                    let r = self.mul(a, db);
-                    self.add(l, r)
-                }
-                Node::Div(a, b) => {
-                    // (a/b)' = (a' - (a/b) b') / b
-                    let (da, db) = (d(memo, a), d(memo, b));
-                    let q = self.div(a, b);
-                    let t = self.mul(q, db);
-                    let num = self.sub(da, t);
-                    self.div(num, b)
-                }
-                Node::Sin(a) => {
-                    let da = d(memo, a);
-                    let c = self.cos(a);
-                    self.mul(c, da)
-                }
-                Node::Cos(a) => {
-                    let da = d(memo, a);
-                    let s = self.sin(a);
-                    let p = self.mul(s, da);
-                    self.neg(p)
-                }
-            };
-            memo.insert(node, result);
-        }
-        memo[&f]
-    }
-
     /// Evaluates every node, in arena order, with `value(var)` for inputs.
     pub fn evaluate(&self, mut value: impl FnMut(Var) -> f64) -> Vec<f64> {
         let mut v: Vec<f64> = Vec::with_capacity(self.nodes.len());
@@ -662,34 +581,6 @@ mod tests {
         let sum = g.add(a2, b2);
         let expect = g.mul(k, m);
         assert_eq!(sum, expect);
-    }
-
-    #[test]
-    fn derivative_matches_finite_differences() {
-        for simplify in [true, false] {
-            let mut g = Graph::new(simplify);
-            let q = g.var(Var::Q(0));
-            let p = g.var(Var::Q(1));
-            let s = g.sin(q);
-            let c = g.cos(q);
-            let sp = g.mul(s, p);
-            let num = g.add(sp, c);
-            let three = g.constant(3.0);
-            let den = g.add(c, three);
-            let f = g.div(num, den);
-            let f2 = g.mul(f, f);
-            let df = g.derivative(f2, q);
-            let eval = |g: &Graph, qv: f64, id: Id| {
-                g.evaluate(|v| match v {
-                    Var::Q(0) => qv,
-                    _ => 0.7,
-                })[id.index()]
-            };
-            let h = 1e-6;
-            let fd = (eval(&g, 0.3 + h, f2) - eval(&g, 0.3 - h, f2)) / (2.0 * h);
-            let exact = eval(&g, 0.3, df);
-            assert!((fd - exact).abs() < 1e-8, "{fd} vs {exact}");
-        }
     }
 
     #[test]

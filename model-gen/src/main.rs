@@ -187,7 +187,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                     code.lines().count()
                 );
                 outln!(
-                    "{:<26} {:>7} {:>7} {:>6} {:>5} {:>6} {:>5} {:>6} {:>9}",
+                    "{:<30} {:>7} {:>7} {:>6} {:>5} {:>6} {:>5} {:>6} {:>9}",
                     "function",
                     "adds",
                     "muls",
@@ -200,7 +200,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 );
                 for f in &generated.functions {
                     outln!(
-                        "{:<26} {:>7} {:>7} {:>6} {:>5} {:>6} {:>5} {:>6} {:>9.2}",
+                        "{:<30} {:>7} {:>7} {:>6} {:>5} {:>6} {:>5} {:>6} {:>9.2}",
                         f.name,
                         f.ops.adds,
                         f.ops.muls,

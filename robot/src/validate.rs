@@ -66,6 +66,9 @@ pub const GENERATED_CRATE_ITEMS: &[GeneratedItem] = &[
     item("LinkShape", true),
     item("JointInfo", true),
     item("RobotModel", true),
+    item("InverseDynamicsDerivatives", true),
+    item("ForwardDynamicsDerivatives", false),
+    item("DynDerivatives", false),
 ];
 
 /// `paper_arm` → `PaperArm`, `planar_2link` → `Planar2link`: the name of the robot's

@@ -37,6 +37,37 @@ pub fn flatten<R: AsRef<[f64]>>(rows: &[R]) -> Vec<f64> {
         .collect()
 }
 
+/// Step of [`central_differences`].
+pub const DIFFERENCE_STEP: f64 = 1e-3;
+
+/// Relative accuracy of [`central_differences`] of the dynamics: truncation
+/// ~h⁴ = 1e-12 times the fifth derivative's scale, round-off ~ε |f| / h ≈ 2e-13 |f|;
+/// 1e-8 leaves room for derivatives larger than the values (long lever arms).
+pub const DIFFERENCE_TOLERANCE: f64 = 1e-8;
+
+/// The Jacobian `[i][j] = ∂f_i/∂x_j` at `x` by fourth-order central differences
+/// with step `h = DIFFERENCE_STEP`, `(−f(x+2h) + 8 f(x+h) − 8 f(x−h) + f(x−2h)) / 12h`.
+pub fn central_differences(x: &[f64], f: impl Fn(&[f64]) -> Vec<f64>) -> Vec<Vec<f64>> {
+    let h = DIFFERENCE_STEP;
+    let columns: Vec<Vec<f64>> = (0..x.len())
+        .map(|j| {
+            let at = |k: f64| {
+                let mut y = x.to_vec();
+                y[j] += k * h;
+                f(&y)
+            };
+            let (p2, p1, m1, m2) = (at(2.0), at(1.0), at(-1.0), at(-2.0));
+            (0..p1.len())
+                .map(|i| (-p2[i] + 8.0 * p1[i] - 8.0 * m1[i] + m2[i]) / (12.0 * h))
+                .collect()
+        })
+        .collect();
+    let rows = columns.first().map_or(0, Vec::len);
+    (0..rows)
+        .map(|i| columns.iter().map(|c| c[i]).collect())
+        .collect()
+}
+
 /// Collects the worst error per quantity and every comparison above tolerance.
 #[derive(Debug, Default)]
 pub struct Checker {

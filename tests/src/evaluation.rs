@@ -5,7 +5,7 @@
 //! ([`reference_evaluation`]); and one field-by-field comparison of two of them
 //! ([`check_evaluations`]), with the tolerance and floors every such test uses.
 
-use crate::compare::{flatten, Checker};
+use crate::compare::{central_differences, flatten, Checker, DIFFERENCE_TOLERANCE};
 use crate::random::State;
 use crate::ReferenceModel;
 use generated::{Params, RobotModel};
@@ -49,7 +49,8 @@ pub fn scales(
     }
 }
 
-/// The reference's values (nalgebra CRBA / RNEA / Cholesky, link frames).
+/// The reference's values (nalgebra CRBA / RNEA / Cholesky, link frames); the
+/// derivatives of the inverse dynamics by central differences of its RNEA.
 pub fn reference_evaluation(
     reference: &ReferenceModel,
     params: &[InertialParams],
@@ -58,6 +59,10 @@ pub fn reference_evaluation(
     let a = reference.mass_matrix(params, &st.q);
     let rows =
         |m: &nalgebra::Matrix3<f64>| std::array::from_fn(|r| std::array::from_fn(|c| m[(r, c)]));
+    let rnea = |q: &[f64], qd: &[f64]| {
+        let qu = reference.inverse_dynamics(params, q, qd, &st.qdd);
+        qu.as_slice().to_vec()
+    };
     Evaluation {
         mass_matrix: a.row_iter().map(|r| r.iter().copied().collect()).collect(),
         christoffel: reference.christoffel_polarized(params, &st.q),
@@ -82,6 +87,8 @@ pub fn reference_evaluation(
             .iter()
             .map(|f| (rows(&f.rotation), [f.origin.x, f.origin.y, f.origin.z]))
             .collect(),
+        inverse_dynamics_d_q: central_differences(&st.q, |q| rnea(q, &st.qd)),
+        inverse_dynamics_d_qd: central_differences(&st.qd, |qd| rnea(&st.q, qd)),
     }
 }
 
@@ -92,6 +99,7 @@ pub fn compiled_evaluation<R: RobotModel<N>, const N: usize>(
 ) -> Evaluation {
     let arr = |v: &[f64]| -> [f64; N] { std::array::from_fn(|i| v[i]) };
     let (q, qd, qdd, tau) = (arr(&st.q), arr(&st.qd), arr(&st.qdd), arr(&st.tau));
+    let d = R::inverse_dynamics_derivatives(p, &q, &qd, &qdd);
     Evaluation {
         mass_matrix: R::mass_matrix(p, &q).iter().map(|r| r.to_vec()).collect(),
         christoffel: R::christoffel(p, &q)
@@ -108,6 +116,8 @@ pub fn compiled_evaluation<R: RobotModel<N>, const N: usize>(
             .iter()
             .map(|pose| (pose.rotation, pose.translation))
             .collect(),
+        inverse_dynamics_d_q: d.d_q.iter().map(|r| r.to_vec()).collect(),
+        inverse_dynamics_d_qd: d.d_qd.iter().map(|r| r.to_vec()).collect(),
     }
 }
 
@@ -115,7 +125,9 @@ fn gamma_flat(g: &[Vec<Vec<f64>>]) -> Vec<f64> {
     g.iter().flat_map(|m| flatten(m)).collect()
 }
 
-/// Compares every field of `got` with `want` (relative [`TOLERANCE`], floors from `sc`).
+/// Compares every field of `got` with `want` (relative [`TOLERANCE`], floors from `sc`);
+/// the derivatives of the inverse dynamics to [`DIFFERENCE_TOLERANCE`], since the
+/// reference's are central differences.
 pub fn check_evaluations(
     ch: &mut Checker,
     what: &str,
@@ -190,5 +202,18 @@ pub fn check_evaluations(
             1.0,
         );
         check("link_poses translation", &link, tx, ty, 1e-3);
+    }
+    for (quantity, x, y) in [
+        ("dQu/dq", &got.inverse_dynamics_d_q, &want.inverse_dynamics_d_q),
+        ("dQu/dqd", &got.inverse_dynamics_d_qd, &want.inverse_dynamics_d_qd),
+    ] {
+        ch.check(
+            &format!("{what} {quantity}"),
+            ctx,
+            &flatten(x),
+            &flatten(y),
+            DIFFERENCE_TOLERANCE,
+            1e-3 * sc.force,
+        );
     }
 }

@@ -79,6 +79,7 @@ enum Output {
     KineticEnergy,
     PotentialEnergy,
     LinkPoses,
+    InverseDynamicsDerivatives,
 }
 
 impl Output {
@@ -92,6 +93,7 @@ impl Output {
             | Output::ForwardDynamics => quote!([S; #n]),
             Output::KineticEnergy | Output::PotentialEnergy => quote!(S),
             Output::LinkPoses => quote!([Pose<S>; #n]),
+            Output::InverseDynamicsDerivatives => quote!(InverseDynamicsDerivatives<S, #n>),
         }
     }
 
@@ -117,6 +119,11 @@ impl Output {
                         .copied()
                 })
                 .collect(),
+            Output::InverseDynamicsDerivatives => {
+                let jacobians = o.inverse_dynamics_d_q.iter().chain(&o.inverse_dynamics_d_qd);
+                let entries = jacobians.flatten().copied();
+                o.inverse_dynamics.iter().copied().chain(entries).collect()
+            }
         }
     }
 
@@ -142,6 +149,12 @@ impl Output {
                     quote!(Pose { rotation: #r, translation: #t })
                 });
                 quote!([#(#poses),*])
+            }
+            Output::InverseDynamicsDerivatives => {
+                let torque = vector(g, &o.inverse_dynamics);
+                let d_q = matrix(g, &o.inverse_dynamics_d_q);
+                let d_qd = matrix(g, &o.inverse_dynamics_d_qd);
+                quote!(InverseDynamicsDerivatives { torque: #torque, d_q: #d_q, d_qd: #d_qd })
             }
         }
     }
@@ -269,6 +282,13 @@ const KERNELS: &[KernelSpec] = &[
         doc: "Pose of every link frame: `A_i` and `r_Oi` (docs/method.md §1.4).",
         args: &[Arg::Q],
         output: Output::LinkPoses,
+        twin: None,
+    },
+    KernelSpec {
+        name: "inverse_dynamics_derivatives",
+        doc: "`Qu` and its partial derivatives `d_q[i][j] = dQu_i/dq_j`, `d_qd[i][j] = dQu_i/dqd_j`, by symbolic differentiation (docs/method.md §1.17, eq. (1.44)).",
+        args: &[Arg::Params, Arg::Q, Arg::Qd, Arg::Qdd],
+        output: Output::InverseDynamicsDerivatives,
         twin: None,
     },
 ];

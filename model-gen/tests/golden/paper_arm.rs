@@ -3,7 +3,7 @@
 #[allow(unused_imports)]
 use crate::{
     Scalar, JointKind, JointTrig, LinkParams, Params, Pose, LinkShape, JointInfo,
-    RobotModel,
+    RobotModel, InverseDynamicsDerivatives,
 };
 /**The robot `paper_arm` (3 DOF) of `robots/paper_arm.yaml`.
 
@@ -792,6 +792,330 @@ impl RobotModel<3> for PaperArm {
                 translation: [x80, x81, x84],
             },
         ]
+    }
+    ///`Qu` and its partial derivatives `d_q[i][j] = dQu_i/dq_j`, `d_qd[i][j] = dQu_i/dqd_j`, by symbolic differentiation (docs/method.md §1.17, eq. (1.44)).
+    #[inline]
+    fn inverse_dynamics_derivatives<S: Scalar>(
+        p: &Params<S, 3>,
+        q: &[S; 3],
+        qd: &[S; 3],
+        qdd: &[S; 3],
+    ) -> InverseDynamicsDerivatives<S, 3> {
+        let ([s1, s2], [c1, c2]) = S::sin_cos_array([q[1], q[2]]);
+        let x72 = c1 * s2;
+        let x74 = s1.mul_add(c2, x72);
+        let x76 = s1 * s2;
+        let x79 = c1.mul_sub(c2, x76);
+        let x133 = p.links[2].mass * p.links[2].com[0];
+        let x134 = p.links[2].com[0] * p.links[2].com[0];
+        let x135 = p.links[2].mass * x134;
+        let x136 = p.links[2].inertia[1] + x135;
+        let x137 = p.links[2].inertia[2] + x135;
+        let x138 = p.links[1].mass * p.links[1].com[0];
+        let x139 = p.links[1].com[0] * p.links[1].com[0];
+        let x140 = p.links[1].mass * x139;
+        let x141 = p.links[1].inertia[1] + x140;
+        let x142 = p.links[1].inertia[2] + x140;
+        let x354 = S::from_f64(9.81) * s1;
+        let x356 = S::from_f64(9.81) * c1;
+        let x362 = c1 * x138;
+        let x424 = qd[1] * qd[1];
+        let x436 = qd[0] * s1;
+        let x438 = qd[0] * c1;
+        let x439 = qd[1] * x438;
+        let x441 = qd[1] * x436;
+        let x463 = p.links[1].inertia[0] * x436;
+        let x465 = qd[1] * x141;
+        let x466 = x142 * x438;
+        let x468 = x438 * x465;
+        let x469 = qd[1].mul_sub(x466, x468);
+        let x470 = x438 * x463;
+        let x474 = x436.mul_sub(x466, x470);
+        let x475 = x436 * x465;
+        let x479 = qd[1].mul_sub(x463, x475);
+        let x482 = S::from_f64(0.4) * x441;
+        let x489 = x438 * x438;
+        let x490 = S::from_f64(0.4) * x489;
+        let x491 = S::from_f64(0.4).mul_add(x424, x490);
+        let x493 = x436 * x438;
+        let x500 = s2 * x438;
+        let x502 = c2.mul_add(x436, x500);
+        let x504 = s2 * x436;
+        let x507 = c2.mul_sub(x438, x504);
+        let x525 = qd[1] + qd[2];
+        let x546 = x133 * x507;
+        let x547 = x133 * x525;
+        let x551 = x507 * x546;
+        let x552 = x525.mul_add(x547, x551);
+        let x556 = x502 * x546;
+        let x568 = p.links[2].inertia[0] * x502;
+        let x570 = x136 * x525;
+        let x571 = x137 * x507;
+        let x573 = x507 * x570;
+        let x574 = x525.mul_sub(x571, x573);
+        let x575 = x507 * x568;
+        let x579 = x502.mul_sub(x571, x575);
+        let x580 = x502 * x570;
+        let x584 = x525.mul_sub(x568, x580);
+        let x651 = qdd[0].mul_add(s1, x439);
+        let x653 = qdd[0].mul_sub(c1, x441);
+        let x666 = p.links[1].inertia[0].neg_mul_add(x651, x469);
+        let x667 = qdd[1].mul_add(x141, x474);
+        let x668 = x142.mul_add(x653, x479);
+        let x669 = S::from_f64(9.81).neg_mul_add(x362, x667);
+        let x673 = S::from_f64(0.4).neg_mul_add(qdd[1], x356);
+        let x674 = x354 + x491;
+        let x676 = S::from_f64(0.4).mul_sub(x653, x482);
+        let x677 = S::from_f64(0.4).neg_mul_add(x493, x673);
+        let x680 = s2 * x653;
+        let x682 = c2.mul_add(x651, x680);
+        let x684 = s2 * x651;
+        let x687 = c2.mul_sub(x653, x684);
+        let x688 = qd[2].mul_add(x507, x682);
+        let x690 = qd[2].neg_mul_add(x502, x687);
+        let x691 = qdd[1] + qdd[2];
+        let x694 = s2 * x677;
+        let x696 = c2.mul_add(x674, x694);
+        let x698 = s2 * x674;
+        let x701 = c2.mul_sub(x677, x698);
+        let x702 = p.links[2].mass * x696;
+        let x705 = p.links[2].mass * x701;
+        let x706 = x133 * x690;
+        let x709 = p.links[2].mass.mul_add(x676, x706);
+        let x710 = x133.neg_mul_add(x691, x705);
+        let x711 = x552 + x702;
+        let x713 = x502.neg_mul_add(x547, x709);
+        let x714 = x710 - x556;
+        let x722 = p.links[2].inertia[0].neg_mul_add(x688, x574);
+        let x723 = x136.mul_add(x691, x579);
+        let x724 = x137.mul_add(x690, x584);
+        let x725 = x133.neg_mul_add(x701, x723);
+        let x726 = x133.mul_add(x676, x724);
+        let x732 = c2 * x714;
+        let x733 = s2.mul_add(x711, x732);
+        let x734 = c2 * x722;
+        let x735 = s2 * x726;
+        let x736 = x734 + x735;
+        let x737 = s2 * x722;
+        let x739 = c2 * x726;
+        let x740 = x739 - x737;
+        let x747 = x666 + x736;
+        let x748 = x669 + x725;
+        let x749 = x668 + x740;
+        let x750 = S::from_f64(0.4).neg_mul_add(x733, x748);
+        let x751 = S::from_f64(0.4).mul_add(x713, x749);
+        let x760 = s1 * x751;
+        let x762 = s1 * x747;
+        let x765 = c1.mul_sub(x751, x762);
+        let x771 = qdd[0].mul_add(p.links[0].inertia[2], x765);
+        let x775 = qdd[0].mul_add(p.links[0].armature, x771);
+        let x777 = qdd[1].mul_add(p.links[1].armature, x750);
+        let x779 = qdd[2].mul_add(p.links[2].armature, x725);
+        let x840 = p.links[2].inertia[0] * x507;
+        let x842 = x525.mul_sub(x840, x573);
+        let x843 = x137.neg_mul_add(x688, x842);
+        let x845 = S::from_f64(0.4) * x651;
+        let x847 = S::from_f64(0.4).mul_add(x439, x845);
+        let x851 = x133.neg_mul_add(x847, x843);
+        let x854 = x137 * x502;
+        let x858 = x525.neg_mul_add(x854, x580);
+        let x859 = p.links[2].inertia[0].neg_mul_add(x690, x858);
+        let x860 = c2 * x859;
+        let x861 = s2.mul_add(x851, x860);
+        let x863 = x142 * x436;
+        let x867 = qd[1].neg_mul_add(x863, x475);
+        let x868 = p.links[1].inertia[0].neg_mul_add(x653, x867);
+        let x869 = x861 + x868;
+        let x870 = s1 * x869;
+        let x871 = c1.mul_add(x747, x870);
+        let x872 = s2 * x859;
+        let x874 = c2.mul_sub(x851, x872);
+        let x877 = p.links[1].inertia[0] * x438;
+        let x879 = qd[1].mul_sub(x877, x468);
+        let x880 = x142.neg_mul_add(x651, x879);
+        let x881 = x874 + x880;
+        let x882 = x507 * x547;
+        let x883 = x133 * x688;
+        let x887 = p.links[2].mass.mul_add(x847, x883);
+        let x889 = x882 + x887;
+        let x893 = S::from_f64(0.4).neg_mul_add(x889, x881);
+        let x896 = c1.mul_sub(x893, x760);
+        let x897 = x896 - x871;
+        let x898 = x133 * x502;
+        let x902 = x502.neg_mul_add(x898, x551);
+        let x909 = S::from_f64(0.8).neg_mul_add(x493, x356);
+        let x913 = x436.neg_mul_add(x436, x489);
+        let x915 = S::from_f64(0.4).mul_add(x913, x354);
+        let x917 = c2 * x915;
+        let x919 = s2.mul_add(x909, x917);
+        let x923 = p.links[2].mass.mul_add(x919, x902);
+        let x925 = c2 * x923;
+        let x927 = s2 * x915;
+        let x930 = c2.mul_sub(x909, x927);
+        let x934 = x507.mul_add(x898, x556);
+        let x936 = p.links[2].mass.mul_sub(x930, x934);
+        let x938 = s2.mul_sub(x936, x925);
+        let x942 = x502 * x568;
+        let x945 = x507.mul_sub(x840, x942);
+        let x947 = x502 * x854;
+        let x949 = x507.mul_sub(x571, x947);
+        let x950 = x949 - x945;
+        let x951 = x133.mul_add(x919, x950);
+        let x952 = s1 * x138;
+        let x956 = x436 * x463;
+        let x959 = x438.mul_sub(x877, x956);
+        let x961 = x436 * x863;
+        let x963 = x438.mul_sub(x466, x961);
+        let x964 = x963 - x959;
+        let x965 = S::from_f64(9.81).mul_add(x952, x964);
+        let x966 = x951 + x965;
+        let x967 = S::from_f64(0.4).neg_mul_add(x938, x966);
+        let x969 = s2.mul_add(x843, x739);
+        let x970 = x860 - x737;
+        let x971 = x969 + x970;
+        let x972 = s1 * x971;
+        let x973 = x734 + x872;
+        let x976 = c2.mul_sub(x843, x735);
+        let x977 = x976 - x973;
+        let x978 = x882 + x883;
+        let x982 = S::from_f64(0.4).neg_mul_add(x978, x977);
+        let x984 = c1.mul_sub(x982, x972);
+        let x985 = x702 + x902;
+        let x988 = c2 * x985;
+        let x990 = s2.mul_add(x714, x988);
+        let x992 = x705 - x934;
+        let x993 = s2 * x992;
+        let x994 = c2.mul_add(x711, x993);
+        let x995 = x994 - x990;
+        let x999 = x133.mul_add(x696, x950);
+        let x1000 = S::from_f64(0.4).neg_mul_add(x995, x999);
+        let x1002 = qd[1] * c1;
+        let x1004 = qd[1] * s1;
+        let x1006 = c2 * x1004;
+        let x1008 = s2.mul_add(x1002, x1006);
+        let x1010 = qd[2].mul_add(x74, x1008);
+        let x1014 = x74 * x570;
+        let x1015 = p.links[2].inertia[0] * x74;
+        let x1017 = x525.mul_sub(x1015, x1014);
+        let x1018 = x137.neg_mul_add(x1010, x1017);
+        let x1023 = x133 * x1004;
+        let x1026 = S::from_f64(0.8).neg_mul_add(x1023, x1018);
+        let x1028 = s2 * x1004;
+        let x1031 = c2.mul_sub(x1002, x1028);
+        let x1033 = qd[2].mul_add(x79, x1031);
+        let x1035 = x79 * x570;
+        let x1036 = x79 * x137;
+        let x1038 = x525.mul_sub(x1036, x1035);
+        let x1039 = p.links[2].inertia[0].neg_mul_add(x1033, x1038);
+        let x1040 = c2 * x1039;
+        let x1041 = s2.mul_add(x1026, x1040);
+        let x1043 = c1 * x465;
+        let x1044 = c1 * x142;
+        let x1046 = qd[1].mul_sub(x1044, x1043);
+        let x1047 = p.links[1].inertia[0].neg_mul_add(x1002, x1046);
+        let x1048 = x1041 + x1047;
+        let x1049 = s1 * x1048;
+        let x1050 = s2 * x1039;
+        let x1052 = c2.mul_sub(x1026, x1050);
+        let x1055 = s1 * x465;
+        let x1056 = p.links[1].inertia[0] * s1;
+        let x1058 = qd[1].mul_sub(x1056, x1055);
+        let x1059 = x142.neg_mul_add(x1004, x1058);
+        let x1060 = x1052 + x1059;
+        let x1064 = p.links[2].mass * x1004;
+        let x1065 = S::from_f64(0.8) * x1064;
+        let x1067 = x133.mul_add(x1010, x1065);
+        let x1069 = x74.mul_add(x547, x1067);
+        let x1073 = S::from_f64(0.4).neg_mul_add(x1069, x1060);
+        let x1075 = c1.mul_sub(x1073, x1049);
+        let x1076 = x79 * x133;
+        let x1078 = x502 * x1076;
+        let x1079 = x74.mul_add(x546, x1078);
+        let x1080 = c1 * x438;
+        let x1083 = s2 * x1080;
+        let x1086 = c1 * x436;
+        let x1087 = s1.mul_add(x438, x1086);
+        let x1090 = c2 * x1087;
+        let x1091 = S::from_f64(0.4) * x1090;
+        let x1093 = S::from_f64(0.8).mul_add(x1083, x1091);
+        let x1097 = p.links[2].mass.mul_add(x1093, x1079);
+        let x1099 = c2 * x1097;
+        let x1101 = s2 * x1087;
+        let x1102 = S::from_f64(0.4) * x1101;
+        let x1104 = c2 * x1080;
+        let x1106 = S::from_f64(0.8).mul_sub(x1104, x1102);
+        let x1109 = x507 * x1076;
+        let x1110 = x79.mul_add(x546, x1109);
+        let x1111 = p.links[2].mass.mul_add(x1106, x1110);
+        let x1113 = s2.mul_sub(x1111, x1099);
+        let x1118 = x507 * x1015;
+        let x1119 = x79.mul_add(x568, x1118);
+        let x1121 = x502 * x1036;
+        let x1122 = x74.mul_add(x571, x1121);
+        let x1123 = x1122 - x1119;
+        let x1124 = x133.mul_add(x1093, x1123);
+        let x1126 = x438 * x1056;
+        let x1127 = c1.mul_add(x463, x1126);
+        let x1129 = x436 * x1044;
+        let x1130 = s1.mul_add(x466, x1129);
+        let x1131 = x1130 - x1127;
+        let x1132 = x1124 + x1131;
+        let x1133 = S::from_f64(0.4).neg_mul_add(x1113, x1132);
+        let x1135 = x136.neg_mul_add(x502, x568);
+        let x1136 = x1135 - x854;
+        let x1141 = x133 * x436;
+        let x1144 = S::from_f64(0.8).neg_mul_add(x1141, x1136);
+        let x1147 = x136.neg_mul_add(x507, x571);
+        let x1148 = x1147 - x840;
+        let x1149 = c2 * x1148;
+        let x1150 = s2.mul_add(x1144, x1149);
+        let x1152 = x141.neg_mul_add(x438, x466);
+        let x1153 = x1152 - x877;
+        let x1154 = x1150 + x1153;
+        let x1155 = s1 * x1154;
+        let x1156 = s2 * x1148;
+        let x1158 = c2.mul_sub(x1144, x1156);
+        let x1160 = x141.neg_mul_add(x436, x463);
+        let x1161 = x1160 - x863;
+        let x1162 = x1158 + x1161;
+        let x1163 = p.links[2].mass * x436;
+        let x1166 = S::from_f64(0.8).mul_add(x1163, x898);
+        let x1168 = x898 + x1166;
+        let x1172 = S::from_f64(0.4).neg_mul_add(x1168, x1162);
+        let x1174 = c1.mul_sub(x1172, x1155);
+        let x1177 = qd[1] * s2;
+        let x1180 = p.links[2].mass * x1177;
+        let x1183 = c2 * x1180;
+        let x1184 = S::from_f64(0.8) * x1183;
+        let x1186 = qd[1] * c2;
+        let x1188 = p.links[2].mass * x1186;
+        let x1190 = S::from_f64(2.0) * x547;
+        let x1191 = S::from_f64(0.8).mul_add(x1188, x1190);
+        let x1193 = s2.mul_sub(x1191, x1184);
+        let x1195 = x133 * x1177;
+        let x1196 = S::from_f64(0.8) * x1195;
+        let x1198 = S::from_f64(0.4).neg_mul_add(x1193, x1196);
+        let x1200 = s2.mul_add(x1136, x1149);
+        let x1201 = s1 * x1200;
+        let x1203 = c2.mul_sub(x1136, x1156);
+        let x1208 = S::from_f64(0.8).neg_mul_add(x898, x1203);
+        let x1210 = c1.mul_sub(x1208, x1201);
+        let x1211 = s2 * x547;
+        let x1213 = S::from_f64(0.8) * x1211;
+        let x1214 = -x1213;
+        InverseDynamicsDerivatives {
+            torque: [x775, x777, x779],
+            d_q: [
+                [S::from_f64(0.0), x897, x984],
+                [S::from_f64(0.0), x967, x1000],
+                [S::from_f64(0.0), x951, x999],
+            ],
+            d_qd: [
+                [x1075, x1174, x1210],
+                [x1133, x1198, x1214],
+                [x1124, x1196, S::from_f64(0.0)],
+            ],
+        }
     }
     ///Sine and cosine of the angles [`Self::inverse_dynamics_with_trig`] and [`Self::forward_dynamics_with_trig`] use (zero for the others).
     #[inline]

@@ -7,7 +7,10 @@
 //! `I_i = links[i].inertia[2]` about `z`, and armature `links[i].armature`.
 //! Link 1 has the fixed length `LINK1_LENGTH`.
 
-use generated::{JointInfo, JointKind, LinkParams, LinkShape, Params, Pose, RobotModel, Scalar};
+use generated::{
+    InverseDynamicsDerivatives, JointInfo, JointKind, LinkParams, LinkShape, Params, Pose,
+    RobotModel, Scalar,
+};
 
 pub const LINK1_LENGTH: f64 = 0.5;
 const G: f64 = 9.81;
@@ -172,5 +175,44 @@ impl RobotModel<2> for TwoLinkArm {
                 translation: [l1 * c1, l1 * s1, z],
             },
         ]
+    }
+
+    fn inverse_dynamics_derivatives<S: Scalar>(
+        p: &Params<S, 2>,
+        q: &[S; 2],
+        qd: &[S; 2],
+        qdd: &[S; 2],
+    ) -> InverseDynamicsDerivatives<S, 2> {
+        // with b = m2 l1 lc2: a11 = .. + 2 b c2, a12 = .. + b c2, h = -b s2, so
+        // d a11/dq2 = -2 b s2, d a12/dq2 = -b s2, dh/dq2 = -b c2; Qg as in `terms`
+        let g = S::from_f64(G);
+        let l1 = S::from_f64(LINK1_LENGTH);
+        let two = S::from_f64(2.0);
+        let [a, b] = &p.links;
+        let (s1, _) = q[0].sin_cos();
+        let (s2, c2) = q[1].sin_cos();
+        let (s12, _) = (q[0] + q[1]).sin_cos();
+        let bb = b.mass * l1 * b.com[0];
+        let h = -(bb * s2);
+        let (da11, da12, dh) = (-(two * bb * s2), -(bb * s2), -(bb * c2));
+        // dQg/dq1 and dQg/dq2 (Qg_2 depends on q1 + q2 only)
+        let dqg2 = b.mass * b.com[0] * g * s12;
+        let dqg1_dq1 = (a.mass * a.com[0] + b.mass * l1) * g * s1 + dqg2;
+        let d_q = [
+            [
+                -dqg1_dq1,
+                da11 * qdd[0] + da12 * qdd[1] + dh * (two * qd[0] * qd[1] + qd[1] * qd[1]) - dqg2,
+            ],
+            [-dqg2, da12 * qdd[0] - dh * qd[0] * qd[0] - dqg2],
+        ];
+        let d_qd = [
+            [two * h * qd[1], two * h * (qd[0] + qd[1])],
+            [-(two * h * qd[0]), S::zero()],
+        ];
+        InverseDynamicsDerivatives {
+            torque: Self::inverse_dynamics(p, q, qd, qdd),
+            d_q,
+            d_qd,
+        }
     }
 }
