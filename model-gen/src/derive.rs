@@ -22,6 +22,9 @@
 //!   are algebraically identical; the test suite checks them against each other.
 //! * Forward dynamics: `LDL^T` factorisation of `a(q)` and two triangular solves,
 //!   unrolled symbolically.
+//! * Derivatives of the inverse dynamics `dQu/dq`, `dQu/dqd` by symbolic
+//!   differentiation of the graph of `Qu` (docs/method.md §1.17, eq. (1.44);
+//!   `crate::expr`'s `differentiate` module).
 //!
 //! Inertial parameters are graph variables (runtime inputs) except those that are
 //! exactly zero in the robot file: those are structural zeros.
@@ -589,8 +592,9 @@ fn link_poses(kin: &Kinematics) -> Vec<PoseIds> {
         .collect()
 }
 
-/// Solves `a x = rhs` symbolically through `a = L D L^T` (unit lower `L`).
-fn ldl_solve(g: &mut Graph, a: &[Vec<Id>], rhs: &[Id]) -> Vec<Id> {
+/// Solves `a x = rhs` symbolically through `a = L D L^T` (unit lower `L`); calls
+/// with the same `a` share its factorisation (hash-consing).
+pub fn ldl_solve(g: &mut Graph, a: &[Vec<Id>], rhs: &[Id]) -> Vec<Id> {
     let n = rhs.len();
     let zero = g.zero();
     let one = g.one();
@@ -666,7 +670,9 @@ impl Derivation {
         });
         let v = |id: Id| values[id.index()];
         let rows = |m: &[Vec<Id>]| -> Vec<Vec<f64>> {
-            m.iter().map(|r| r.iter().map(|&x| v(x)).collect()).collect()
+            m.iter()
+                .map(|r| r.iter().map(|&x| v(x)).collect())
+                .collect()
         };
         let o = &self.outputs;
         Evaluation {

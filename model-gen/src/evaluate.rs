@@ -5,18 +5,20 @@
 
 use serde_json::{json, Value};
 
-use crate::derive::{derive, DeriveOptions};
-use robot::model::Robot;
+use crate::derive::{derive, ldl_solve, Derivation, DeriveOptions};
+use crate::expr::{Graph, Id, Var};
+use robot::model::{InertialParams, Robot};
 
 /// The state to evaluate at: `q` (one value per joint), `qd` (zeros when empty), and
 /// optionally `qdd` (then `inverse_dynamics` is reported) and `tau` (then
-/// `forward_dynamics`).
+/// `forward_dynamics`); with `derivatives`, their partial derivatives too.
 #[derive(Clone, Debug, Default)]
 pub struct State {
     pub q: Vec<f64>,
     pub qd: Vec<f64>,
     pub qdd: Option<Vec<f64>>,
     pub tau: Option<Vec<f64>>,
+    pub derivatives: bool,
 }
 
 /// Why a state cannot be evaluated.
@@ -33,6 +35,8 @@ pub enum StateError {
         "{flag}: {value} is not a finite number; give finite values, e.g. `{flag} 0.1,0.2,0.3`"
     )]
     NotFinite { flag: &'static str, value: String },
+    #[error("--derivatives: nothing to differentiate\nhelp: give `--qdd` for the derivatives of the inverse dynamics, `--tau` for those of the forward dynamics")]
+    NothingToDifferentiate,
 }
 
 impl State {
@@ -67,6 +71,9 @@ impl State {
                 });
             }
         }
+        if self.derivatives && self.qdd.is_none() && self.tau.is_none() {
+            return Err(StateError::NothingToDifferentiate);
+        }
         Ok(State { qd, ..self.clone() })
     }
 }
@@ -75,7 +82,10 @@ impl State {
 /// `rodilc dynamics` prints: `robot`, `q`, `qd`, `mass_matrix`, `christoffel`
 /// (`[a][b][c] = Γ_ab,c`), `coriolis_centrifugal`, `gravity` (the generalised gravity
 /// force `Qg`), `kinetic_energy`, `potential_energy`, and `qdd` + `inverse_dynamics`,
-/// `tau` + `forward_dynamics` when those are given.
+/// `tau` + `forward_dynamics` when those are given; with `derivatives`,
+/// `inverse_dynamics_d_q`, `inverse_dynamics_d_qd` (with `qdd`) and
+/// `forward_dynamics_d_q`, `forward_dynamics_d_qd`, `forward_dynamics_d_tau` (with
+/// `tau`), each `[i][j] = ∂out_i/∂x_j` (docs/method.md §1.17).
 pub fn dynamics_json(robot: &Robot, state: &State) -> Result<Value, StateError> {
     let state = state.checked(robot)?;
     let derivation = derive(robot, &DeriveOptions::default());
@@ -94,15 +104,68 @@ pub fn dynamics_json(robot: &Robot, state: &State) -> Result<Value, StateError> 
         "kinetic_energy": e.kinetic_energy,
         "potential_energy": e.potential_energy,
     });
-    if let Some(qdd) = state.qdd {
+    if let Some(qdd) = &state.qdd {
         out["qdd"] = json!(qdd);
         out["inverse_dynamics"] = json!(e.inverse_dynamics);
+        if state.derivatives {
+            out["inverse_dynamics_d_q"] = json!(e.inverse_dynamics_d_q);
+            out["inverse_dynamics_d_qd"] = json!(e.inverse_dynamics_d_qd);
+        }
     }
-    if let Some(tau) = state.tau {
+    if let Some(tau) = &state.tau {
         out["tau"] = json!(tau);
         out["forward_dynamics"] = json!(e.forward_dynamics);
+        if state.derivatives {
+            let [d_q, d_qd, d_tau] =
+                forward_dynamics_derivatives(&derivation, &params, &state, &e.forward_dynamics);
+            out["forward_dynamics_d_q"] = json!(d_q);
+            out["forward_dynamics_d_qd"] = json!(d_qd);
+            out["forward_dynamics_d_tau"] = json!(d_tau);
+        }
     }
     Ok(out)
+}
+
+/// `∂qdd/∂q`, `∂qdd/∂qd`, `∂qdd/∂tau` by eqs. (1.45)–(1.46) of docs/method.md §1.17:
+/// the symbolic `LDLᵀ` solve (1.35)–(1.36) with `a` applied to the columns of
+/// `−∂Qu/∂q`, `−∂Qu/∂qd` and of the identity, evaluated at `qdd = FD(q, qd, tau)`.
+fn forward_dynamics_derivatives(
+    derivation: &Derivation,
+    params: &[InertialParams],
+    state: &State,
+    qdd: &[f64],
+) -> [Vec<Vec<f64>>; 3] {
+    let mut g = derivation.graph.clone();
+    let o = &derivation.outputs;
+    let n = derivation.dof;
+    let solved = |g: &mut Graph, column: &dyn Fn(&mut Graph, usize) -> Id| {
+        let rhs: Vec<Id> = (0..n).map(|i| column(g, i)).collect();
+        ldl_solve(g, &o.mass_matrix, &rhs)
+    };
+    let mut columns: Vec<[Vec<Id>; 3]> = Vec::with_capacity(n);
+    for j in 0..n {
+        let d_q = solved(&mut g, &|g, i| g.neg(o.inverse_dynamics_d_q[i][j]));
+        let d_qd = solved(&mut g, &|g, i| g.neg(o.inverse_dynamics_d_qd[i][j]));
+        let d_tau = solved(&mut g, &|g, i| g.constant(if i == j { 1.0 } else { 0.0 }));
+        columns.push([d_q, d_qd, d_tau]);
+    }
+    let at = |v: &[f64], i: u16| v.get(usize::from(i)).copied().unwrap_or(0.0);
+    let tau = state.tau.clone().unwrap_or_default();
+    let values = g.evaluate(|var| match var {
+        Var::Q(i) => at(&state.q, i),
+        Var::Qd(i) => at(&state.qd, i),
+        Var::Qdd(i) => at(qdd, i),
+        Var::Tau(i) => at(&tau, i),
+        Var::Mass(i) => params[usize::from(i)].mass,
+        Var::Com(i, k) => params[usize::from(i)].com[usize::from(k)],
+        Var::Inertia(i, k) => params[usize::from(i)].inertia[usize::from(k)],
+        Var::Armature(i) => params[usize::from(i)].armature,
+    });
+    [0, 1, 2].map(|k| {
+        (0..n)
+            .map(|i| (0..n).map(|j| values[columns[j][k][i].index()]).collect())
+            .collect()
+    })
 }
 
 #[cfg(test)]

@@ -12,6 +12,10 @@
 //!
 //! With simplification off every call creates a fresh node: the graph is then the
 //! literal derivation, which tests interpret as the unoptimised reference.
+//!
+//! Symbolic differentiation (`Graph::derivative`, `Graph::jacobian`, forward mode,
+//! memoised, its results hash-consed like every node) lives in the `differentiate`
+//! submodule (docs/method.md §1.17).
 
 use std::collections::HashMap;
 

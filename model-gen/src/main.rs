@@ -84,6 +84,10 @@ enum Command {
         /// Joint torques / forces: also print the forward dynamics `qdd`
         #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
         tau: Option<Vec<f64>>,
+        /// Also print the partial derivatives of the inverse dynamics (with `--qdd`)
+        /// and of the forward dynamics (with `--tau`), `[i][j] = ∂out_i/∂x_j`
+        #[arg(long)]
+        derivatives: bool,
     },
     /// Print per-function operation counts and generation time
     Stats {
@@ -137,9 +141,16 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             qd,
             qdd,
             tau,
+            derivatives,
         } => {
             let (robot, _) = load(&file)?;
-            let state = model_gen::evaluate::State { q, qd, qdd, tau };
+            let state = model_gen::evaluate::State {
+                q,
+                qd,
+                qdd,
+                tau,
+                derivatives,
+            };
             let out = model_gen::evaluate::dynamics_json(&robot, &state)
                 .map_err(|e| anyhow::anyhow!("error: {e}"))?;
             outln!("{}", serde_json::to_string_pretty(&out)?);

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 /// The nine kernels every robot gets.
-const FUNCTIONS: [&str; 12] = [
+const FUNCTIONS: [&str; 13] = [
     "mass_matrix",
     "christoffel",
     "coriolis_centrifugal",
@@ -21,6 +21,7 @@ const FUNCTIONS: [&str; 12] = [
     "kinetic_energy",
     "potential_energy",
     "link_poses",
+    "inverse_dynamics_derivatives",
     "joint_trig",
 ];
 
@@ -458,6 +459,7 @@ fn eval_prints_the_interpreted_dynamics_as_json_and_refuses_bad_states() {
         qd: vec![0.3, 0.1, -0.2],
         qdd: None,
         tau: Some(vec![1.0, 2.0, -3.0]),
+        derivatives: false,
     };
     let expected = model_gen::evaluate::dynamics_json(&robot, &state).unwrap();
     assert_eq!(
@@ -474,6 +476,10 @@ fn eval_prints_the_interpreted_dynamics_as_json_and_refuses_bad_states() {
         (
             vec!["--q", "0,0,0", "--qdd", "0,inf,0"],
             "error: --qdd: inf is not a finite number",
+        ),
+        (
+            vec!["--q", "0,0,0", "--derivatives"],
+            "error: --derivatives: nothing to differentiate\nhelp: give `--qdd` for the derivatives of the inverse dynamics, `--tau` for those of the forward dynamics",
         ),
     ] {
         let mut all = vec!["eval", file];

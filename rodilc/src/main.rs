@@ -141,6 +141,10 @@ struct DynamicsArgs {
     /// Joint torques / forces: also print the forward dynamics `qdd`
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     tau: Option<Vec<f64>>,
+    /// Also print the partial derivatives of the inverse dynamics (with `--qdd`) and
+    /// of the forward dynamics (with `--tau`), `[i][j] = ∂out_i/∂x_j`
+    #[arg(long)]
+    derivatives: bool,
 }
 
 fn main() -> std::process::ExitCode {
@@ -420,6 +424,12 @@ fn dynamics(args: &DynamicsArgs) -> Result<()> {
             }
         );
     };
+    if args.derivatives && args.qdd.is_none() && args.tau.is_none() {
+        bail!(
+            "--derivatives: nothing to differentiate\n\
+             help: give `--qdd` for the derivatives of the inverse dynamics, `--tau` for those of the forward dynamics"
+        );
+    }
     let d = robot.dynamics;
     let qd = if args.qd.is_empty() {
         vec![0.0; robot.dof]
@@ -464,6 +474,33 @@ fn dynamics(args: &DynamicsArgs) -> Result<()> {
         out["tau"] = json!(tau);
         out["forward_dynamics"] = json!(d.forward_dynamics(&args.q, &qd, tau).map_err(err)?);
     }
+    if args.derivatives {
+        add_derivatives(&mut out, args, &qd, robot).map_err(err)?;
+    }
     outln!("{}", serde_json::to_string_pretty(&out)?);
+    Ok(())
+}
+
+/// The keys of `--derivatives` (docs/method.md §1.9, §1.17): `inverse_dynamics_d_q`,
+/// `inverse_dynamics_d_qd` with `--qdd`; `forward_dynamics_d_q`, `forward_dynamics_d_qd`,
+/// `forward_dynamics_d_tau` with `--tau`; each `[i][j] = ∂out_i/∂x_j`.
+fn add_derivatives(
+    out: &mut serde_json::Value,
+    args: &DynamicsArgs,
+    qd: &[f64],
+    robot: &generated::RobotInfo,
+) -> Result<(), String> {
+    let d = robot.dynamics;
+    if let Some(qdd) = &args.qdd {
+        let id = d.inverse_dynamics_derivatives(&args.q, qd, qdd)?;
+        out["inverse_dynamics_d_q"] = json!(id.d_q);
+        out["inverse_dynamics_d_qd"] = json!(id.d_qd);
+    }
+    if let Some(tau) = &args.tau {
+        let fd = d.forward_dynamics_derivatives(&args.q, qd, tau)?;
+        out["forward_dynamics_d_q"] = json!(fd.d_q);
+        out["forward_dynamics_d_qd"] = json!(fd.d_qd);
+        out["forward_dynamics_d_tau"] = json!(fd.d_tau);
+    }
     Ok(())
 }

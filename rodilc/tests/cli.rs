@@ -236,6 +236,70 @@ fn dynamics_prints_the_registry_values_as_json() {
     assert!(text(&out.stderr).contains("q has 2 values, expected 3 for robot `paper_arm`"));
 }
 
+/// `--derivatives` prints the derivative kernels' values under their documented keys
+/// (docs/method.md §1.9), bit for bit, and the printed matrices obey eq. (1.45):
+/// `a ∂qdd/∂q = −∂Qu/∂q` where `qdd` is the printed forward dynamics.
+#[test]
+fn dynamics_prints_the_derivatives_as_json() {
+    let (q, qd, tau) = ([0.4, -0.3, 0.8], [0.2, 0.6, -0.5], [1.5, -0.5, 2.0]);
+    let list = |v: &[f64]| v.iter().map(f64::to_string).collect::<Vec<_>>().join(",");
+    let (q_arg, qd_arg, tau_arg) = (list(&q), list(&qd), list(&tau));
+    let out = rodilc(&[
+        "dynamics",
+        "paper_arm",
+        "--q",
+        &q_arg,
+        "--qd",
+        &qd_arg,
+        "--tau",
+        &tau_arg,
+        "--qdd",
+        "0,0,0",
+        "--derivatives",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let matrix = |key: &str| -> Vec<Vec<f64>> {
+        serde_json::from_value(json[key].clone()).unwrap_or_else(|e| panic!("{key}: {e}"))
+    };
+    let d = generated::ROBOTS
+        .iter()
+        .find(|r| r.name == "paper_arm")
+        .unwrap()
+        .dynamics;
+    let fd = d.forward_dynamics_derivatives(&q, &qd, &tau).unwrap();
+    let id = d.inverse_dynamics_derivatives(&q, &qd, &[0.0; 3]).unwrap();
+    assert_eq!(matrix("inverse_dynamics_d_q"), id.d_q);
+    assert_eq!(matrix("inverse_dynamics_d_qd"), id.d_qd);
+    assert_eq!(matrix("forward_dynamics_d_q"), fd.d_q);
+    assert_eq!(matrix("forward_dynamics_d_qd"), fd.d_qd);
+    assert_eq!(matrix("forward_dynamics_d_tau"), fd.d_tau);
+    let a = matrix("mass_matrix");
+    let qdd: Vec<f64> = serde_json::from_value(json["forward_dynamics"].clone()).unwrap();
+    let at_qdd = d.inverse_dynamics_derivatives(&q, &qd, &qdd).unwrap();
+    for i in 0..3 {
+        for j in 0..3 {
+            let a_dqdd: f64 = (0..3).map(|k| a[i][k] * fd.d_q[k][j]).sum();
+            assert!(
+                (a_dqdd + at_qdd.d_q[i][j]).abs() < 1e-10,
+                "[{i}][{j}]: {a_dqdd} vs {}",
+                -at_qdd.d_q[i][j]
+            );
+        }
+    }
+    // without --derivatives, none of the keys
+    let out = rodilc(&["dynamics", "paper_arm", "--q", &q_arg, "--tau", &tau_arg]);
+    assert!(!text(&out.stdout).contains("_d_q"), "{}", text(&out.stdout));
+    // and nothing to differentiate is an error with help
+    let out = rodilc(&["dynamics", "paper_arm", "--q", &q_arg, "--derivatives"]);
+    assert!(!out.status.success());
+    assert_eq!(
+        text(&out.stderr),
+        "error: --derivatives: nothing to differentiate\n\
+         help: give `--qdd` for the derivatives of the inverse dynamics, `--tau` for those of the forward dynamics\n"
+    );
+}
+
 #[test]
 fn dynamics_refuses_non_finite_arguments() {
     for (flag, value) in [
@@ -475,7 +539,8 @@ fn assert_same_numbers(what: &str, actual: &serde_json::Value, expected: &serde_
 
 /// `model-gen eval` (the graph interpreter on the robot file, no build) and `rodilc
 /// dynamics` (the compiled kernels) print the same JSON for every shipped robot, to
-/// 1e-12.
+/// 1e-12, derivatives included (`--derivatives`: the interpreter solves with the
+/// symbolic `LDLᵀ`, the compiled robot with the numeric one).
 #[test]
 fn dynamics_of_the_compiled_kernels_equal_the_interpreted_robot_file() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
@@ -488,6 +553,7 @@ fn dynamics_of_the_compiled_kernels_equal_the_interpreted_robot_file() {
             qd: values(|i| 0.5 + 0.1 * i as f64),
             qdd: Some(values(|i| -0.4 + 0.3 * i as f64)),
             tau: Some(values(|i| 1.0 - 0.7 * i as f64)),
+            derivatives: true,
         };
         let list = |v: &[f64]| {
             v.iter()
@@ -506,6 +572,7 @@ fn dynamics_of_the_compiled_kernels_equal_the_interpreted_robot_file() {
             &list(state.qdd.as_ref().unwrap()),
             "--tau",
             &list(state.tau.as_ref().unwrap()),
+            "--derivatives",
         ]);
         assert!(out.status.success(), "{}", text(&out.stderr));
         let compiled: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();

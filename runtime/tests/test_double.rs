@@ -35,8 +35,16 @@ fn closed_form_derivatives_are_the_differences_of_the_inverse_dynamics() {
             for i in 0..2 {
                 let by_q = diff(&|k| qu(k, 0.0), i);
                 let by_qd = diff(&|k| qu(0.0, k), i);
-                assert!((d.d_q[i][j] - by_q).abs() < TOLERANCE, "dQu{i}/dq{j}: {} vs {by_q}", d.d_q[i][j]);
-                assert!((d.d_qd[i][j] - by_qd).abs() < TOLERANCE, "dQu{i}/dqd{j}: {} vs {by_qd}", d.d_qd[i][j]);
+                assert!(
+                    (d.d_q[i][j] - by_q).abs() < TOLERANCE,
+                    "dQu{i}/dq{j}: {} vs {by_q}",
+                    d.d_q[i][j]
+                );
+                assert!(
+                    (d.d_qd[i][j] - by_qd).abs() < TOLERANCE,
+                    "dQu{i}/dqd{j}: {} vs {by_qd}",
+                    d.d_qd[i][j]
+                );
             }
         }
     }

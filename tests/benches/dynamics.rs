@@ -1,5 +1,7 @@
 //! Speed of the generated dynamics against the test-suite reference: for every shipped robot, the generated `mass_matrix`,
-//! `coriolis_centrifugal`, `gravity`, `inverse_dynamics` and `forward_dynamics` in
+//! `coriolis_centrifugal`, `gravity`, `inverse_dynamics`, `forward_dynamics`,
+//! `inverse_dynamics_derivatives` and `forward_dynamics_derivatives` (docs/method.md
+//! §1.17; the former beside central differences of the reference RNEA) in
 //! scalar `f64` and as a `wide::f64x4` batch (reported per state: a batch call's time
 //! divided by 4), side by side with the nalgebra CRBA / RNEA of `rodilc_tests::reference`
 //! on the same states and parameters; and, as the floor under all of them, one
@@ -177,6 +179,46 @@ impl RobotVisitor for Bench<'_> {
                 }))
             },
         );
+        // docs/method.md §1.17: the symbolic derivative kernel, beside the numeric way
+        // to the same matrices (second-order central differences of the reference RNEA,
+        // 4N calls), and the forward dynamics' derivatives through LDLᵀ solves
+        g.bench_function(id("inverse_dynamics_derivatives", "generated_f64"), |b| {
+            b.iter(cycle(&scalar, |s| {
+                R::inverse_dynamics_derivatives(&p, &s.q, &s.qd, &s.qdd)
+            }))
+        });
+        g.bench_function(
+            id("inverse_dynamics_derivatives", "generated_f64x4_per_state"),
+            |b| {
+                per_state(b, &batches, |s| {
+                    R::inverse_dynamics_derivatives(&p4, &s.q, &s.qd, &s.qdd)
+                })
+            },
+        );
+        g.bench_function(
+            id(
+                "inverse_dynamics_derivatives",
+                "reference_rnea_central_differences",
+            ),
+            |b| {
+                b.iter(cycle(&states, |s| {
+                    rnea_central_differences(&reference, &params_vec, s)
+                }))
+            },
+        );
+        g.bench_function(id("forward_dynamics_derivatives", "generated_f64"), |b| {
+            b.iter(cycle(&scalar, |s| {
+                R::forward_dynamics_derivatives(&p, &s.q, &s.qd, &s.tau)
+            }))
+        });
+        g.bench_function(
+            id("forward_dynamics_derivatives", "generated_f64x4_per_state"),
+            |b| {
+                per_state(b, &batches, |s| {
+                    R::forward_dynamics_derivatives(&p4, &s.q, &s.qd, &s.tau)
+                })
+            },
+        );
         // The floor under every kernel: one sin_cos per joint (libm for f64, wide's
         // polynomial kernel for f64x4).
         g.bench_function(id("sin_cos_all_joints", "f64"), |b| {
@@ -187,6 +229,41 @@ impl RobotVisitor for Bench<'_> {
         });
         g.finish();
     }
+}
+
+/// `∂Qu/∂q` and `∂Qu/∂qd` of the reference RNEA by second-order central differences.
+fn rnea_central_differences(
+    reference: &ReferenceModel,
+    params: &[robot::model::InertialParams],
+    s: &State,
+) -> (Vec<f64>, Vec<f64>) {
+    let h = 1e-6;
+    let column = |x: &[f64], j: usize, f: &dyn Fn(&[f64]) -> Vec<f64>| -> Vec<f64> {
+        let (mut plus, mut minus) = (x.to_vec(), x.to_vec());
+        plus[j] += h;
+        minus[j] -= h;
+        let (fp, fm) = (f(&plus), f(&minus));
+        fp.iter()
+            .zip(&fm)
+            .map(|(a, b)| (a - b) / (2.0 * h))
+            .collect()
+    };
+    let by_q = |q: &[f64]| {
+        reference
+            .inverse_dynamics(params, q, &s.qd, &s.qdd)
+            .as_slice()
+            .to_vec()
+    };
+    let by_qd = |qd: &[f64]| {
+        reference
+            .inverse_dynamics(params, &s.q, qd, &s.qdd)
+            .as_slice()
+            .to_vec()
+    };
+    let n = s.q.len();
+    let d_q = (0..n).flat_map(|j| column(&s.q, j, &by_q)).collect();
+    let d_qd = (0..n).flat_map(|j| column(&s.qd, j, &by_qd)).collect();
+    (d_q, d_qd)
 }
 
 fn dynamics(c: &mut Criterion) {

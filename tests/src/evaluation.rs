@@ -204,8 +204,16 @@ pub fn check_evaluations(
         check("link_poses translation", &link, tx, ty, 1e-3);
     }
     for (quantity, x, y) in [
-        ("dQu/dq", &got.inverse_dynamics_d_q, &want.inverse_dynamics_d_q),
-        ("dQu/dqd", &got.inverse_dynamics_d_qd, &want.inverse_dynamics_d_qd),
+        (
+            "dQu/dq",
+            &got.inverse_dynamics_d_q,
+            &want.inverse_dynamics_d_q,
+        ),
+        (
+            "dQu/dqd",
+            &got.inverse_dynamics_d_qd,
+            &want.inverse_dynamics_d_qd,
+        ),
     ] {
         ch.check(
             &format!("{what} {quantity}"),

@@ -145,7 +145,10 @@ impl Case<'_> {
         };
         let (d_q, d_qd) = (flatten(&rows(&d.d_q)), flatten(&rows(&d.d_qd)));
         for (source, f) in [
-            ("generated", &generated as &dyn Fn(&[f64], &[f64], &[f64]) -> Vec<f64>),
+            (
+                "generated",
+                &generated as &dyn Fn(&[f64], &[f64], &[f64]) -> Vec<f64>,
+            ),
             ("reference", &reference),
         ] {
             let fd_q = central_differences(&q, |x| f(x, &qd, &qdd));
@@ -219,7 +222,10 @@ impl Case<'_> {
         };
         let computed = [&d.d_q, &d.d_qd, &d.d_tau].map(|m| flatten(&rows(m)));
         for (source, f) in [
-            ("generated", &generated as &dyn Fn(&[f64], &[f64], &[f64]) -> Vec<f64>),
+            (
+                "generated",
+                &generated as &dyn Fn(&[f64], &[f64], &[f64]) -> Vec<f64>,
+            ),
             ("reference", &reference),
         ] {
             let expected = [

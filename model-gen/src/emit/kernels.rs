@@ -120,7 +120,10 @@ impl Output {
                 })
                 .collect(),
             Output::InverseDynamicsDerivatives => {
-                let jacobians = o.inverse_dynamics_d_q.iter().chain(&o.inverse_dynamics_d_qd);
+                let jacobians = o
+                    .inverse_dynamics_d_q
+                    .iter()
+                    .chain(&o.inverse_dynamics_d_qd);
                 let entries = jacobians.flatten().copied();
                 o.inverse_dynamics.iter().copied().chain(entries).collect()
             }

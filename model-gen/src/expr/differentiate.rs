@@ -166,10 +166,10 @@ mod tests {
             };
             let h = 1e-6;
             // central differences: truncation ~h² f''' ≈ 1e-12, rounding ~1e-16/h
-            let fd_q = (eval_at(&g, f, at(0.3 + h, 0.7)) - eval_at(&g, f, at(0.3 - h, 0.7)))
-                / (2.0 * h);
-            let fd_p = (eval_at(&g, f, at(0.3, 0.7 + h)) - eval_at(&g, f, at(0.3, 0.7 - h)))
-                / (2.0 * h);
+            let fd_q =
+                (eval_at(&g, f, at(0.3 + h, 0.7)) - eval_at(&g, f, at(0.3 - h, 0.7))) / (2.0 * h);
+            let fd_p =
+                (eval_at(&g, f, at(0.3, 0.7 + h)) - eval_at(&g, f, at(0.3, 0.7 - h))) / (2.0 * h);
             let exact_q = eval_at(&g, dq, at(0.3, 0.7));
             let exact_p = eval_at(&g, dp, at(0.3, 0.7));
             assert!((fd_q - exact_q).abs() < 1e-8, "{fd_q} vs {exact_q}");
