@@ -403,3 +403,65 @@ fn interpreted_symbolic_derivatives_equal_the_compiled_kernels() {
     }
     checker.finish("interpreted vs compiled derivatives");
 }
+
+/// Pinocchio's `computeRNEADerivatives` and `computeABADerivatives` for the PUMA 560
+/// (its URDF from `rodilc export-urdf`, the armature of the robot file) at one state,
+/// recorded by `tests/fixtures/pinocchio/puma560_derivatives.py`: the same matrices
+/// (docs/method.md §1.9: `dtau_dq`, `dtau_dv`, `ddq_dq`, `ddq_dv`, `Minv`), to
+/// round-off (measured ~2e-15 relative).
+#[test]
+fn puma560_derivatives_equal_pinocchio() {
+    use generated::Puma560;
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("fixtures/pinocchio/puma560_derivatives.json");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let fixture: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let vector = |key: &str| -> [f64; 6] {
+        let v: Vec<f64> = serde_json::from_value(fixture[key].clone()).unwrap();
+        arr(&v)
+    };
+    let matrix = |algorithm: &str, key: &str| -> Vec<f64> {
+        let m: Vec<Vec<f64>> = serde_json::from_value(fixture[algorithm][key].clone())
+            .unwrap_or_else(|e| panic!("{algorithm}.{key}: {e}"));
+        flatten(&m)
+    };
+    let (q, qd, qdd, tau) = (vector("q"), vector("qd"), vector("qdd"), vector("tau"));
+    let p = Puma560::nominal_params();
+    let id = Puma560::inverse_dynamics_derivatives(&p, &q, &qd, &qdd);
+    let fd = Puma560::forward_dynamics_derivatives(&p, &q, &qd, &tau);
+    let mut ch = Checker::new();
+    let rnea = "computeRNEADerivatives";
+    let aba = "computeABADerivatives";
+    let qdd_pinocchio: Vec<f64> = serde_json::from_value(fixture[aba]["ddq"].clone()).unwrap();
+    for (what, ours, theirs) in [
+        (
+            "dQu/dq = dtau_dq",
+            flatten(&rows(&id.d_q)),
+            matrix(rnea, "dtau_dq"),
+        ),
+        (
+            "dQu/dqd = dtau_dv",
+            flatten(&rows(&id.d_qd)),
+            matrix(rnea, "dtau_dv"),
+        ),
+        ("qdd = ddq", fd.qdd.to_vec(), qdd_pinocchio),
+        (
+            "dqdd/dq = ddq_dq",
+            flatten(&rows(&fd.d_q)),
+            matrix(aba, "ddq_dq"),
+        ),
+        (
+            "dqdd/dqd = ddq_dv",
+            flatten(&rows(&fd.d_qd)),
+            matrix(aba, "ddq_dv"),
+        ),
+        (
+            "dqdd/dtau = Minv",
+            flatten(&rows(&fd.d_tau)),
+            matrix(aba, "Minv"),
+        ),
+    ] {
+        ch.check(what, "pinocchio fixture", &ours, &theirs, ROUND_OFF, 0.0);
+    }
+    ch.finish("puma560 vs pinocchio");
+}
