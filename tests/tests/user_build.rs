@@ -659,18 +659,20 @@ fn twelve_joints_build(ws: &Workspace) {
 }
 
 /// The most memory any process of the 20-joint build may take (it measured 0.83 GB in
-/// release on the 2-core machine; the limit leaves room for other machines' rustc).
+/// release on the 2-core machine, 1.10 GB with the derivative kernels of docs/method.md
+/// §1.17; the limit leaves room for other machines' rustc).
 const TWENTY_JOINT_MEMORY_BUDGET: u64 = 2_000_000_000;
 
 /// The longest the 20-joint build may take: a guard against a build that has gone
-/// quadratic again (it measured 44 s in release, 2 cores, the machine loaded), not a
-/// benchmark.
+/// quadratic again (it measured 44 s in release, 2 cores, the machine loaded; 134 s with
+/// the derivative kernels, load about 11), not a benchmark.
 const TWENTY_JOINT_TIME_BUDGET: Duration = Duration::from_secs(600);
 
 /// (f') The largest robot the generator accepts, a 20-joint chain, builds with no
 /// environment variables within [`TWENTY_JOINT_MEMORY_BUDGET`] and
 /// [`TWENTY_JOINT_TIME_BUDGET`]: its giant kernels (a Christoffel kernel of ~36,000
-/// `let`s) are emitted in parts (`model_gen::emit::split`). The split kernels give the
+/// `let`s, an `inverse_dynamics_derivatives` kernel of ~48,000) are emitted in parts
+/// (`model_gen::emit::split`). The split kernels give the
 /// values of the independent reference (CRBA, RNEA polarised, Cholesky).
 fn twenty_joints_build_within_budget(ws: &Workspace, robots_rs: &Path) {
     let yaml = chain_robot(20);
