@@ -18,6 +18,7 @@ pub mod fuzzing;
 pub mod integrator;
 pub mod interrupt;
 pub mod lanes;
+pub mod lifted;
 pub mod machine;
 pub mod observer;
 pub mod output;
