@@ -9,7 +9,7 @@ use faer::Mat;
 
 /// A linear learning law `Δu = L e`: `L` maps the last trial's lifted error
 /// `e = (e_1..e_N)` (`N·p` values) to the feed-forward change `Δu = (Δu_0..Δu_{N−1})`
-/// (`N·m` values), eq. (3.12.2)'s layout.
+/// (`N·m` values), eq. (3.14)'s layout.
 pub trait LearningOperator: Sync + std::fmt::Debug {
     /// `N·p`, the length of `e`.
     fn error_len(&self) -> usize;
@@ -114,7 +114,7 @@ pub(crate) fn scale_per_joint(v: &mut [f64], weights: &[f64]) {
     }
 }
 
-/// The gradient law `Δu = β Gᵀ Q e` (eq. (3.12.9)): one adjoint pass.
+/// The gradient law `Δu = β Gᵀ Q e` (eq. (3.21)): one adjoint pass.
 #[derive(Debug, Clone)]
 pub struct Gradient<'a> {
     system: &'a LtvSystem,
@@ -177,7 +177,7 @@ pub const INVERSE_CONDITION_LIMIT: f64 = 1e12;
 /// accepts: above it `G⁻¹` amplifies rounding errors beyond use.
 pub const INVERSE_AMPLIFICATION_LIMIT: f64 = 1e8;
 
-/// The inverse law `Δu = β G⁻¹ e` (eq. (3.12.10)) by block forward substitution on the
+/// The inverse law `Δu = β G⁻¹ e` (eq. (3.22)) by block forward substitution on the
 /// diagonal blocks `C B_k` (`m = p`).
 #[derive(Debug, Clone)]
 pub struct Inverse<'a> {
@@ -253,7 +253,7 @@ impl<'a> Inverse<'a> {
             block_inverses,
         };
         let amplification = law.zero_dynamics_amplification();
-        if !(amplification <= INVERSE_AMPLIFICATION_LIMIT) {
+        if amplification.is_nan() || amplification > INVERSE_AMPLIFICATION_LIMIT {
             return Err(LiftedError::UnstableInverse {
                 amplification,
                 limit: INVERSE_AMPLIFICATION_LIMIT,
@@ -265,7 +265,7 @@ impl<'a> Inverse<'a> {
 
     /// The growth over the trial of the state left by the forward substitution, whose
     /// homogeneous part is the zero dynamics `ξ_{k+1} = (I − B_k (C B_k)⁻¹ C) A_k ξ_k`
-    /// (eq. (3.12.10)): the largest column norm of their product from the identity.
+    /// (eq. (3.22)): the largest column norm of their product from the identity.
     pub fn zero_dynamics_amplification(&self) -> f64 {
         let sys = self.system;
         let (s, m) = (sys.states(), sys.inputs());
@@ -380,7 +380,7 @@ impl LearningOperator for Inverse<'_> {
     }
 }
 
-/// The D-type law `Δu_k = M (e_{k+1} − e_k) / dt` with `e_0 = 0` (eq. (3.12.11)), the
+/// The D-type law `Δu_k = M (e_{k+1} − e_k) / dt` with `e_0 = 0` (eq. (3.24)), the
 /// linear surrogate of the sign-D law (3.7) with a forward difference of the position
 /// error; `M` diagonal per joint (`m = p`).
 #[derive(Debug, Clone)]
@@ -466,11 +466,7 @@ pub struct DenseLaw {
 impl DenseLaw {
     /// `matrix` is `N·m × N·p` for `m` inputs and `p` outputs per sample.
     pub fn new(matrix: Mat<f64>, inputs: usize, outputs: usize) -> Result<Self, LiftedError> {
-        let samples = if inputs == 0 {
-            0
-        } else {
-            matrix.nrows() / inputs
-        };
+        let samples = matrix.nrows().checked_div(inputs).unwrap_or(0);
         if samples == 0 || matrix.nrows() != samples * inputs || matrix.ncols() != samples * outputs
         {
             return Err(LiftedError::Shape {

@@ -1,10 +1,10 @@
-//! Norm-optimal ILC (docs/method.md §3.12.3, eqs. (3.12.5)–(3.12.8)):
+//! Norm-optimal ILC (docs/method.md §3.12.3, eqs. (3.17)–(3.20)):
 //! `Δu = argmin ‖e − G Δu‖²_Q + ‖Δu‖²_R`, i.e. `(GᵀQG + R) Δu = GᵀQ e`, solved densely
 //! with faer's Cholesky, or on long horizons by the Riccati (LQ tracking) form of
 //! Amann–Owens–Rogers [AOR] in O(N s³) once per model and O(N s²) per update.
 
 use super::kernels::{mul_add, mul_transpose_add};
-use super::laws::{check_len, check_weights, scale_per_joint, LearningOperator};
+use super::laws::{check_weights, scale_per_joint, LearningOperator};
 use super::system::check_dense_size;
 use super::{LiftedError, LtvSystem};
 use faer::linalg::matmul::matmul;
@@ -12,7 +12,7 @@ use faer::linalg::solvers::{DenseSolveCore, Llt, Solve};
 use faer::{Accum, Mat, MatRef, Par, Side};
 
 /// The diagonal weights of norm-optimal ILC: `Q = diag(q)` on every output sample,
-/// `R = diag(r)` on every input sample (eq. (3.12.5)).
+/// `R = diag(r)` on every input sample (eq. (3.17)).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Weights {
     output: Vec<f64>,
@@ -38,7 +38,7 @@ impl Weights {
 }
 
 /// The normal matrix `H = GᵀQG + R` (`N·m × N·m`) by the structure of `G`
-/// (eq. (3.12.7)): `H_ij = B_iᵀ Φ(j+1, i+1)ᵀ W_{j+1} B_j` for `i ≤ j`, with the weighted
+/// (eq. (3.19)): `H_ij = B_iᵀ Φ(j+1, i+1)ᵀ W_{j+1} B_j` for `i ≤ j`, with the weighted
 /// observability sums `W_t = CᵀQC + A_tᵀ W_{t+1} A_t`, `W_N = CᵀQC`; O(N² s² m), not
 /// the O(N³ m³) of the product.
 pub fn normal_matrix(
@@ -197,7 +197,7 @@ impl LearningOperator for NormOptimalDense<'_> {
     }
 }
 
-/// Norm-optimal ILC on long horizons: the Riccati form (eq. (3.12.8)), exact for the
+/// Norm-optimal ILC on long horizons: the Riccati form (eq. (3.20)), exact for the
 /// same cost. Built once per model (O(N s³)); each update is one backward and one
 /// forward pass (O(N s²)).
 #[derive(Debug, Clone)]
@@ -220,7 +220,7 @@ fn push_mat(m: &Mat<f64>, out: &mut Vec<f64>) {
 
 impl<'a> NormOptimalRiccati<'a> {
     /// Runs the backward Riccati recursion `P_N = CᵀQC`,
-    /// `P_k = CᵀQC + A_kᵀ P_{k+1} A_k − A_kᵀ P_{k+1} B_k K_k` (eq. (3.12.8)).
+    /// `P_k = CᵀQC + A_kᵀ P_{k+1} A_k − A_kᵀ P_{k+1} B_k K_k` (eq. (3.20)).
     pub fn new(system: &'a LtvSystem, weights: &Weights) -> Result<Self, LiftedError> {
         let (s, m, n) = (system.states(), system.inputs(), system.samples());
         let ctqc = output_weight_matrix(system, weights);
@@ -265,7 +265,7 @@ impl<'a> NormOptimalRiccati<'a> {
 
     /// `H⁻¹ (GᵀQ e + b)` for an error `e` (`N·p`, or none) and an extra input-side
     /// right-hand side `b` (`N·m`, or none), by the affine backward pass and the forward
-    /// pass of eq. (3.12.8).
+    /// pass of eq. (3.20).
     pub fn solve(&self, e: Option<&[f64]>, b: Option<&[f64]>) -> Vec<f64> {
         let sys = self.system;
         let (s, m, p, n) = (sys.states(), sys.inputs(), sys.outputs(), sys.samples());
@@ -345,12 +345,6 @@ impl<'a> NormOptimalRiccati<'a> {
     fn closed_loop(&self, k: usize) -> &[f64] {
         let n = self.system.states() * self.system.states();
         &self.closed_loop[k * n..(k + 1) * n]
-    }
-
-    /// `Δu` for the error `e`, with its length checked.
-    pub fn update_checked(&self, e: &[f64]) -> Result<Vec<f64>, LiftedError> {
-        check_len("the error e", self.system.output_len(), e.len())?;
-        Ok(self.solve(Some(e), None))
     }
 }
 

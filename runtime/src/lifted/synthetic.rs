@@ -48,7 +48,7 @@ impl PdDoubleIntegrator {
         }
     }
 
-    /// The Jacobians `A_k`, `B_k` and `C` (eq. (3.12.22)).
+    /// The Jacobians `A_k`, `B_k` and `C` (eq. (3.34)).
     pub fn matrices(&self) -> (Vec<Mat<f64>>, Vec<Mat<f64>>, Mat<f64>) {
         let (n, dt) = (self.joints, self.dt);
         let s = 2 * n;
