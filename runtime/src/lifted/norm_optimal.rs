@@ -1,7 +1,7 @@
 //! Norm-optimal ILC (docs/method.md §3.12.3, eqs. (3.17)–(3.20)):
 //! `Δu = argmin ‖e − G Δu‖²_Q + ‖Δu‖²_R`, i.e. `(GᵀQG + R) Δu = GᵀQ e`, solved densely
 //! with faer's Cholesky, or on long horizons by the Riccati (LQ tracking) form of
-//! Amann–Owens–Rogers [AOR] in O(N s³) once per model and O(N s²) per update.
+//! Amann–Owens–Rogers (\[AOR\] in docs/method.md §6) in O(N s³) once per model and O(N s²) per update.
 
 use super::kernels::{mul_add, mul_transpose_add};
 use super::laws::{check_weights, scale_per_joint, LearningOperator};
