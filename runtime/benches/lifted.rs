@@ -1,5 +1,5 @@
-//! The lifted-system computations (docs/method.md §3.12) at the paper arm's sizes
-//! (`n = 3`, `s = 6`) on the synthetic PD-controlled double integrator of §3.12.7:
+//! The lifted-system computations (docs/method.md §3.13) at the paper arm's sizes
+//! (`n = 3`, `s = 6`) on the synthetic PD-controlled double integrator of §3.13.7:
 //! at `N = 5000` a norm-optimal update on the Riccati path (and its one-off
 //! factorisation) and the certificates by iteration; at `N = 1000` the dense `G`, the
 //! normal matrix and its Cholesky solve.

@@ -1,4 +1,4 @@
-//! The lifted-system module (docs/method.md §3.12) on synthetic LTV systems: `G` dense
+//! The lifted-system module (docs/method.md §3.13) on synthetic LTV systems: `G` dense
 //! against matrix-free and against products of the Jacobians, the laws against their
 //! defining equations, the q-filter against the Butterworth magnitude, and the
 //! certificates against each other and against iterated trials.
@@ -42,7 +42,7 @@ fn system(joints: usize, samples: usize, seed: u64) -> LtvSystem {
 }
 
 /// The output `y = q + 0.05 s · qd` at `dt = 10 ms`: relative degree one, so `G` is well
-/// conditioned (with `y = q` its smallest singular value underflows, §3.12.7).
+/// conditioned (with `y = q` its smallest singular value underflows, §3.13.7).
 fn conditioned_system(joints: usize, samples: usize, seed: u64) -> LtvSystem {
     PdDoubleIntegrator {
         dt: 0.01,

@@ -1,7 +1,7 @@
-//! Convergence certificates of a linear law `Δu = L e` (docs/method.md §3.12.6): the
-//! trial-to-trial error map `T = I − G L` (eq. (3.30)), its spectral radius
-//! (asymptotic convergence, eq. (3.31)) and its induced 2-norm (monotone convergence,
-//! eq. (3.32)). Exact from the diagonal blocks when `L` is causal (eq. (3.33)),
+//! Convergence certificates of a linear law `Δu = L e` (docs/method.md §3.13.6): the
+//! trial-to-trial error map `T = I − G L` (eq. (3.33)), its spectral radius
+//! (asymptotic convergence, eq. (3.34)) and its induced 2-norm (monotone convergence,
+//! eq. (3.35)). Exact from the diagonal blocks when `L` is causal (eq. (3.36)),
 //! dense by faer's eigenvalue and singular value decompositions for moderate sizes, and
 //! matrix-free beyond by faer's Krylov–Schur (eigenvalues) and restarted Lanczos
 //! bidiagonalisation (largest singular value) on `T` and `Tᵀ`.
@@ -287,7 +287,7 @@ fn krylov_params(
     })
 }
 
-/// `ρ(I − G L)`, the spectral radius of the error map (eq. (3.31)).
+/// `ρ(I − G L)`, the spectral radius of the error map (eq. (3.34)).
 pub fn spectral_radius(
     system: &LtvSystem,
     law: &dyn LearningOperator,
@@ -375,7 +375,7 @@ fn eigenpair_residual(map: &ErrorMap<'_>, lambda: c64, v: faer::ColRef<'_, c64>)
 }
 
 /// `max_k ρ(I − C B_k L_kk)`: the spectral radius of a block lower-triangular `T`
-/// (eq. (3.33)).
+/// (eq. (3.36)).
 fn diagonal_block_radius(system: &LtvSystem, blocks: &[Mat<f64>]) -> Result<f64, LiftedError> {
     let mut radius = 0.0_f64;
     for (k, l_kk) in blocks.iter().enumerate() {
@@ -390,7 +390,7 @@ fn diagonal_block_radius(system: &LtvSystem, blocks: &[Mat<f64>]) -> Result<f64,
     Ok(radius)
 }
 
-/// `‖I − G L‖₂`, the induced 2-norm of the error map (eq. (3.32)).
+/// `‖I − G L‖₂`, the induced 2-norm of the error map (eq. (3.35)).
 pub fn induced_norm(
     system: &LtvSystem,
     law: &dyn LearningOperator,

@@ -1,4 +1,4 @@
-//! Errors of the lifted-system module (docs/method.md §3.12).
+//! Errors of the lifted-system module (docs/method.md §3.13).
 
 use thiserror::Error;
 

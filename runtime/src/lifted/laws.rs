@@ -1,6 +1,6 @@
-//! Linear learning laws `Δu = L e` on the lifted system (docs/method.md §3.12.3–§3.12.5):
+//! Linear learning laws `Δu = L e` on the lifted system (docs/method.md §3.13.3–§3.13.5):
 //! gradient, inverse, D-type and any given dense `L`, behind one operator trait that the
-//! certificates (§3.12.6) and the shaping (q-filter, lead, §3.12.5) work on.
+//! certificates (§3.13.6) and the shaping (q-filter, lead, §3.13.5) work on.
 
 use super::kernels::{mul_add, mul_transpose_add};
 use super::{LiftedError, LtvSystem};
@@ -9,7 +9,7 @@ use faer::Mat;
 
 /// A linear learning law `Δu = L e`: `L` maps the last trial's lifted error
 /// `e = (e_1..e_N)` (`N·p` values) to the feed-forward change `Δu = (Δu_0..Δu_{N−1})`
-/// (`N·m` values), eq. (3.14)'s layout.
+/// (`N·m` values), eq. (3.17)'s layout.
 pub trait LearningOperator: Sync + std::fmt::Debug {
     /// `N·p`, the length of `e`.
     fn error_len(&self) -> usize;
@@ -27,7 +27,7 @@ pub trait LearningOperator: Sync + std::fmt::Debug {
     fn apply_transpose(&self, w: &[f64], out: &mut [f64]);
     /// When `L` is causal in the lifted sense (block lower-triangular: `Δu_k` depends on
     /// `e_1..e_{k+1}` only), its diagonal blocks `L_kk` (`m×p`, `k = 0..N−1`); `None`
-    /// otherwise. With it the spectral radius of `I − G L` is exact and cheap (§3.12.6).
+    /// otherwise. With it the spectral radius of `I − G L` is exact and cheap (§3.13.6).
     fn causal_diagonal(&self) -> Option<Vec<Mat<f64>>> {
         None
     }
@@ -114,7 +114,7 @@ pub(crate) fn scale_per_joint(v: &mut [f64], weights: &[f64]) {
     }
 }
 
-/// The gradient law `Δu = β Gᵀ Q e` (eq. (3.21)): one adjoint pass.
+/// The gradient law `Δu = β Gᵀ Q e` (eq. (3.24)): one adjoint pass.
 #[derive(Debug, Clone)]
 pub struct Gradient<'a> {
     system: &'a LtvSystem,
@@ -177,7 +177,7 @@ pub const INVERSE_CONDITION_LIMIT: f64 = 1e12;
 /// accepts: above it `G⁻¹` amplifies rounding errors beyond use.
 pub const INVERSE_AMPLIFICATION_LIMIT: f64 = 1e8;
 
-/// The inverse law `Δu = β G⁻¹ e` (eq. (3.22)) by block forward substitution on the
+/// The inverse law `Δu = β G⁻¹ e` (eq. (3.25)) by block forward substitution on the
 /// diagonal blocks `C B_k` (`m = p`).
 #[derive(Debug, Clone)]
 pub struct Inverse<'a> {
@@ -265,7 +265,7 @@ impl<'a> Inverse<'a> {
 
     /// The growth over the trial of the state left by the forward substitution, whose
     /// homogeneous part is the zero dynamics `ξ_{k+1} = (I − B_k (C B_k)⁻¹ C) A_k ξ_k`
-    /// (eq. (3.22)): the largest column norm of their product from the identity.
+    /// (eq. (3.25)): the largest column norm of their product from the identity.
     pub fn zero_dynamics_amplification(&self) -> f64 {
         let sys = self.system;
         let (s, m) = (sys.states(), sys.inputs());
@@ -380,7 +380,7 @@ impl LearningOperator for Inverse<'_> {
     }
 }
 
-/// The D-type law `Δu_k = M (e_{k+1} − e_k) / dt` with `e_0 = 0` (eq. (3.24)), the
+/// The D-type law `Δu_k = M (e_{k+1} − e_k) / dt` with `e_0 = 0` (eq. (3.27)), the
 /// linear surrogate of the sign-D law (3.7) with a forward difference of the position
 /// error; `M` diagonal per joint (`m = p`).
 #[derive(Debug, Clone)]

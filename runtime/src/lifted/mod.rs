@@ -1,7 +1,7 @@
 //! The lifted trial system and model-based learning laws with convergence certificates
-//! (docs/method.md §3.12).
+//! (docs/method.md §3.13).
 //!
-//! Conventions (eqs. (3.13)–(3.14)): a trial's exact linearisation is the linear
+//! Conventions (eqs. (3.16)–(3.17)): a trial's exact linearisation is the linear
 //! time-varying system `x_0 = 0`, `x_{k+1} = A_k x_k + B_k u_k`, `y_{k+1} = C x_{k+1}`
 //! for the control samples `k = 0..N−1` (`A_k` `s×s`, `B_k` `s×m`, `C` `p×s`). The
 //! lifted map `G` takes `u = (u_0..u_{N−1})` to `y = (y_1..y_N)`; vectors are stacked

@@ -1,4 +1,4 @@
-//! Norm-optimal ILC (docs/method.md §3.12.3, eqs. (3.17)–(3.20)):
+//! Norm-optimal ILC (docs/method.md §3.13.3, eqs. (3.20)–(3.23)):
 //! `Δu = argmin ‖e − G Δu‖²_Q + ‖Δu‖²_R`, i.e. `(GᵀQG + R) Δu = GᵀQ e`, solved densely
 //! with faer's Cholesky, or on long horizons by the Riccati (LQ tracking) form of
 //! Amann–Owens–Rogers (\[AOR\] in docs/method.md §6) in O(N s³) once per model and O(N s²) per update.
@@ -12,7 +12,7 @@ use faer::linalg::solvers::{DenseSolveCore, Llt, Solve};
 use faer::{Accum, Mat, MatRef, Par, Side};
 
 /// The diagonal weights of norm-optimal ILC: `Q = diag(q)` on every output sample,
-/// `R = diag(r)` on every input sample (eq. (3.17)).
+/// `R = diag(r)` on every input sample (eq. (3.20)).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Weights {
     output: Vec<f64>,
@@ -38,7 +38,7 @@ impl Weights {
 }
 
 /// The normal matrix `H = GᵀQG + R` (`N·m × N·m`) by the structure of `G`
-/// (eq. (3.19)): `H_ij = B_iᵀ Φ(j+1, i+1)ᵀ W_{j+1} B_j` for `i ≤ j`, with the weighted
+/// (eq. (3.22)): `H_ij = B_iᵀ Φ(j+1, i+1)ᵀ W_{j+1} B_j` for `i ≤ j`, with the weighted
 /// observability sums `W_t = CᵀQC + A_tᵀ W_{t+1} A_t`, `W_N = CᵀQC`; O(N² s² m), not
 /// the O(N³ m³) of the product.
 pub fn normal_matrix(
@@ -197,7 +197,7 @@ impl LearningOperator for NormOptimalDense<'_> {
     }
 }
 
-/// Norm-optimal ILC on long horizons: the Riccati form (eq. (3.20)), exact for the
+/// Norm-optimal ILC on long horizons: the Riccati form (eq. (3.23)), exact for the
 /// same cost. Built once per model (O(N s³)); each update is one backward and one
 /// forward pass (O(N s²)).
 #[derive(Debug, Clone)]
@@ -220,7 +220,7 @@ fn push_mat(m: &Mat<f64>, out: &mut Vec<f64>) {
 
 impl<'a> NormOptimalRiccati<'a> {
     /// Runs the backward Riccati recursion `P_N = CᵀQC`,
-    /// `P_k = CᵀQC + A_kᵀ P_{k+1} A_k − A_kᵀ P_{k+1} B_k K_k` (eq. (3.20)).
+    /// `P_k = CᵀQC + A_kᵀ P_{k+1} A_k − A_kᵀ P_{k+1} B_k K_k` (eq. (3.23)).
     pub fn new(system: &'a LtvSystem, weights: &Weights) -> Result<Self, LiftedError> {
         let (s, m, n) = (system.states(), system.inputs(), system.samples());
         let ctqc = output_weight_matrix(system, weights);
@@ -265,7 +265,7 @@ impl<'a> NormOptimalRiccati<'a> {
 
     /// `H⁻¹ (GᵀQ e + b)` for an error `e` (`N·p`, or none) and an extra input-side
     /// right-hand side `b` (`N·m`, or none), by the affine backward pass and the forward
-    /// pass of eq. (3.20).
+    /// pass of eq. (3.23).
     pub fn solve(&self, e: Option<&[f64]>, b: Option<&[f64]>) -> Vec<f64> {
         let sys = self.system;
         let (s, m, p, n) = (sys.states(), sys.inputs(), sys.outputs(), sys.samples());

@@ -1,6 +1,6 @@
-//! Shaping of a learning update (docs/method.md §3.12.5): the zero-phase low-pass
-//! q-filter (a Butterworth filter run forward, then backward, eqs. (3.25)–(3.27))
-//! and the lead (a non-causal shift by `L` samples, eq. (3.28)), applied per joint
+//! Shaping of a learning update (docs/method.md §3.13.5): the zero-phase low-pass
+//! q-filter (a Butterworth filter run forward, then backward, eqs. (3.28)–(3.30))
+//! and the lead (a non-causal shift by `L` samples, eq. (3.31)), applied per joint
 //! along time to any law's `Δu`. Both are linear, so a shaped law is again a
 //! [`LearningOperator`] with a transpose, and its certificates hold.
 
@@ -23,7 +23,7 @@ pub struct ZeroPhaseLowPass {
 
 impl ZeroPhaseLowPass {
     /// A zero-phase low-pass for samples `dt` apart; `cutoff_hz` is the −3 dB frequency of
-    /// one pass (the forward–backward filter has gain 1/2 there, eq. (3.27)).
+    /// one pass (the forward–backward filter has gain 1/2 there, eq. (3.30)).
     pub fn new(cutoff_hz: f64, dt: f64, order: usize) -> Result<Self, LiftedError> {
         check_scalar(
             "the sample time dt",
@@ -125,7 +125,7 @@ impl ZeroPhaseLowPass {
     }
 
     /// The zero-phase filter `F = J P J P` (forward, then backward from the end) on one
-    /// signal (eq. (3.26)).
+    /// signal (eq. (3.29)).
     pub fn filter(&self, x: &[f64]) -> Vec<f64> {
         let mut forward = vec![0.0; x.len()];
         self.forward(x, &mut forward);
@@ -149,7 +149,7 @@ impl ZeroPhaseLowPass {
 }
 
 /// The lead: `(S v)_k = v_{min(k+L, N−1)}` per joint, the last value held at the end of
-/// the trial (eq. (3.28)).
+/// the trial (eq. (3.31)).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Lead {
     samples: usize,
@@ -183,7 +183,7 @@ impl Lead {
 }
 
 /// A law whose update is shaped per joint: `Δu = F S L e` (lead `S`, then q-filter `F`,
-/// eq. (3.29)).
+/// eq. (3.32)).
 #[derive(Debug, Clone)]
 pub struct Shaped<L> {
     inner: L,

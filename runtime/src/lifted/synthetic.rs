@@ -1,5 +1,5 @@
 //! Synthetic linear time-varying trial systems for tests and benchmarks
-//! (docs/method.md §3.12.7): per joint a double integrator under the digital PD of §3.3,
+//! (docs/method.md §3.13.7): per joint a double integrator under the digital PD of §3.3,
 //! discretised exactly with zero-order hold, plus seeded random time-varying coupling.
 
 use super::{LiftedError, LtvSystem};
@@ -29,7 +29,7 @@ pub struct PdDoubleIntegrator {
     /// Seed of the random coupling.
     pub seed: u64,
     /// `τ` of the output `y = q + τ qd` (s); 0 for `y = q`. With `τ > 0` the output
-    /// has relative degree one and no sampling zero near `z = −1` (§3.12.7).
+    /// has relative degree one and no sampling zero near `z = −1` (§3.13.7).
     pub velocity_output: f64,
 }
 
@@ -48,7 +48,7 @@ impl PdDoubleIntegrator {
         }
     }
 
-    /// The Jacobians `A_k`, `B_k` and `C` (eq. (3.34)).
+    /// The Jacobians `A_k`, `B_k` and `C` (eq. (3.37)).
     pub fn matrices(&self) -> (Vec<Mat<f64>>, Vec<Mat<f64>>, Mat<f64>) {
         let (n, dt) = (self.joints, self.dt);
         let s = 2 * n;

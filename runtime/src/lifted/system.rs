@@ -1,5 +1,5 @@
-//! The linear time-varying trial system and its lifted map `G` (docs/method.md §3.12,
-//! eqs. (3.13)–(3.16)): dense, and matrix-free by a forward pass (`G v`) and an
+//! The linear time-varying trial system and its lifted map `G` (docs/method.md §3.13,
+//! eqs. (3.16)–(3.19)): dense, and matrix-free by a forward pass (`G v`) and an
 //! adjoint pass (`Gᵀ w`), both O(N s²).
 
 use super::kernels::{mat_mul, mul_add, mul_transpose_add};
@@ -10,7 +10,7 @@ use faer::{Mat, MatRef};
 pub const DEFAULT_DENSE_LIMIT_BYTES: usize = 1 << 30;
 
 /// `x_{k+1} = A_k x_k + B_k u_k`, `y_{k+1} = C x_{k+1}`, `x_0 = 0`, `k = 0..N−1`
-/// (eq. (3.13)). Blocks are stored column-major, one after the other.
+/// (eq. (3.16)). Blocks are stored column-major, one after the other.
 #[derive(Debug, Clone)]
 pub struct LtvSystem {
     samples: usize,
@@ -193,7 +193,7 @@ impl LtvSystem {
         MatRef::from_column_major_slice(&self.c, self.outputs, self.states)
     }
 
-    /// The diagonal block `G_kk = C B_k` (`p×m`, eq. (3.15)).
+    /// The diagonal block `G_kk = C B_k` (`p×m`, eq. (3.18)).
     pub fn diagonal_block(&self, k: usize) -> Mat<f64> {
         let mut out = Mat::zeros(self.outputs, self.inputs);
         for j in 0..self.inputs {
@@ -211,8 +211,8 @@ impl LtvSystem {
         out
     }
 
-    /// `y = G u` by the forward pass (eq. (3.13)); `u` has `N·m` values, `y` `N·p`
-    /// (layout of eq. (3.14)).
+    /// `y = G u` by the forward pass (eq. (3.16)); `u` has `N·m` values, `y` `N·p`
+    /// (layout of eq. (3.17)).
     ///
     /// # Panics
     /// If a length is not `N·m` or `N·p`.
@@ -233,7 +233,7 @@ impl LtvSystem {
         }
     }
 
-    /// `out = Gᵀ w` by the adjoint (backward) pass (eq. (3.16)); `w` has `N·p` values,
+    /// `out = Gᵀ w` by the adjoint (backward) pass (eq. (3.19)); `w` has `N·p` values,
     /// `out` `N·m`.
     ///
     /// # Panics
@@ -262,7 +262,7 @@ impl LtvSystem {
         }
     }
 
-    /// The dense lifted matrix `G` (`N·p × N·m`, block lower-triangular, eq. (3.15)),
+    /// The dense lifted matrix `G` (`N·p × N·m`, block lower-triangular, eq. (3.18)),
     /// built column block by column block in O(N² s² m); refused when it would need more
     /// than `limit_bytes`.
     pub fn dense(&self, limit_bytes: usize) -> Result<Mat<f64>, LiftedError> {
