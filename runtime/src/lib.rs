@@ -8,9 +8,9 @@
 //! [`experiment`] (experiment files), [`run`] (the trial loop of each case),
 //! [`output`] (result files and tables) and [`observer`] (hooks for progress
 //! bars and recorders, such as the `recording` crate's Rerun recorder); [`dual`] (dual
-//! numbers) and [`linearise`] (the exact Jacobians of a trial's sample steps, for
-//! model-based learning laws); [`machine`]
-//! names the machine beside every timing. With the `fuzzing` feature, `fuzzing` holds
+//! numbers), [`linearise`] (the exact Jacobians of a trial's sample steps) and
+//! [`lifted`] (the lifted trial system, model-based learning laws and their
+//! convergence certificates); [`machine`] names the machine beside every timing. With the `fuzzing` feature, `fuzzing` holds
 //! the body of the fuzz target `experiment`.
 
 pub mod control;
@@ -21,6 +21,7 @@ pub mod fuzzing;
 pub mod integrator;
 pub mod interrupt;
 pub mod lanes;
+pub mod lifted;
 pub mod linearise;
 pub mod machine;
 pub mod observer;
