@@ -61,6 +61,15 @@ impl JointKind {
             JointKind::Prismatic => "prismatic",
         }
     }
+
+    /// The unit of the joint's position: `rad` for a revolute joint, `m` for a
+    /// prismatic one.
+    pub fn position_unit(self) -> &'static str {
+        match self {
+            JointKind::Revolute => "rad",
+            JointKind::Prismatic => "m",
+        }
+    }
 }
 
 /// Inertial parameters of one link, SI units: mass, centre of mass `rho_i` relative

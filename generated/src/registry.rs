@@ -78,6 +78,13 @@ pub struct RobotInfo {
     pub dynamics: &'static dyn DynRobot,
 }
 
+impl RobotInfo {
+    /// The unit of each joint's position (`rad` or `m`), base to tip.
+    pub fn position_units(&self) -> Vec<&'static str> {
+        self.joints.iter().map(|j| j.kind.position_unit()).collect()
+    }
+}
+
 impl std::fmt::Debug for RobotInfo {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("RobotInfo")

@@ -8,6 +8,7 @@ mod common;
 use generated::{Params, RobotModel, RobotVisitor};
 use runtime::control::{ControlStructure, Injection, InnerLoop};
 use runtime::integrator::IntegrationMethod;
+use runtime::lifted::{LtvSystem, DEFAULT_DENSE_LIMIT_BYTES};
 use runtime::linearise::{linearise, ClosedLoopLinearisation, OperatingPoint};
 use runtime::plant::{true_params, Uncertainty};
 use runtime::trajectory::JointTrajectory;
@@ -264,6 +265,78 @@ fn nominal_feedback_linearised_loop_is_the_sampled_pd_double_integrator_up_to_or
         );
         assert!(coarse < 0.05, "{}: G differs by {coarse}", robot.name);
         assert!((1.8..2.2).contains(&ratio), "{}: ratio {ratio}", robot.name);
+    }
+}
+
+/// The linearisation is the lifted system's input as it is (docs/method.md §3.13.1 and
+/// §4.10 share their conventions): `runtime::lifted`'s dense `G`, built from the
+/// row-major `A_k`, `B_k` and `C = [I 0]`, equals the blocks assembled here from the
+/// same matrices, and its matrix-free product equals the dense one.
+struct LiftedHandOff(ControlStructure);
+
+impl RobotVisitor for LiftedHandOff {
+    type Output = (f64, f64);
+    fn visit<R: RobotModel<N>, const N: usize>(self) -> (f64, f64) {
+        let nominal = R::nominal_params();
+        let (duration, intervals) = (0.5, 100);
+        let trajectory = motion::<N>(duration);
+        let s = settings::<R, N>(
+            duration,
+            intervals,
+            self.0,
+            IntegrationMethod::Rk4 { substeps: 1 },
+        );
+        let points =
+            OperatingPoint::along_desired::<R>(&trajectory, intervals, s.control, &nominal);
+        let lin = linearise::<R, N>(&nominal, &nominal, &s, &trajectory, &points).unwrap();
+        let states = lin.states();
+        let c: Vec<f64> = (0..N * states)
+            .map(|i| if i / states == i % states { 1.0 } else { 0.0 })
+            .collect();
+        let system = LtvSystem::from_row_major(states, N, N, &lin.a, &lin.b, &c).unwrap();
+        let dense = system.dense(DEFAULT_DENSE_LIMIT_BYTES).unwrap();
+        let blocks = lifted_blocks(&lin);
+        let (mut worst, mut largest) = (0.0_f64, 0.0_f64);
+        for j in 0..intervals {
+            for k in 0..intervals {
+                for r in 0..N {
+                    for col in 0..N {
+                        let expected = blocks[j * intervals + k][r * N + col];
+                        let found = dense[(j * N + r, k * N + col)];
+                        worst = worst.max((found - expected).abs());
+                        largest = largest.max(expected.abs());
+                    }
+                }
+            }
+        }
+        // matrix-free against dense on a fixed, non-trivial input
+        let u: Vec<f64> = (0..intervals * N)
+            .map(|i| ((i * 7919) % 101) as f64 / 50.0 - 1.0)
+            .collect();
+        let mut y = vec![0.0; intervals * N];
+        system.apply(&u, &mut y);
+        let mut product_error = 0.0_f64;
+        for row in 0..intervals * N {
+            let expected: f64 = (0..intervals * N).map(|col| dense[(row, col)] * u[col]).sum();
+            product_error = product_error.max((y[row] - expected).abs());
+        }
+        (worst / largest, product_error / largest)
+    }
+}
+
+#[test]
+fn the_linearisation_feeds_the_lifted_system_with_the_same_conventions() {
+    for control in [ControlStructure::default(), PD_GRAVITY_TORQUE] {
+        for robot in generated::ROBOTS {
+            let (blocks, product) =
+                generated::visit_robot(robot.name, LiftedHandOff(control)).unwrap();
+            eprintln!(
+                "{} {control:?}: dense G vs blocks {blocks:.1e}, G·u vs dense {product:.1e}",
+                robot.name
+            );
+            assert!(blocks < 1e-13, "{}: dense G differs by {blocks}", robot.name);
+            assert!(product < 1e-10, "{}: G·u differs by {product}", robot.name);
+        }
     }
 }
 

@@ -166,12 +166,12 @@ fn not_a_run_message(folder: &Path) -> String {
 /// Units of each joint's position, from the generated robot of that name (`rad` for
 /// every joint of a robot this build does not know).
 fn position_units(robot: &str, dof: usize) -> Vec<&'static str> {
-    let known = generated::ROBOTS.iter().find(|r| r.name == robot);
+    let known = generated::ROBOTS
+        .iter()
+        .find(|r| r.name == robot)
+        .map_or_else(Vec::new, |r| r.position_units());
     (0..dof)
-        .map(|i| match known.and_then(|r| r.joints.get(i)) {
-            Some(j) if j.kind == generated::JointKind::Prismatic => "m",
-            _ => "rad",
-        })
+        .map(|i| known.get(i).copied().unwrap_or("rad"))
         .collect()
 }
 

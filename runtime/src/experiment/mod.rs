@@ -42,7 +42,7 @@ use crate::integrator::IntegrationMethod;
 use crate::plant::Uncertainty;
 use crate::pso::SwarmSettings;
 use crate::trial::{CostWeights, DivergenceLimits};
-use generated::{JointInfo, JointKind};
+use generated::JointInfo;
 use robot::diagnostic::Diagnostic;
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -71,13 +71,6 @@ pub fn registered_robots() -> Vec<AvailableRobot<'static>> {
         .collect()
 }
 
-/// The unit of a joint's position: `rad` for a revolute joint, `m` for a prismatic one.
-pub fn position_unit(kind: JointKind) -> &'static str {
-    match kind {
-        JointKind::Revolute => "rad",
-        JointKind::Prismatic => "m",
-    }
-}
 
 /// Per-joint bounds as a message reads them: `0.008 rad` when every joint has the
 /// same bound and unit, else each joint's (`[0.01 rad, 0.01 rad, 0.002 m]`).

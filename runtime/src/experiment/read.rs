@@ -380,7 +380,7 @@ impl<'s> Reader<'s> {
                 let joints = robot.map_or(&[][..], |r| r.joints);
                 joints
                     .get(i)
-                    .map_or("rad", |j| super::position_unit(j.kind))
+                    .map_or("rad", |j| j.kind.position_unit())
             })
             .collect();
         let output = match top.given("output") {
