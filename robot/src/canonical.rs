@@ -37,6 +37,7 @@ pub const MAX_SNAP_TOLERANCE: f64 = 1e-3;
 /// Which value of the robot a [`Snap`] changed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SnapField {
+    /// The gravity vector.
     Gravity,
     /// The joint axis of link `i`.
     Axis(usize),
@@ -79,6 +80,7 @@ impl SnapField {
 /// One value whose near-zero components were set to zero.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Snap {
+    /// The value that was changed.
     pub field: SnapField,
     /// The components set to zero (`x`, `y`, `z`, or `xy`, `xz`, `yz`) with the values
     /// they had.

@@ -27,11 +27,14 @@ use std::path::{Path, PathBuf};
 /// A position in a source file, both 1-based. The column counts characters, not bytes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Default)]
 pub struct SourcePos {
+    /// The line, 1-based.
     pub line: usize,
+    /// The column in characters, 1-based.
     pub column: usize,
 }
 
 impl SourcePos {
+    /// The position at `line`:`column` (both 1-based).
     pub fn new(line: usize, column: usize) -> Self {
         SourcePos { line, column }
     }
@@ -49,11 +52,16 @@ pub enum Origin {
     /// In the file, at a line and column when they are known (1-based; the column
     /// counts characters).
     File {
+        /// The 1-based line, if known.
         line: Option<usize>,
+        /// The 1-based column in characters, if known.
         column: Option<usize>,
     },
     /// In a `--set key=value` override, given here as written.
-    Override { argument: String },
+    Override {
+        /// The override as given on the command line.
+        argument: String,
+    },
 }
 
 /// Whether a diagnostic stops the load or only tells the user something.
@@ -164,6 +172,7 @@ impl Diagnostic {
         self
     }
 
+    /// The file the diagnostic is about.
     pub fn file(&self) -> &Path {
         &self.file
     }
@@ -181,12 +190,15 @@ impl Diagnostic {
             Origin::Override { .. } => None,
         }
     }
+    /// The dotted field path, e.g. `links[1].joint.axis` (empty for a problem that belongs to no field).
     pub fn field_path(&self) -> &str {
         &self.field_path
     }
+    /// What is wrong, lowercase, without a trailing period.
     pub fn message(&self) -> &str {
         &self.message
     }
+    /// The `help:` line, if there is one.
     pub fn help(&self) -> Option<&str> {
         self.help.as_deref()
     }
@@ -264,10 +276,12 @@ impl LoadError {
         LoadError { diagnostics }
     }
 
+    /// Every diagnostic, sorted by file and position.
     pub fn diagnostics(&self) -> &[Diagnostic] {
         &self.diagnostics
     }
 
+    /// Every diagnostic, sorted by file and position, by value.
     pub fn into_diagnostics(self) -> Vec<Diagnostic> {
         self.diagnostics
     }
@@ -296,7 +310,9 @@ pub enum Source {
 /// Where a value was written: its text and its position in that text.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Default)]
 pub struct Mark {
+    /// The text the value was read from.
     pub source: Source,
+    /// The position in that text.
     pub pos: SourcePos,
 }
 
@@ -320,6 +336,7 @@ pub struct Diagnostics {
 }
 
 impl Diagnostics {
+    /// A collector for `file`, with no `--set` overrides.
     pub fn new(file: &Path) -> Self {
         Self::with_overrides(file, &[])
     }
@@ -335,6 +352,7 @@ impl Diagnostics {
         }
     }
 
+    /// The file whose diagnostics are collected.
     pub fn file(&self) -> &Path {
         &self.file
     }

@@ -15,8 +15,10 @@ pub const MAX_INPUT_BYTES: u64 = 16 * 1024 * 1024;
 #[derive(Debug, thiserror::Error)]
 pub enum InputError {
     #[error("{}", crate::diagnostic::io_reason(.0))]
+    /// The file could not be opened or read.
     Io(#[from] std::io::Error),
     #[error("the file is larger than {} MiB", MAX_INPUT_BYTES / (1024 * 1024))]
+    /// The file is larger than [`MAX_INPUT_BYTES`].
     TooLarge,
     /// The first byte that is not UTF-8, as a position.
     #[error("the file is not valid utf-8")]

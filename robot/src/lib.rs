@@ -14,6 +14,8 @@
 //! - [`fuzzing`]: the checks and the replay of the fuzz targets of `fuzz/` (and, with
 //!   the `fuzzing` feature, the body of `urdf_import`).
 
+#![warn(missing_docs)]
+
 pub mod canonical;
 pub mod diagnostic;
 pub mod fuzzing;

@@ -52,7 +52,9 @@ pub fn load_robot_dir(dir: &Path) -> Result<Vec<Robot>, LoadError> {
 /// A robot with the text of the file it was loaded from.
 #[derive(Clone, Debug)]
 pub struct RobotWithText {
+    /// The validated robot.
     pub robot: Robot,
+    /// The file's text, as read (for diagnostics that quote it).
     pub text: String,
     /// The warnings of its load, in file order.
     pub warnings: Vec<Diagnostic>,

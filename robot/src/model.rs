@@ -11,7 +11,9 @@ use std::path::PathBuf;
 /// Joint type: `xi_i = 1` for prismatic, `0` for revolute (docs/method.md §1).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum JointKind {
+    /// A rotation about the axis (`xi_i = 0`); `q_i` in rad.
     Revolute,
+    /// A translation along the axis (`xi_i = 1`); `q_i` in m.
     Prismatic,
 }
 
@@ -28,20 +30,26 @@ impl JointKind {
 /// Optional joint limits (position in rad or m, velocity, effort).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct JointLimits {
+    /// Lower position limit in rad (m for prismatic).
     pub lower: Option<f64>,
+    /// Upper position limit in rad (m for prismatic).
     pub upper: Option<f64>,
+    /// Velocity limit in rad/s (m/s for prismatic), positive.
     pub velocity: Option<f64>,
+    /// Effort limit in N m (N for prismatic), positive.
     pub effort: Option<f64>,
 }
 
 /// Joint `i`: connects link `i-1` to link `i`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Joint {
+    /// Revolute or prismatic.
     pub kind: JointKind,
     /// `e_i`: unit vector of the rotation axis / sliding direction (normalised by validation).
     pub axis: [f64; 3],
     /// `rho_ii`: position of the joint point `O_i` relative to `O_{i-1}` (`O_0` = base origin).
     pub origin: [f64; 3],
+    /// Position, velocity and effort limits (all optional).
     pub limits: JointLimits,
 }
 
@@ -63,23 +71,32 @@ pub enum Shape {
     Frustum {
         /// Unit vector from the joint point towards the tip.
         direction: [f64; 3],
+        /// Length along `direction` in m.
         length: f64,
+        /// Radius at the joint end in m.
         base_radius: f64,
+        /// Radius at the far end in m.
         tip_radius: f64,
     },
 }
 
 #[derive(Clone, Debug, PartialEq)]
+/// Link `i` of the chain with the joint `i` that moves it.
 pub struct Link {
+    /// The link's name (unique in the robot).
     pub name: String,
+    /// The joint that moves this link relative to the previous one.
     pub joint: Joint,
     /// Reflected rotor inertia, added to `a_ii` (docs/method.md §2). Zero when absent.
     pub armature: f64,
+    /// The link's inertial parameters (given, or computed from its shape).
     pub body: Body,
+    /// The shape the body was computed from, if the file gave one.
     pub shape: Option<Shape>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
+/// A validated serial robot in its reference configuration (docs/method.md §1).
 pub struct Robot {
     /// Registry name: a valid Rust identifier in snake_case.
     pub name: String,
@@ -96,6 +113,7 @@ pub struct Robot {
 }
 
 impl Robot {
+    /// Degrees of freedom: one per link.
     pub fn dof(&self) -> usize {
         self.links.len()
     }
@@ -106,9 +124,13 @@ impl Robot {
 /// inertia `[xx, yy, zz, xy, xz, yz]` in reference axes, armature.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct InertialParams {
+    /// `m_i` in kg.
     pub mass: f64,
+    /// `rho_i`: centre of mass relative to the joint point `O_i`, in m.
     pub com: [f64; 3],
+    /// Central inertia `[xx, yy, zz, xy, xz, yz]` in kg m^2, reference axes.
     pub inertia: [f64; 6],
+    /// Reflected rotor inertia in kg m^2 (kg for a prismatic joint).
     pub armature: f64,
 }
 

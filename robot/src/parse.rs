@@ -23,8 +23,11 @@ use crate::yaml::{
 /// A value read from the file with where it was and the field path that leads to it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Spanned<T> {
+    /// The value read.
     pub value: T,
+    /// Where it was written.
     pub pos: SourcePos,
+    /// The field path leading to it, e.g. `links[1].body.mass`.
     pub path: String,
 }
 
@@ -35,71 +38,113 @@ pub type RawVec3 = Spanned<[Spanned<f64>; 3]>;
 /// the latter case a diagnostic has been recorded).
 #[derive(Clone, Debug, PartialEq)]
 pub struct RawRobot {
+    /// Where the document starts.
     pub pos: SourcePos,
+    /// `name:`, the robot's snake_case name.
     pub name: Option<Spanned<String>>,
+    /// `gravity:` in m/s^2.
     pub gravity: Option<RawVec3>,
+    /// `links:`, base first.
     pub links: Option<Spanned<Vec<RawLink>>>,
     /// Absent means [`crate::canonical::DEFAULT_SNAP_TOLERANCE`].
     pub snap_tolerance: Option<Spanned<f64>>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
+/// One entry of `links:` as written.
 pub struct RawLink {
+    /// Where the entry starts.
     pub pos: SourcePos,
+    /// Its field path, e.g. `links[1]`.
     pub path: String,
+    /// `name:`
     pub name: Option<Spanned<String>>,
+    /// `joint:`
     pub joint: Option<RawJoint>,
+    /// `armature:` in kg m^2 (kg for a prismatic joint).
     pub armature: Option<Spanned<f64>>,
+    /// `body:` (explicit inertial parameters).
     pub body: Option<RawBody>,
+    /// `frustum:` (a shape the body is computed from).
     pub frustum: Option<RawFrustum>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
+/// A link's `joint:` mapping as written.
 pub struct RawJoint {
+    /// Where the mapping starts.
     pub pos: SourcePos,
+    /// Its field path, e.g. `links[1].joint`.
     pub path: String,
+    /// `type:`, revolute or prismatic.
     pub kind: Option<Spanned<JointKind>>,
+    /// `axis:`, normalised by validation.
     pub axis: Option<RawVec3>,
     /// Absent means `[0, 0, 0]`.
     pub origin: Option<RawVec3>,
+    /// `limits:`
     pub limits: Option<RawLimits>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
+/// A joint's `limits:` mapping as written.
 pub struct RawLimits {
+    /// Where the mapping starts.
     pub pos: SourcePos,
+    /// Its field path, e.g. `links[1].joint.limits`.
     pub path: String,
+    /// `lower:` in rad (m for prismatic).
     pub lower: Option<Spanned<f64>>,
+    /// `upper:` in rad (m for prismatic).
     pub upper: Option<Spanned<f64>>,
+    /// `velocity:` in rad/s (m/s).
     pub velocity: Option<Spanned<f64>>,
+    /// `effort:` in N m (N).
     pub effort: Option<Spanned<f64>>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
+/// A link's `body:` mapping as written.
 pub struct RawBody {
+    /// Where the mapping starts.
     pub pos: SourcePos,
+    /// Its field path, e.g. `links[1].body`.
     pub path: String,
+    /// `mass:` in kg.
     pub mass: Option<Spanned<f64>>,
+    /// `com:` relative to the joint point, in m.
     pub com: Option<RawVec3>,
+    /// `inertia:`, central, in kg m^2.
     pub inertia: Option<RawInertia>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
+/// A body's `inertia:` as written.
 pub struct RawInertia {
+    /// Where the value starts.
     pub pos: SourcePos,
+    /// Its field path, e.g. `links[1].body.inertia`.
     pub path: String,
+    /// Components or a full matrix.
     pub form: InertiaForm,
 }
 
 #[derive(Clone, Debug, PartialEq)]
+/// The two ways to write an inertia tensor.
 pub enum InertiaForm {
     /// `{xx, yy, zz, xy, xz, yz}`; the products default to zero when absent.
     Components {
+        /// `J_xx` in kg m^2.
         xx: Option<Spanned<f64>>,
+        /// `J_yy` in kg m^2.
         yy: Option<Spanned<f64>>,
+        /// `J_zz` in kg m^2.
         zz: Option<Spanned<f64>>,
+        /// `J_xy = -∫xy dm` in kg m^2.
         xy: Option<Spanned<f64>>,
+        /// `J_xz = -∫xz dm` in kg m^2.
         xz: Option<Spanned<f64>>,
+        /// `J_yz = -∫yz dm` in kg m^2.
         yz: Option<Spanned<f64>>,
     },
     /// A full 3x3 matrix, row by row (must be symmetric).
@@ -107,21 +152,30 @@ pub enum InertiaForm {
 }
 
 #[derive(Clone, Debug, PartialEq)]
+/// A link's `frustum:` mapping as written.
 pub struct RawFrustum {
+    /// Where the mapping starts.
     pub pos: SourcePos,
+    /// Its field path, e.g. `links[1].frustum`.
     pub path: String,
+    /// `direction:` from the joint point towards the tip.
     pub direction: Option<RawVec3>,
+    /// `length:` in m.
     pub length: Option<Spanned<f64>>,
+    /// `base_radius:` at the joint end, in m.
     pub base_radius: Option<Spanned<f64>>,
+    /// `tip_radius:` at the far end, in m.
     pub tip_radius: Option<Spanned<f64>>,
     /// Exactly one of `mass` and `density` is given (checked here).
     pub mass: Option<Spanned<f64>>,
+    /// `density:` in kg/m^3.
     pub density: Option<Spanned<f64>>,
 }
 
 // ---------------------------------------------------------------------------------
 // Field specifications (also the text of "missing field" and "unknown field" help)
 // ---------------------------------------------------------------------------------
+/// The fields of a robot file's top-level mapping.
 pub const ROBOT_FIELDS: &[FieldSpec] = &[
     field(
         "name",
@@ -137,6 +191,7 @@ pub const ROBOT_FIELDS: &[FieldSpec] = &[
         "relative tolerance below which geometry is set to exact zeros (docs/method.md §1.16), default 1e-9, 0 turns it off",
     ),
 ];
+/// The fields of an entry of `links:`.
 pub const LINK_FIELDS: &[FieldSpec] = &[
     field("name", "the link's name, e.g. `name: link1`"),
     field("joint", "the joint that moves this link, e.g. `joint: { type: revolute, axis: [0, 0, 1], origin: [0, 0, 0] }`"),
@@ -144,6 +199,7 @@ pub const LINK_FIELDS: &[FieldSpec] = &[
     field("body", "explicit inertial parameters `{ mass, com, inertia }`"),
     field("frustum", "a truncated-cone shape `{ direction, length, base_radius, tip_radius, mass }`"),
 ];
+/// The fields of a link's `joint:`.
 pub const JOINT_FIELDS: &[FieldSpec] = &[
     field("type", "`revolute` or `prismatic`"),
     field(
@@ -156,12 +212,14 @@ pub const JOINT_FIELDS: &[FieldSpec] = &[
     ),
     field("limits", "optional `{ lower, upper, velocity, effort }`"),
 ];
+/// The fields of a joint's `limits:`.
 pub const LIMIT_FIELDS: &[FieldSpec] = &[
     field("lower", "lower position limit in rad (m for prismatic)"),
     field("upper", "upper position limit in rad (m for prismatic)"),
     field("velocity", "velocity limit in rad/s (m/s), positive"),
     field("effort", "effort limit in N m (N), positive"),
 ];
+/// The fields of a link's `body:`.
 pub const BODY_FIELDS: &[FieldSpec] = &[
     field("mass", "the link's mass in kg, positive"),
     field(
@@ -173,6 +231,7 @@ pub const BODY_FIELDS: &[FieldSpec] = &[
         "the central inertia tensor in kg m^2, `{ xx, yy, zz, xy, xz, yz }` or a 3x3 matrix",
     ),
 ];
+/// The fields of an `inertia:` written as components.
 pub const INERTIA_FIELDS: &[FieldSpec] = &[
     field("xx", "tensor entry J_xx in kg m^2"),
     field("yy", "tensor entry J_yy in kg m^2"),
@@ -181,6 +240,7 @@ pub const INERTIA_FIELDS: &[FieldSpec] = &[
     field("xz", "tensor entry J_xz in kg m^2 (= -∫xz dm), default 0"),
     field("yz", "tensor entry J_yz in kg m^2 (= -∫yz dm), default 0"),
 ];
+/// The fields of a link's `frustum:`.
 pub const FRUSTUM_FIELDS: &[FieldSpec] = &[
     field(
         "direction",

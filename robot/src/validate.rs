@@ -35,6 +35,7 @@ pub const RUST_KEYWORDS: &[&str] = &[
 /// An item at the root of the `generated` crate, besides the robots' own types.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct GeneratedItem {
+    /// The item's name, e.g. `RobotModel`.
     pub name: &'static str,
     /// Whether the generated robot code names it unqualified: the emitted
     /// `use crate::{…}` lists exactly these.

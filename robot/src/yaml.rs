@@ -38,8 +38,11 @@ pub const MAX_NODES: usize = 200_000;
 /// A YAML value with the position where it starts and the text it was read from.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Node {
+    /// What the value is: a scalar, a list or a mapping.
     pub kind: NodeKind,
+    /// Where the value starts.
     pub pos: SourcePos,
+    /// The text the value was read from.
     pub source: Source,
 }
 
@@ -77,35 +80,48 @@ impl Node {
 }
 
 #[derive(Clone, Debug, PartialEq)]
+/// The three kinds of YAML value.
 pub enum NodeKind {
+    /// A plain or quoted scalar.
     Scalar(Scalar),
+    /// A list, in order.
     Seq(Vec<Node>),
+    /// A mapping, entries in the order written.
     Map(Vec<MapEntry>),
 }
 
 /// A scalar with its source text and its resolved value.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scalar {
+    /// The text as written (unquoted).
     pub text: String,
+    /// The value it resolves to under the YAML 1.2 core schema.
     pub value: ScalarValue,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
+/// The value of a scalar under the YAML 1.2 core schema.
 pub enum ScalarValue {
+    /// `~`, `null` or nothing.
     Null,
+    /// `true` or `false`.
     Bool(bool),
+    /// An integer or float (`.inf` and `.nan` included).
     Number(f64),
     /// The text itself is the value.
     String,
 }
 
 #[derive(Clone, Debug, PartialEq)]
+/// One `key: value` entry of a mapping.
 pub struct MapEntry {
     /// The key's text; for a list or mapping used as a key, a short description of it.
     pub key: String,
+    /// Where the key was written.
     pub key_pos: SourcePos,
     /// The text the key was read from.
     pub key_source: Source,
+    /// The value.
     pub value: Node,
 }
 
@@ -122,8 +138,11 @@ impl MapEntry {
 /// A problem that stops the YAML reader (syntax error, limits).
 #[derive(Clone, Debug, PartialEq)]
 pub struct YamlProblem {
+    /// Where the problem is.
     pub pos: SourcePos,
+    /// What is wrong, lowercase.
     pub message: String,
+    /// A `help:` line, if there is one.
     pub help: Option<String>,
 }
 
@@ -691,7 +710,9 @@ pub fn apply_override(root: &mut Node, argument: &str, source: Source) -> Result
 
 /// A field a mapping may hold and what its value is.
 pub struct FieldSpec {
+    /// The field's name.
     pub name: &'static str,
+    /// What its value is, e.g. `the link's mass in kg, positive` (the text of the "missing field" help).
     pub expects: &'static str,
 }
 

@@ -81,15 +81,20 @@ pub fn problem(
 #[derive(Debug, thiserror::Error)]
 pub enum UrdfError {
     #[error("{}: cannot read the file: {source}; check the path", path.display())]
+    /// The URDF file could not be read.
     Read {
+        /// The file given.
         path: PathBuf,
         #[source]
+        /// Why it could not be read.
         source: crate::input::InputError,
     },
     /// Every problem found in a URDF file (collected before failing).
     #[error("{}", render_problems(path, problems))]
     Invalid {
+        /// The URDF file.
         path: PathBuf,
+        /// Every problem, in file order.
         problems: Vec<Diagnostic>,
     },
 }

@@ -80,10 +80,13 @@ pub struct ImportOptions {
 /// An imported robot, with remarks about what the conversion did.
 #[derive(Clone, Debug)]
 pub struct ImportedRobot {
+    /// The robot, validated and snapped.
     pub robot: Robot,
     /// URDF joint name of each link's joint, in chain order.
     pub joint_names: Vec<String>,
+    /// The URDF link the chain starts from (the fixed base).
     pub base: String,
+    /// The URDF link the chain ends at.
     pub tip: String,
     /// Things the user should know (locked branches, ignored values), lowercase.
     pub notes: Vec<String>,
