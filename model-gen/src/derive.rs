@@ -75,22 +75,32 @@ impl DeriveOptions {
 /// Pose of a link frame: `A_i` and `r_Oi`.
 #[derive(Clone, Debug)]
 pub struct PoseIds {
+    /// `A_i`: the link's rotation matrix, row-major.
     pub rotation: M3,
+    /// `r_Oi`: position of the joint point `O_i`.
     pub translation: V3,
 }
 
 /// The output nodes of every generated function.
 #[derive(Clone, Debug)]
 pub struct Outputs {
+    /// `a(q)`, the metric tensor (docs/method.md §1.6, eq. (1.13)).
     pub mass_matrix: Vec<Vec<Id>>,
     /// `christoffel[a][b][c] = Gamma_ab,c`.
     pub christoffel: Vec<Vec<Vec<Id>>>,
+    /// `K_c = sum_ab Gamma_ab,c qd_a qd_b` (docs/method.md §1.7, eq. (1.15)).
     pub coriolis_centrifugal: Vec<Id>,
+    /// `Qg`, the generalised gravity force (docs/method.md §1.8, eq. (1.18)).
     pub gravity: Vec<Id>,
+    /// `Qu = a qdd + K - Qg` (docs/method.md §1.9, eq. (1.20)).
     pub inverse_dynamics: Vec<Id>,
+    /// `qdd = a^-1 (Qu - K + Qg)` (docs/method.md §1.13).
     pub forward_dynamics: Vec<Id>,
+    /// `0.5 qd^T a qd`.
     pub kinetic_energy: Id,
+    /// `V = -sum_i m_i g.r_Ci`.
     pub potential_energy: Id,
+    /// Per link: `A_i` and `r_Oi` (docs/method.md §1.4).
     pub link_poses: Vec<PoseIds>,
     /// `inverse_dynamics_d_q[i][j] = ∂Qu_i/∂q_j` (docs/method.md §1.17, eq. (1.44)).
     pub inverse_dynamics_d_q: Vec<Vec<Id>>,
@@ -101,8 +111,11 @@ pub struct Outputs {
 /// A robot's symbolic dynamics.
 #[derive(Clone, Debug)]
 pub struct Derivation {
+    /// The expression graph holding every output.
     pub graph: Graph,
+    /// The output nodes in that graph.
     pub outputs: Outputs,
+    /// Number of joints.
     pub dof: usize,
     /// Parameters treated as structural zeros (zero in the robot file).
     pub structural_zeros: Vec<Var>,
@@ -111,13 +124,21 @@ pub struct Derivation {
 /// Numeric values of every output, from the graph interpreter.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Evaluation {
+    /// `a(q)`.
     pub mass_matrix: Vec<Vec<f64>>,
+    /// `christoffel[a][b][c] = Gamma_ab,c`.
     pub christoffel: Vec<Vec<Vec<f64>>>,
+    /// `K(q, qd)`.
     pub coriolis_centrifugal: Vec<f64>,
+    /// `Qg(q)`.
     pub gravity: Vec<f64>,
+    /// `Qu` at `qdd`.
     pub inverse_dynamics: Vec<f64>,
+    /// `qdd` at `tau`.
     pub forward_dynamics: Vec<f64>,
+    /// Kinetic energy in J.
     pub kinetic_energy: f64,
+    /// Potential energy in J.
     pub potential_energy: f64,
     /// Per link: rotation (row-major) and translation.
     pub link_poses: Vec<([[f64; 3]; 3], [f64; 3])>,

@@ -15,6 +15,7 @@ use robot::model::Robot;
 /// The generated source of a robot directory, with the inputs it was made from.
 #[derive(Clone, Debug)]
 pub struct GeneratedSource {
+    /// The text of `robots.rs`: every robot, the registry and the dispatcher.
     pub code: String,
     /// Every file read (for `cargo:rerun-if-changed`).
     pub inputs: Vec<PathBuf>,

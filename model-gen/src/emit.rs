@@ -25,8 +25,11 @@ mod split;
 pub struct OpCounts {
     /// Additions and subtractions.
     pub adds: usize,
+    /// Multiplications.
     pub muls: usize,
+    /// Divisions.
     pub divs: usize,
+    /// Negations.
     pub negs: usize,
     /// `sin_cos` calls (one per joint angle used).
     pub trig: usize,
@@ -38,6 +41,7 @@ pub struct OpCounts {
 }
 
 impl OpCounts {
+    /// Floating-point operations: additions, multiplications, divisions and negations.
     pub fn flops(&self) -> usize {
         self.adds + self.muls + self.divs + self.negs
     }
@@ -46,7 +50,9 @@ impl OpCounts {
 /// Statistics of one generated function.
 #[derive(Clone, Debug)]
 pub struct FunctionStats {
+    /// The function's name, e.g. `mass_matrix`.
     pub name: &'static str,
+    /// Its operation counts.
     pub ops: OpCounts,
     /// Time to emit the function's tokens.
     pub emit_time: Duration,
@@ -57,9 +63,13 @@ pub struct FunctionStats {
 pub struct GeneratedRobot {
     /// Items of the robot (struct + `impl RobotModel`).
     pub tokens: TokenStream,
+    /// The robot's type name (`paper_arm` → `PaperArm`).
     pub type_name: Ident,
+    /// Statistics of every generated function.
     pub functions: Vec<FunctionStats>,
+    /// Time of the symbolic derivation.
     pub derive_time: Duration,
+    /// Number of joints.
     pub dof: usize,
 }
 
@@ -444,7 +454,11 @@ fn robot_doc(robot: &Robot, d: &Derivation, source: &str) -> String {
     let name = &robot.name;
     let n = d.dof;
     format!(
-        "The robot `{name}` ({n} DOF) of `{source}`.\n\nStructural zeros (parameters zero in the file, never read): {}.",
+        "The robot `{name}` ({n} DOF) of `{source}`: a unit struct whose \
+         [`RobotModel<{n}>`](crate::RobotModel) implementation holds its dynamics, derived by \
+         model-gen (docs/method.md §1.14); \
+         [`nominal_params`](crate::RobotModel::nominal_params) gives the file's inertial \
+         parameters.\n\nStructural zeros (parameters zero in the file, never read): {}.",
         if d.structural_zeros.is_empty() {
             "none".to_string()
         } else {
@@ -538,9 +552,11 @@ fn nominal_link_params(robot: &Robot) -> Vec<TokenStream> {
 /// One robot to put into the generated file.
 #[derive(Clone, Debug)]
 pub struct RobotSource<'a> {
+    /// The validated robot.
     pub robot: &'a Robot,
     /// Path relative to the workspace root, e.g. `robots/paper_arm.yaml`.
     pub source: &'a str,
+    /// Text of the robot file (embedded as `RobotModel::YAML`).
     pub yaml: &'a str,
 }
 

@@ -14,10 +14,15 @@ use robot::model::{InertialParams, Robot};
 /// `forward_dynamics`); with `derivatives`, their partial derivatives too.
 #[derive(Clone, Debug, Default)]
 pub struct State {
+    /// Joint positions, one per joint (rad or m).
     pub q: Vec<f64>,
+    /// Joint velocities; empty means zeros.
     pub qd: Vec<f64>,
+    /// Joint accelerations: given, the inverse dynamics is reported.
     pub qdd: Option<Vec<f64>>,
+    /// Joint efforts: given, the forward dynamics is reported.
     pub tau: Option<Vec<f64>>,
+    /// Report the partial derivatives of the inverse / forward dynamics too.
     pub derivatives: bool,
 }
 
@@ -25,17 +30,29 @@ pub struct State {
 #[derive(Debug, PartialEq, Eq, thiserror::Error)]
 pub enum StateError {
     #[error("{flag}: expected {dof} values (one per joint of robot `{robot}`), found {found}")]
+    /// A vector has the wrong number of values.
     Length {
+        /// The command-line flag, e.g. `--q`.
         flag: &'static str,
+        /// The robot's number of joints.
         dof: usize,
+        /// The number of values given.
         found: usize,
+        /// The robot's name.
         robot: String,
     },
     #[error(
         "{flag}: {value} is not a finite number; give finite values, e.g. `{flag} 0.1,0.2,0.3`"
     )]
-    NotFinite { flag: &'static str, value: String },
+    /// A value is not a finite number.
+    NotFinite {
+        /// The command-line flag, e.g. `--q`.
+        flag: &'static str,
+        /// The value as given.
+        value: String,
+    },
     #[error("--derivatives: nothing to differentiate\nhelp: give `--qdd` for the derivatives of the inverse dynamics, `--tau` for those of the forward dynamics")]
+    /// `--derivatives` without `--qdd` or `--tau`.
     NothingToDifferentiate,
 }
 

@@ -26,6 +26,7 @@ mod differentiate;
 pub struct Id(u32);
 
 impl Id {
+    /// The position of the node in [`Graph::nodes`].
     pub fn index(self) -> usize {
         self.0 as usize
     }
@@ -84,13 +85,21 @@ impl std::fmt::Display for Var {
 pub enum Node {
     /// A constant, stored as its bits.
     Const(u64),
+    /// A variable: a joint coordinate or an inertial parameter.
     Var(Var),
+    /// `a + b`.
     Add(Id, Id),
+    /// `a - b`.
     Sub(Id, Id),
+    /// `a * b`.
     Mul(Id, Id),
+    /// `a / b`.
     Div(Id, Id),
+    /// `-a`.
     Neg(Id),
+    /// `sin a`.
     Sin(Id),
+    /// `cos a`.
     Cos(Id),
 }
 
@@ -141,22 +150,27 @@ impl Graph {
         }
     }
 
+    /// Whether hash-consing and the algebraic rewrites are on.
     pub fn simplifies(&self) -> bool {
         self.simplify
     }
 
+    /// Number of nodes.
     pub fn len(&self) -> usize {
         self.nodes.len()
     }
 
+    /// `true` for a graph with no node.
     pub fn is_empty(&self) -> bool {
         self.nodes.is_empty()
     }
 
+    /// The node `id`.
     pub fn node(&self, id: Id) -> Node {
         self.nodes[id.index()]
     }
 
+    /// Every node, in creation order (operands before their users).
     pub fn nodes(&self) -> &[Node] {
         &self.nodes
     }
@@ -187,18 +201,22 @@ impl Graph {
         self.simplify && self.as_const(id) == Some(value)
     }
 
+    /// The constant `x` (`-0.0` is stored as `0.0`).
     pub fn constant(&mut self, x: f64) -> Id {
         self.push(Node::Const(const_bits(x)))
     }
 
+    /// The constant `0`.
     pub fn zero(&mut self) -> Id {
         self.constant(0.0)
     }
 
+    /// The constant `1`.
     pub fn one(&mut self) -> Id {
         self.constant(1.0)
     }
 
+    /// The variable `var`.
     pub fn var(&mut self, var: Var) -> Id {
         self.push(Node::Var(var))
     }
@@ -227,6 +245,7 @@ impl Graph {
         }
     }
 
+    /// `-a`, folded and simplified (`--x = x`, `-c` for a constant).
     pub fn neg(&mut self, a: Id) -> Id {
         if self.simplify {
             match self.nodes[a.index()] {
@@ -249,6 +268,7 @@ impl Graph {
         self.mul(k, x)
     }
 
+    /// `a + b`, folded and simplified (`x + 0 = x`, ...).
     pub fn add(&mut self, a: Id, b: Id) -> Id {
         if let Some((x, y)) = self.folded(a, b) {
             return self.constant(x + y);
@@ -296,6 +316,7 @@ impl Graph {
         self.push(Node::Add(a, b))
     }
 
+    /// `a - b`, folded and simplified (`x - 0 = x`, `x - (-y) = x + y`, ...).
     pub fn sub(&mut self, a: Id, b: Id) -> Id {
         if let Some((x, y)) = self.folded(a, b) {
             return self.constant(x - y);
@@ -338,6 +359,7 @@ impl Graph {
         self.push(Node::Sub(a, b))
     }
 
+    /// `a * b`, folded and simplified (`x * 1 = x`, `x * 0 = 0`, ...).
     pub fn mul(&mut self, a: Id, b: Id) -> Id {
         if let Some((x, y)) = self.folded(a, b) {
             return self.constant(x * y);
@@ -389,6 +411,7 @@ impl Graph {
         self.push(Node::Mul(a, b))
     }
 
+    /// `a / b`, folded; division by a constant becomes a multiplication.
     pub fn div(&mut self, a: Id, b: Id) -> Id {
         if let Some((x, y)) = self.folded(a, b) {
             if y != 0.0 {
@@ -411,6 +434,7 @@ impl Graph {
         self.push(Node::Div(a, b))
     }
 
+    /// `sin a` (folded for a constant).
     pub fn sin(&mut self, a: Id) -> Id {
         if let Some(x) = self.as_const(a).filter(|_| self.simplify) {
             return self.constant(x.sin());
@@ -418,6 +442,7 @@ impl Graph {
         self.push(Node::Sin(a))
     }
 
+    /// `cos a` (folded for a constant).
     pub fn cos(&mut self, a: Id) -> Id {
         if let Some(x) = self.as_const(a).filter(|_| self.simplify) {
             return self.constant(x.cos());

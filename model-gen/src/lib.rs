@@ -12,6 +12,8 @@
 //! [`evaluate`] (feature `cli`) evaluates a robot file's dynamics with no build;
 //! `fuzzing` (feature `fuzzing`) runs them for the fuzz target `robot_pipeline`.
 
+#![warn(missing_docs)]
+
 pub mod derive;
 pub mod driver;
 pub mod emit;

@@ -5,7 +5,7 @@ use crate::{
     Scalar, JointKind, JointTrig, LinkParams, Params, Pose, LinkShape, JointInfo,
     RobotModel, InverseDynamicsDerivatives,
 };
-/**The robot `paper_arm` (3 DOF) of `robots/paper_arm.yaml`.
+/**The robot `paper_arm` (3 DOF) of `robots/paper_arm.yaml`: a unit struct whose [`RobotModel<3>`](crate::RobotModel) implementation holds its dynamics, derived by model-gen (docs/method.md §1.14); [`nominal_params`](crate::RobotModel::nominal_params) gives the file's inertial parameters.
 
 Structural zeros (parameters zero in the file, never read): `links[0].com[0]`, `links[0].com[1]`, `links[0].inertia[3] (xy)`, `links[0].inertia[4] (xz)`, `links[0].inertia[5] (yz)`, `links[1].com[1]`, `links[1].com[2]`, `links[1].inertia[3] (xy)`, `links[1].inertia[4] (xz)`, `links[1].inertia[5] (yz)`, `links[2].com[1]`, `links[2].com[2]`, `links[2].inertia[3] (xy)`, `links[2].inertia[4] (xz)`, `links[2].inertia[5] (yz)`.*/
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
