@@ -40,6 +40,8 @@
 //! assert_eq!(generated::visit_robot("no_such_robot", Dof), None);
 //! ```
 
+#![warn(missing_docs)]
+
 mod ldl;
 mod registry;
 mod scalar;
@@ -50,11 +52,14 @@ pub use scalar::Scalar;
 /// Joint type of a generated robot (docs/method.md §1: `xi = 1` prismatic, `0` revolute).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum JointKind {
+    /// A rotation about the axis; `q_i` in rad.
     Revolute,
+    /// A translation along the axis; `q_i` in m.
     Prismatic,
 }
 
 impl JointKind {
+    /// The name used in robot files (`revolute`, `prismatic`).
     pub fn as_str(self) -> &'static str {
         match self {
             JointKind::Revolute => "revolute",
@@ -73,15 +78,20 @@ impl JointKind {
 /// generated code: the kernels never read them, so setting them here has no effect.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LinkParams<S> {
+    /// `m_i` in kg.
     pub mass: S,
+    /// `rho_i`: centre of mass relative to the joint point `O_i`, in m.
     pub com: [S; 3],
+    /// Central inertia `[xx, yy, zz, xy, xz, yz]` in kg m^2.
     pub inertia: [S; 6],
+    /// Reflected rotor inertia in kg m^2 (kg for a prismatic joint), added to `a_ii`.
     pub armature: S,
 }
 
 /// The inertial parameters of a whole robot.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Params<S, const N: usize> {
+    /// One entry per link, base first.
     pub links: [LinkParams<S>; N],
 }
 
@@ -116,7 +126,9 @@ impl<const N: usize> Params<f64, N> {
 /// point `O_i`, both in inertial axes.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Pose<S> {
+    /// `A_i`, row-major: link axes in inertial axes.
     pub rotation: [[S; 3]; 3],
+    /// `r_Oi`: position of the joint point `O_i` in m.
     pub translation: [S; 3],
 }
 
@@ -127,7 +139,9 @@ pub struct Pose<S> {
 /// of angles those kernels do not use, are zero.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct JointTrig<S, const N: usize> {
+    /// `sin q_i`.
     pub sin: [S; N],
+    /// `cos q_i`.
     pub cos: [S; N],
 }
 
@@ -165,9 +179,13 @@ pub struct ForwardDynamicsDerivatives<S, const N: usize> {
 pub enum LinkShape {
     /// Solid truncated cone from the joint point along `direction`.
     Frustum {
+        /// Unit vector from the joint point towards the tip.
         direction: [f64; 3],
+        /// Length in m.
         length: f64,
+        /// Radius at the joint end in m.
         base_radius: f64,
+        /// Radius at the far end in m.
         tip_radius: f64,
     },
     /// No shape given (explicit inertial parameters only).
@@ -177,12 +195,19 @@ pub enum LinkShape {
 /// Static description of a joint, for tools (registry, URDF export, limits).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct JointInfo {
+    /// Revolute or prismatic.
     pub kind: JointKind,
+    /// `e_i`: unit vector of the rotation axis or sliding direction, reference axes.
     pub axis: [f64; 3],
+    /// `rho_ii`: the joint point `O_i` relative to `O_{i-1}`, in m.
     pub origin: [f64; 3],
+    /// Lower position limit in rad (m for prismatic), if given.
     pub lower: Option<f64>,
+    /// Upper position limit in rad (m for prismatic), if given.
     pub upper: Option<f64>,
+    /// Velocity limit in rad/s (m/s), if given.
     pub velocity: Option<f64>,
+    /// Effort limit in N m (N), if given.
     pub effort: Option<f64>,
 }
 

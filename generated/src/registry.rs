@@ -10,7 +10,9 @@ use std::marker::PhantomData;
 
 /// A generic computation over any robot, run through `visit_robot`.
 pub trait RobotVisitor {
+    /// What the computation returns.
     type Output;
+    /// Runs the computation for robot `R` with `N` joints.
     fn visit<R: RobotModel<N>, const N: usize>(self) -> Self::Output;
 }
 
@@ -18,15 +20,23 @@ pub trait RobotVisitor {
 ///
 /// Slices must have length `dof()`; a wrong length is reported as an error.
 pub trait DynRobot: Sync {
+    /// Number of joints.
     fn dof(&self) -> usize;
+    /// The mass matrix `a(q)`, row by row (docs/method.md §1.6).
     fn mass_matrix(&self, q: &[f64]) -> Result<Vec<Vec<f64>>, String>;
     /// `christoffel[a][b][c] = Gamma_ab,c`.
     fn christoffel(&self, q: &[f64]) -> Result<Vec<Vec<Vec<f64>>>, String>;
+    /// `K(q, qd)`, the Coriolis and centrifugal terms (docs/method.md §1.7).
     fn coriolis_centrifugal(&self, q: &[f64], qd: &[f64]) -> Result<Vec<f64>, String>;
+    /// `Qg(q)`, the generalised gravity force (docs/method.md §1.8).
     fn gravity(&self, q: &[f64]) -> Result<Vec<f64>, String>;
+    /// `Qu = a(q) qdd + K(q, qd) - Qg(q)` (docs/method.md §1.9).
     fn inverse_dynamics(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> Result<Vec<f64>, String>;
+    /// `qdd = a(q)^-1 (tau - K + Qg)` (docs/method.md §1.13).
     fn forward_dynamics(&self, q: &[f64], qd: &[f64], tau: &[f64]) -> Result<Vec<f64>, String>;
+    /// Kinetic energy `0.5 qd^T a(q) qd` in J.
     fn kinetic_energy(&self, q: &[f64], qd: &[f64]) -> Result<f64, String>;
+    /// Potential energy `V = -sum_i m_i g.r_Ci` in J.
     fn potential_energy(&self, q: &[f64]) -> Result<f64, String>;
     /// [`RobotModel::inverse_dynamics_derivatives`]: `value` is `Qu`, `d_tau` empty.
     fn inverse_dynamics_derivatives(
@@ -67,14 +77,19 @@ fn rows<const N: usize>(m: &[[f64; N]; N]) -> Vec<Vec<f64>> {
 /// One registered robot.
 #[derive(Clone, Copy)]
 pub struct RobotInfo {
+    /// Registry name (the `name:` of the robot file).
     pub name: &'static str,
+    /// Number of joints.
     pub dof: usize,
     /// Path of the robot file relative to the workspace root.
     pub source: &'static str,
     /// Text of the robot file.
     pub yaml: &'static str,
+    /// Link names in chain order.
     pub link_names: &'static [&'static str],
+    /// Every joint, in chain order.
     pub joints: &'static [JointInfo],
+    /// The dynamics with the nominal parameters, on `f64` slices.
     pub dynamics: &'static dyn DynRobot,
 }
 
@@ -92,6 +107,7 @@ impl std::fmt::Debug for RobotInfo {
 pub struct Dyn<R, const N: usize>(PhantomData<R>);
 
 impl<R: RobotModel<N>, const N: usize> Dyn<R, N> {
+    /// The adapter (a zero-sized value).
     pub const NEW: Self = Dyn(PhantomData);
 }
 

@@ -7,6 +7,7 @@
 use core::fmt::Debug;
 use core::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
 
+/// A number type the generated kernels run on: `f64`, `f32`, SIMD lanes or a dual number.
 pub trait Scalar:
     Copy
     + Debug
@@ -24,7 +25,9 @@ pub trait Scalar:
     const LANES: usize;
     /// The constant `x` in every lane.
     fn from_f64(x: f64) -> Self;
+    /// `(sin self, cos self)`, lane by lane.
     fn sin_cos(self) -> (Self, Self);
+    /// The square root, lane by lane.
     fn sqrt(self) -> Self;
     /// `sin` and `cos` of several values at once (the generated kernels call this
     /// once with every joint angle they need, so a type can vectorise it).
@@ -53,10 +56,12 @@ pub trait Scalar:
         b - self * a
     }
     #[inline(always)]
+    /// `0` in every lane.
     fn zero() -> Self {
         Self::from_f64(0.0)
     }
     #[inline(always)]
+    /// `1` in every lane.
     fn one() -> Self {
         Self::from_f64(1.0)
     }
