@@ -111,7 +111,9 @@ impl Injection {
 /// The default is the paper's (feedback linearisation, acceleration injection).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct ControlStructure {
+    /// The inner loop: feedback linearisation, PD plus gravity, or PD (docs/method.md §3.12).
     pub inner: InnerLoop,
+    /// Where the learning feed-forward enters: the acceleration command or the torque.
     pub injection: Injection,
 }
 
@@ -181,7 +183,10 @@ pub enum LearningLaw {
     /// `uff^k = uff^{k-1} + M e^{k-1}`.
     PType,
     /// `uff^k = uff^{k-1} + Gamma_p e^{k-1} + M ed^{k-1}`, `Gamma_p` fixed per joint.
-    PdType { proportional: Vec<f64> },
+    PdType {
+        /// `Gamma_p`, one gain per joint.
+        proportional: Vec<f64>,
+    },
 }
 
 impl LearningLaw {

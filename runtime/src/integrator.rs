@@ -16,7 +16,9 @@ use thiserror::Error;
 /// Tolerances of the adaptive reference integrator.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DormandPrinceSettings {
+    /// Relative error tolerance per step.
     pub relative_tolerance: f64,
+    /// Absolute error tolerance per step.
     pub absolute_tolerance: f64,
     /// Accepted plus rejected steps allowed within one control interval.
     pub max_steps_per_interval: usize,
@@ -36,12 +38,16 @@ impl Default for DormandPrinceSettings {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum IntegrationMethod {
     /// Fixed-step RK4, `substeps` equal steps per interval.
-    Rk4 { substeps: usize },
+    Rk4 {
+        /// Equal RK4 steps per control interval, at least 1.
+        substeps: usize,
+    },
     /// Adaptive Dormand–Prince 5(4).
     DormandPrince(DormandPrinceSettings),
 }
 
 impl IntegrationMethod {
+    /// `rk4` or `dopri5`, as written in experiment files.
     pub fn name(&self) -> &'static str {
         match self {
             IntegrationMethod::Rk4 { .. } => "rk4",
@@ -54,6 +60,7 @@ impl IntegrationMethod {
 #[derive(Clone, Copy, Debug, Error, PartialEq)]
 #[error("adaptive integration failed within a control interval: {reason}")]
 pub struct IntegrationFailure {
+    /// What went wrong, lowercase.
     pub reason: &'static str,
 }
 
@@ -82,6 +89,7 @@ fn axpy<S: Lanes, const N: usize>(x: &[S; N], h: S, y: &[S; N]) -> [S; N] {
 }
 
 impl ZeroOrderHoldIntegrator {
+    /// An integrator over control intervals of `dt` seconds.
     pub fn new(method: IntegrationMethod, dt: f64) -> Self {
         ZeroOrderHoldIntegrator {
             method,
@@ -90,6 +98,7 @@ impl ZeroOrderHoldIntegrator {
         }
     }
 
+    /// The integration method.
     pub fn method(&self) -> IntegrationMethod {
         self.method
     }

@@ -13,6 +13,8 @@
 //! names the machine beside every timing. With the `fuzzing` feature, `fuzzing` holds
 //! the body of the fuzz target `experiment`.
 
+#![warn(missing_docs)]
+
 pub mod control;
 pub mod dual;
 pub mod experiment;

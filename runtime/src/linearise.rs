@@ -49,8 +49,11 @@ use thiserror::Error;
 /// feed-forward applied there.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct OperatingPoint<const N: usize> {
+    /// `q` measured at the sample.
     pub q: [f64; N],
+    /// `qd` measured at the sample.
     pub qd: [f64; N],
+    /// The feed-forward `uff` applied over the sample step.
     pub uff: [f64; N],
 }
 
@@ -158,12 +161,25 @@ impl ClosedLoopLinearisation {
 #[derive(Clone, Debug, Error, PartialEq)]
 pub enum LinearisationError {
     #[error("{found} operating points for {intervals} sample steps (need at least {intervals})")]
-    TooFewPoints { intervals: usize, found: usize },
+    /// Fewer operating points than sample steps.
+    TooFewPoints {
+        /// The number of sample steps.
+        intervals: usize,
+        /// The number of operating points given.
+        found: usize,
+    },
     #[error("operating point {sample} is not finite (a diverged trial?)")]
-    NotFinite { sample: usize },
-    #[error("sample {sample}: {failure}")]
-    Integration {
+    /// An operating point has a non-finite value.
+    NotFinite {
+        /// Its sample index.
         sample: usize,
+    },
+    #[error("sample {sample}: {failure}")]
+    /// The plant could not be integrated over a sample step.
+    Integration {
+        /// The sample step's index.
+        sample: usize,
+        /// Why the integration failed.
         failure: IntegrationFailure,
     },
 }

@@ -13,10 +13,15 @@ pub struct CaseInfo {
     pub name: String,
     /// How the case's learning gains are chosen.
     pub schedule: ScheduleKind,
+    /// Registry name of the robot.
     pub robot: String,
+    /// Number of joints.
     pub dof: usize,
+    /// Learning trials after trial 0.
     pub trials: usize,
+    /// Control sample time in s.
     pub dt: f64,
+    /// Samples per trial, `T / dt + 1`.
     pub samples: usize,
     /// The largest of [`CaseInfo::error_bounds`]: one line drawn over the errors of
     /// every joint.
@@ -27,30 +32,41 @@ pub struct CaseInfo {
     pub joint_units: Vec<&'static str>,
     /// PSO box bounds per joint (empty for constant gains).
     pub gain_lower: Vec<f64>,
+    /// PSO box upper bounds per joint (empty for constant gains).
     pub gain_upper: Vec<f64>,
 }
 
 /// Per-trial metrics (one row of `summary.json` / the metrics CSV).
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TrialRecord {
+    /// Trial index, 0 for the trial without feed-forward.
     pub trial: usize,
+    /// `max_j |e_ij|` per joint, in the joint's unit.
     pub max_abs_error: Vec<f64>,
+    /// `sqrt(mean_j e_ij^2)` per joint, in the joint's unit.
     pub rms_error: Vec<f64>,
     /// Learning gains `diag(M^k)` used for this trial (zeros for trial 0).
     pub gains: Vec<f64>,
     /// `J = w_u ||u^k - u^{k-1}||^2 + w_e ||e^k||^2` (also for constant gains).
     pub cost: f64,
+    /// The trial left the divergence bounds or turned non-finite (its cost is then infinite).
     pub diverged: bool,
 }
 
 /// The time series of one trial, `samples` rows of `dof` values each.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct TrialSeries {
+    /// Number of joints: the values per row.
     pub dof: usize,
+    /// Sample times in s, one per row.
     pub t: Vec<f64>,
+    /// Desired positions `q_d`.
     pub q_desired: Vec<f64>,
+    /// Measured positions `q`.
     pub q: Vec<f64>,
+    /// Desired velocities `qd_d`.
     pub qd_desired: Vec<f64>,
+    /// Measured velocities `qd`.
     pub qd: Vec<f64>,
     /// `e = q_d - q`.
     pub e: Vec<f64>,
@@ -67,21 +83,29 @@ pub struct TrialSeries {
 /// One PSO iteration of the swarm that tunes trial `trial`'s gains.
 #[derive(Clone, Debug)]
 pub struct SwarmSnapshot<'a> {
+    /// The trial whose gains the swarm tunes.
     pub trial: usize,
+    /// 0 for the initial swarm, then one per update.
     pub iteration: usize,
     /// Particle positions, `particles` rows of `dof` values.
     pub positions: &'a [Vec<f64>],
+    /// Each particle's cost `J` at this iteration (`+inf` when it diverged).
     pub costs: &'a [f64],
+    /// The best gains found so far.
     pub global_best: &'a [f64],
+    /// Their cost.
     pub global_best_cost: f64,
 }
 
 /// Hooks called by the experiment runner. All have empty defaults.
 pub trait Observer {
+    /// Called once when a case starts, before its trial 0.
     fn case_started(&mut self, _case: &CaseInfo) {}
+    /// Called after each PSO iteration of a tuned trial.
     fn swarm_iteration(&mut self, _case: &CaseInfo, _swarm: &SwarmSnapshot<'_>) {}
     /// Called once per trial, after it was simulated (with the chosen gains).
     fn trial_finished(&mut self, _case: &CaseInfo, _record: &TrialRecord, _series: &TrialSeries) {}
+    /// Called once when a case has run all its trials, with its first converged trial.
     fn case_finished(&mut self, _case: &CaseInfo, _first_converged_trial: Option<usize>) {}
     /// Called once when the run ends, also when it stopped early because the user
     /// interrupted it (`interrupted`; the current case then gets no

@@ -9,6 +9,7 @@ use thiserror::Error;
 /// A point mass rigidly attached to the last link.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Payload {
+    /// Mass in kg.
     pub mass: f64,
     /// Position relative to the last joint point `O_n`, reference axes (like `com`).
     pub position: [f64; 3],
@@ -20,20 +21,31 @@ pub struct Uncertainty {
     /// Factor on each link's mass and central inertia (1.15 for the paper's experiment,
     /// docs/method.md §2.3).
     pub mass_scale: Vec<f64>,
+    /// A point mass on the last link, if any.
     pub payload: Option<Payload>,
 }
 
 #[derive(Debug, Error, PartialEq)]
+/// Why an uncertainty cannot be applied to the robot.
 pub enum PlantError {
     #[error("uncertainty.mass_scale has {found} values, the robot has {expected} links")]
-    MassScaleLength { expected: usize, found: usize },
+    /// `uncertainty.mass_scale` does not have one value per link.
+    MassScaleLength {
+        /// The robot's number of links.
+        expected: usize,
+        /// The number of values given.
+        found: usize,
+    },
     #[error(
         "uncertainty.payload changes {parameter} of link `{link}`, which is zero in the robot \
          file and so fixed at zero in the generated code; place the payload so that it keeps \
          that value zero (e.g. on the link's axis)"
     )]
+    /// The payload would change a parameter the generated code fixes at zero.
     StructuralZero {
+        /// The link the parameter belongs to.
         link: String,
+        /// The parameter, e.g. `com[1]`.
         parameter: &'static str,
     },
 }

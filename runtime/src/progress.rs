@@ -6,6 +6,7 @@ use crate::experiment::{Experiment, GainSchedule};
 use crate::observer::{CaseInfo, Observer, SwarmSnapshot, TrialRecord, TrialSeries};
 use indicatif::{ProgressBar, ProgressStyle};
 
+/// A terminal progress bar over an experiment run (an [`Observer`]).
 pub struct ProgressObserver {
     bar: ProgressBar,
     particles: u64,
@@ -27,6 +28,7 @@ pub fn simulations(experiment: &Experiment) -> u64 {
 }
 
 impl ProgressObserver {
+    /// A bar for the simulated trials of `experiment` (hidden when standard error is not a terminal).
     pub fn new(experiment: &Experiment) -> Self {
         let bar = ProgressBar::new(simulations(experiment));
         let style = ProgressStyle::with_template(

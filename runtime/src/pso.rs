@@ -30,6 +30,7 @@ pub enum Topology {
 }
 
 impl Topology {
+    /// `gbest` or `lbest`, as written in experiment files.
     pub fn name(self) -> &'static str {
         match self {
             Topology::Global => "gbest",
@@ -41,12 +42,17 @@ impl Topology {
 /// Swarm settings; [`Default`] gives the paper's values (docs/method.md §3.8).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SwarmSettings {
+    /// Number of particles.
     pub particles: usize,
     /// Updates after the initial evaluation (`iterations + 1` evaluations in all).
     pub iterations: usize,
+    /// Inertia weight `w` on the previous velocity.
     pub inertia: f64,
+    /// Cognitive coefficient `c1` (pull towards the particle's best).
     pub cognitive: f64,
+    /// Social coefficient `c2` (pull towards the neighbourhood's best).
     pub social: f64,
+    /// Whose best a particle follows.
     pub topology: Topology,
 }
 
@@ -66,25 +72,40 @@ impl Default for SwarmSettings {
 /// The search box.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Bounds {
+    /// Lower corner, one value per dimension.
     pub lower: Vec<f64>,
+    /// Upper corner, one value per dimension.
     pub upper: Vec<f64>,
 }
 
 #[derive(Debug, Error, PartialEq)]
+/// Why a swarm cannot be set up.
 pub enum SwarmError {
     #[error("lower and upper bounds have {lower} and {upper} values")]
-    BoundsLength { lower: usize, upper: usize },
+    /// The corners have different lengths.
+    BoundsLength {
+        /// Values of the lower corner.
+        lower: usize,
+        /// Values of the upper corner.
+        upper: usize,
+    },
     #[error("bound {dimension} is empty or not finite: [{lower}, {upper}]")]
+    /// A dimension's interval is empty or not finite.
     BadBound {
+        /// The dimension, from 0.
         dimension: usize,
+        /// Its lower bound.
         lower: f64,
+        /// Its upper bound.
         upper: f64,
     },
     #[error("the swarm needs at least one particle")]
+    /// Zero particles were asked for.
     NoParticles,
 }
 
 impl Bounds {
+    /// The box `[lower, upper]`; every interval must be finite and not empty.
     pub fn new(lower: Vec<f64>, upper: Vec<f64>) -> Result<Self, SwarmError> {
         if lower.len() != upper.len() {
             return Err(SwarmError::BoundsLength {
@@ -104,6 +125,7 @@ impl Bounds {
         Ok(Bounds { lower, upper })
     }
 
+    /// Number of dimensions.
     pub fn dimensions(&self) -> usize {
         self.lower.len()
     }
@@ -155,18 +177,23 @@ impl<G: Rng> ParticleSwarm<G> {
         })
     }
 
+    /// The swarm's settings.
     pub fn settings(&self) -> &SwarmSettings {
         &self.settings
     }
+    /// Current particle positions, one row per particle.
     pub fn positions(&self) -> &[Vec<f64>] {
         &self.positions
     }
+    /// Current particle velocities, one row per particle.
     pub fn velocities(&self) -> &[Vec<f64>] {
         &self.velocities
     }
+    /// Each particle's best cost so far (`+inf` before its first finite one).
     pub fn personal_best_costs(&self) -> &[f64] {
         &self.personal_best_cost
     }
+    /// The best position found so far.
     pub fn global_best(&self) -> &[f64] {
         &self.global_best
     }

@@ -41,9 +41,11 @@ pub type BatchScalar = crate::lanes::F64x8;
 /// The results of one case.
 #[derive(Clone, Debug)]
 pub struct CaseResult {
+    /// The case's static facts.
     pub info: CaseInfo,
     /// Trials `0..=trials`.
     pub trials: Vec<TrialRecord>,
+    /// The first trial from which every trial is below the error bound ([`first_converged_trial`]).
     pub first_converged_trial: Option<usize>,
     /// The time series of the last trial.
     pub final_series: TrialSeries,
@@ -55,21 +57,27 @@ pub struct CaseResult {
 /// cost history a PSO user looks at.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SwarmIteration {
+    /// The trial whose gains are tuned.
     pub trial: usize,
     /// 0 for the initial swarm, then one per update.
     pub iteration: usize,
     /// The swarm's best cost so far and the gains that gave it.
     pub best_cost: f64,
+    /// The gains of `best_cost`.
     pub best_gains: Vec<f64>,
     /// The lowest and the mean cost of this iteration's particles (diverged ones,
     /// of infinite cost, left out of the mean; `NaN` when all diverged).
     pub iteration_min_cost: f64,
+    /// The mean over the finite costs.
     pub iteration_mean_cost: f64,
 }
 
 #[derive(Clone, Debug)]
+/// The results of a whole run.
 pub struct ExperimentResult {
+    /// The experiment that was run.
     pub experiment: Experiment,
+    /// One result per case, in file order.
     pub cases: Vec<CaseResult>,
     /// The user stopped the run (Ctrl-C, [`crate::interrupt`]): the last case
     /// holds the trials finished so far and later cases are missing.
@@ -77,19 +85,37 @@ pub struct ExperimentResult {
 }
 
 #[derive(Debug, Error)]
+/// Why an experiment cannot run.
 pub enum RunError {
     #[error("robot `{0}` is not in the generated registry (see `rodilc robots`)")]
+    /// The robot is not in the registry.
     UnknownRobot(String),
     #[error("experiment is for {expected} joints but robot `{robot}` has {found}")]
+    /// The experiment's number of joints is not the robot's.
     Dof {
+        /// The robot's name.
         robot: String,
+        /// The experiment's number of joints.
         expected: usize,
+        /// The robot's number of joints.
         found: usize,
     },
     #[error("{file}: {error}")]
-    Plant { file: String, error: PlantError },
+    /// The uncertainty does not fit the robot.
+    Plant {
+        /// The experiment file.
+        file: String,
+        /// What does not fit.
+        error: PlantError,
+    },
     #[error("{file}: pso: {error}")]
-    Swarm { file: String, error: SwarmError },
+    /// The PSO settings are invalid.
+    Swarm {
+        /// The experiment file.
+        file: String,
+        /// What is invalid.
+        error: SwarmError,
+    },
 }
 
 /// Whether every joint's maximum absolute error in `trial` is below its bound

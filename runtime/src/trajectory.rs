@@ -4,8 +4,11 @@
 /// Position, velocity and acceleration at one end of a joint's motion.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BoundaryState {
+    /// Position, rad (m for a prismatic joint).
     pub position: f64,
+    /// Velocity, rad/s (m/s).
     pub velocity: f64,
+    /// Acceleration, rad/s^2 (m/s^2).
     pub acceleration: f64,
 }
 
@@ -23,7 +26,9 @@ impl BoundaryState {
 /// `q(t) = sum_k c_k t^k`, `k = 0..5`, on `t in [0, duration]`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct QuinticPolynomial {
+    /// `c_0..c_5`, lowest power first.
     pub coefficients: [f64; 6],
+    /// The end time in s.
     pub duration: f64,
 }
 
@@ -58,18 +63,23 @@ impl QuinticPolynomial {
 /// The desired motion of all `N` joints over one trial.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct JointTrajectory<const N: usize> {
+    /// One quintic per joint.
     pub joints: [QuinticPolynomial; N],
 }
 
 /// Desired values of all joints at one instant.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DesiredState<const N: usize> {
+    /// Desired positions.
     pub q: [f64; N],
+    /// Desired velocities.
     pub qd: [f64; N],
+    /// Desired accelerations.
     pub qdd: [f64; N],
 }
 
 impl<const N: usize> JointTrajectory<N> {
+    /// Each joint's quintic from `start` at `t = 0` to `end` at `t = duration`.
     pub fn from_boundary(
         start: [BoundaryState; N],
         end: [BoundaryState; N],
@@ -91,6 +101,7 @@ impl<const N: usize> JointTrajectory<N> {
         )
     }
 
+    /// The end time `T` in s (0 for a robot without joints).
     pub fn duration(&self) -> f64 {
         self.joints.first().map_or(0.0, |p| p.duration)
     }

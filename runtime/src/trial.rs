@@ -50,29 +50,39 @@ pub struct CostWeights {
 /// A trial diverges when any joint leaves these bounds or turns non-finite.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DivergenceLimits {
+    /// Bound on every `|q_i|`.
     pub max_position: f64,
+    /// Bound on every `|qd_i|`.
     pub max_velocity: f64,
 }
 
 /// Everything about a trial that stays fixed over a case.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TrialSettings<const N: usize> {
+    /// Task time `T` in s.
     pub duration: f64,
     /// Number of control intervals `N = T / dt`; samples are `0..=intervals`.
     pub intervals: usize,
+    /// Proportional feedback gains `Kp`.
     pub kp: [f64; N],
+    /// Derivative feedback gains `Kv`.
     pub kv: [f64; N],
     /// The controller's inner loop and feed-forward injection (default: the paper's).
     pub control: ControlStructure,
+    /// How the plant is integrated over each interval.
     pub method: IntegrationMethod,
+    /// Bounds whose crossing ends the trial as diverged.
     pub limits: DivergenceLimits,
+    /// The weights of the cost `J`.
     pub weights: CostWeights,
 }
 
 impl<const N: usize> TrialSettings<N> {
+    /// The sample time `dt = T / N` in s.
     pub fn dt(&self) -> f64 {
         self.duration / self.intervals as f64
     }
+    /// Samples per trial, `N + 1`.
     pub fn samples(&self) -> usize {
         self.intervals + 1
     }
@@ -86,10 +96,13 @@ impl<const N: usize> TrialSettings<N> {
 /// learning memory from the previous trial.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SampleInput<const N: usize> {
+    /// `q_d` at the sample.
     pub q_desired: [f64; N],
+    /// `qd_d` at the sample.
     pub qd_desired: [f64; N],
     /// `uff_j = uff_base_j + M direction_j`.
     pub uff_base: [f64; N],
+    /// The learning direction (e.g. `sgn(ed)` of the previous trial) that the gain `M` scales.
     pub direction: [f64; N],
     /// `u_j` of the previous trial (zero before trial 0).
     pub u_previous: [f64; N],
@@ -98,8 +111,11 @@ pub struct SampleInput<const N: usize> {
 /// The per-sample inputs of the next trial (desired motion and learning memory).
 #[derive(Clone, Debug, PartialEq)]
 pub struct TrialInputs<const N: usize> {
+    /// `q` at `t = 0`.
     pub initial_q: [f64; N],
+    /// `qd` at `t = 0`.
     pub initial_qd: [f64; N],
+    /// One input per sample, `0..=intervals`.
     pub samples: Vec<SampleInput<N>>,
 }
 
@@ -151,6 +167,7 @@ pub struct LaneOutcome<const N: usize> {
     pub max_abs_error: [f64; N],
     /// `sqrt(mean_j e_ij^2)` per joint (over the samples before a divergence).
     pub rms_error: [f64; N],
+    /// The state left the divergence bounds or turned non-finite.
     pub diverged: bool,
     /// First sample at which the state was out of bounds.
     pub diverged_at: Option<usize>,
@@ -171,21 +188,33 @@ impl<const N: usize> Default for LaneOutcome<N> {
 /// Lane-0 values of one sample, for recording.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RecordedSample<const N: usize> {
+    /// Time in s.
     pub t: f64,
+    /// Desired positions `q_d`.
     pub q_desired: [f64; N],
+    /// Desired velocities `qd_d`.
     pub qd_desired: [f64; N],
+    /// Measured positions `q`.
     pub q: [f64; N],
+    /// Measured velocities `qd`.
     pub qd: [f64; N],
+    /// `e = q_d - q`.
     pub e: [f64; N],
+    /// `ed = qd_d - qd`.
     pub ed: [f64; N],
+    /// Outer-loop command `u = uff + Kp e + Kv ed`.
     pub u: [f64; N],
+    /// Learning feed-forward `uff`.
     pub u_ff: [f64; N],
+    /// Joint torques / forces `Qu`.
     pub torque: [f64; N],
 }
 
 /// Receives lane 0's samples during a trial ([`NoRecording`] compiles to nothing).
 pub trait Recorder<const N: usize> {
+    /// Whether `record` is called at all (`false` lets the trial skip building samples).
     const ACTIVE: bool;
+    /// Takes sample `j` of the trial.
     fn record(&mut self, j: usize, sample: &RecordedSample<N>);
 }
 
@@ -259,6 +288,7 @@ impl<R: RobotModel<N>, S: Lanes, const N: usize> BatchSimulator<R, S, N> {
         }
     }
 
+    /// The settings the trial runs with.
     pub fn settings(&self) -> &TrialSettings<N> {
         &self.settings
     }

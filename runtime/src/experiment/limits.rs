@@ -38,16 +38,22 @@ const ROOT_GRID: usize = 2000;
 /// Which limit is exceeded.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum LimitKind {
+    /// Below the lower position limit.
     Lower,
+    /// Above the upper position limit.
     Upper,
+    /// Faster than the velocity limit.
     Velocity,
+    /// The nominal effort along the trajectory exceeds the effort limit.
     Effort,
 }
 
 /// Errors refuse the experiment; warnings are reported and the run goes on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Severity {
+    /// The experiment is refused.
     Error,
+    /// The experiment runs; the user is told.
     Warning,
 }
 
@@ -56,14 +62,19 @@ pub enum Severity {
 pub struct LimitViolation {
     /// Joint index, 0-based.
     pub joint: usize,
+    /// The name of the link the joint moves.
     pub link: String,
+    /// Revolute or prismatic: the unit of `value` and `limit`.
     pub joint_kind: JointKind,
+    /// Which limit is exceeded.
     pub kind: LimitKind,
     /// The extreme value the trajectory reaches (position, speed or |torque|).
     pub value: f64,
+    /// The limit from the robot file, in the same unit as `value`.
     pub limit: f64,
     /// Time at which it is reached, s.
     pub time: f64,
+    /// Whether the violation refuses the experiment.
     pub severity: Severity,
 }
 
@@ -115,20 +126,24 @@ fn fmt_value(x: f64) -> String {
 /// Everything a trajectory exceeds.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct LimitReport {
+    /// Every violation, joint by joint.
     pub violations: Vec<LimitViolation>,
 }
 
 impl LimitReport {
+    /// The violations that refuse the experiment (position and velocity limits).
     pub fn errors(&self) -> impl Iterator<Item = &LimitViolation> {
         self.violations
             .iter()
             .filter(|v| v.severity == Severity::Error)
     }
+    /// The violations that are only reported (effort limits).
     pub fn warnings(&self) -> impl Iterator<Item = &LimitViolation> {
         self.violations
             .iter()
             .filter(|v| v.severity == Severity::Warning)
     }
+    /// Whether any violation refuses the experiment.
     pub fn has_errors(&self) -> bool {
         self.errors().next().is_some()
     }

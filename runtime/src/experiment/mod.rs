@@ -52,7 +52,9 @@ pub use resolved::FOLDER_HASH_DIGITS;
 /// A robot the experiment may name: registry name, number of joints and their kinds.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AvailableRobot<'a> {
+    /// Registry name.
     pub name: &'a str,
+    /// Number of joints.
     pub dof: usize,
     /// Each joint (its kind, revolute or prismatic, gives the unit of its
     /// position); empty where unknown, when every joint counts as revolute.
@@ -102,7 +104,10 @@ pub fn describe_bounds(bounds: &[f64], units: &[&str]) -> String {
 #[derive(Clone, Debug, PartialEq)]
 pub enum GainSchedule {
     /// The same `diag(M)` for every learning trial.
-    Constant { gains: Vec<f64> },
+    Constant {
+        /// `diag(M)`, one gain per joint.
+        gains: Vec<f64>,
+    },
     /// Tuned by the particle swarm before each learning trial.
     Pso,
 }
@@ -125,7 +130,9 @@ impl GainSchedule {
 /// The kind of a [`GainSchedule`]: what observers and result files need to know.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum ScheduleKind {
+    /// Constant gains.
     Constant,
+    /// Gains tuned by the particle swarm.
     Pso,
 }
 
@@ -146,28 +153,41 @@ impl fmt::Display for ScheduleKind {
 }
 
 #[derive(Clone, Debug, PartialEq)]
+/// One entry of `cases:`: a named way to choose the learning gains.
 pub struct CaseSpec {
+    /// The case's name (its folder and entity path component, e.g. `pso`).
     pub name: String,
+    /// How the learning gains `M^k` are chosen.
     pub schedule: GainSchedule,
 }
 
 /// The swarm and its cost (docs/method.md §3).
 #[derive(Clone, Debug, PartialEq)]
 pub struct PsoSpec {
+    /// Swarm size, iterations, coefficients and topology.
     pub swarm: SwarmSettings,
+    /// Lower corner of the search box of `diag(M)`, one value per joint.
     pub lower: Vec<f64>,
+    /// Upper corner of the search box of `diag(M)`, one value per joint.
     pub upper: Vec<f64>,
+    /// The weights of the cost `J` (docs/method.md §3.6).
     pub weights: CostWeights,
 }
 
 /// Boundary conditions of the desired motion, one value per joint each.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TrajectorySpec {
+    /// `q(0)`, in each joint's unit.
     pub start: Vec<f64>,
+    /// `q(T)`, in each joint's unit.
     pub goal: Vec<f64>,
+    /// `qd(0)`.
     pub start_velocity: Vec<f64>,
+    /// `qd(T)`.
     pub goal_velocity: Vec<f64>,
+    /// `qdd(0)`.
     pub start_acceleration: Vec<f64>,
+    /// `qdd(T)`.
     pub goal_acceleration: Vec<f64>,
 }
 
@@ -176,31 +196,48 @@ pub struct TrajectorySpec {
 pub struct Experiment {
     /// The file it was read from (for messages).
     pub source: String,
+    /// Names the run in `summary.json` (default: the file name).
     pub name: String,
+    /// Registry name of the robot.
     pub robot: String,
+    /// The robot's number of joints.
     pub dof: usize,
     /// The unit of each joint's position, error and error bound (`rad` or `m`).
     pub joint_units: Vec<&'static str>,
+    /// Folder for the result files.
     pub output: PathBuf,
+    /// Seed of the swarm's random numbers (ChaCha8).
     pub seed: u64,
+    /// Learning trials after trial 0 (which has no feed-forward).
     pub trials: usize,
+    /// Task time `T` in s.
     pub duration: f64,
+    /// Control sample time in s (divides `T`).
     pub dt: f64,
     /// `N = T / dt`.
     pub intervals: usize,
+    /// How the plant is advanced over one control interval.
     pub integrator: IntegrationMethod,
+    /// How the simulated robot differs from the nominal model (docs/method.md §2.3).
     pub uncertainty: Uncertainty,
+    /// Boundary conditions of the desired quintic motion (docs/method.md §4.3).
     pub trajectory: TrajectorySpec,
+    /// Proportional feedback gains `Kp`, one per joint.
     pub kp: Vec<f64>,
+    /// Derivative feedback gains `Kv`, one per joint.
     pub kv: Vec<f64>,
     /// The inner loop (`control.inner`) and the feed-forward's injection
     /// (`learning.injection`), docs/method.md §3.12.
     pub control: ControlStructure,
+    /// The learning law that updates `uff` after each trial.
     pub learning: LearningLaw,
     /// Per joint, in the joint's unit: the bound on `max |e_i|` for "converged".
     pub error_bound: Vec<f64>,
+    /// Bounds whose crossing ends a trial as diverged (docs/method.md §4.7).
     pub divergence: DivergenceLimits,
+    /// The swarm and its cost.
     pub pso: PsoSpec,
+    /// The cases, each run on its own from trial 0.
     pub cases: Vec<CaseSpec>,
 }
 

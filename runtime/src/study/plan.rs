@@ -35,13 +35,16 @@ pub struct PlannedPoint {
     /// The overrides the study varies (axes and explicit points) as `[path, value]`,
     /// the seed apart.
     pub labels: Vec<(String, String)>,
+    /// The point's seed, if the study varies seeds.
     pub seed: Option<u64>,
 }
 
 /// A study resolved into points, with the base experiment's text.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Plan {
+    /// Every point, in plan order.
     pub points: Vec<PlannedPoint>,
+    /// The base experiment file's text.
     pub experiment_text: String,
     /// Every point's experiment as the reader resolved it while checking the plan,
     /// in the order of `points`: what the point runs, so that it is read once.
@@ -53,9 +56,21 @@ pub struct Plan {
 #[derive(Debug, thiserror::Error)]
 pub enum PlanError {
     #[error("{file}: {message}")]
-    Points { file: String, message: String },
+    /// A points file could not be read or written.
+    Points {
+        /// The points file.
+        file: String,
+        /// What is wrong.
+        message: String,
+    },
     #[error("--shard {given}: {message}")]
-    Shard { given: String, message: String },
+    /// A `--shard` argument could not be read.
+    Shard {
+        /// The argument as given.
+        given: String,
+        /// What is wrong.
+        message: String,
+    },
 }
 
 /// `sha256` of `parts`, each followed by a zero byte, as 64 hex digits.
@@ -354,7 +369,9 @@ fn in_study(study: &Study, draft: &Draft, overrides: &[String], d: Diagnostic) -
 /// A deterministic part of a plan: the points whose index is `index` modulo `count`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Shard {
+    /// This shard's index, `0 <= index < count`.
     pub index: usize,
+    /// Number of shards.
     pub count: usize,
 }
 
@@ -377,6 +394,7 @@ impl Shard {
         Ok(Shard { index, count })
     }
 
+    /// Whether point `point` belongs to this shard.
     pub fn contains(&self, point: usize) -> bool {
         point % self.count == self.index
     }

@@ -39,22 +39,29 @@ const RANGE_FIELDS: &[FieldSpec] = &[
 /// text a `--set` override takes, and where the study file gives it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StudyValue {
+    /// The value as YAML text.
     pub text: String,
+    /// Where the study file gives it.
     pub pos: SourcePos,
 }
 
 /// An axis: an override path and the values it takes.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Axis {
+    /// The override path, e.g. `pso.w_u`.
     pub key: String,
+    /// Where the study file gives it.
     pub pos: SourcePos,
+    /// The values, in the order written.
     pub values: Vec<StudyValue>,
 }
 
 /// One explicit point: its overrides in the order written.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ExplicitPoint {
+    /// Where the point is written.
     pub pos: SourcePos,
+    /// Its `[path, value]` overrides.
     pub overrides: Vec<(String, StudyValue)>,
 }
 
@@ -68,11 +75,15 @@ pub struct Study {
     pub text: String,
     /// The base experiment file: `experiment` resolved against the study's folder.
     pub experiment: PathBuf,
+    /// Where `experiment:` is written.
     pub experiment_pos: SourcePos,
+    /// The axes, whose values are combined in full (a product).
     pub axes: Vec<Axis>,
+    /// The explicit points.
     pub points: Vec<ExplicitPoint>,
     /// The seeds (whole numbers), or none to keep the experiment's seed.
     pub seeds: Option<(SourcePos, Vec<StudyValue>)>,
+    /// The most points the study may have (`max_points:`).
     pub max_points: usize,
 }
 

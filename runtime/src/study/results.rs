@@ -23,20 +23,30 @@ pub const PLAN_FILE: &str = "plan.jsonl";
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum PointStatus {
+    /// The point ran to the end.
     Ok,
+    /// The point's run failed.
     Failed,
 }
 
 /// `point.json`: what a finished point folder says about its run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PointRecord {
+    /// The study's hash.
     pub study: String,
+    /// The plan version the point was run under.
     pub version: u32,
+    /// The point's position in the plan.
     pub index: usize,
+    /// The point's hash (its folder name).
     pub hash: String,
+    /// The point's `--set` overrides.
     pub overrides: Vec<String>,
+    /// Whether the run finished or failed.
     pub status: PointStatus,
+    /// The failure's message.
     pub error: Option<String>,
+    /// Wall time of the run in s.
     pub wall_time_s: f64,
 }
 
@@ -55,7 +65,9 @@ pub fn read_record(dir: &Path, point: &PlannedPoint) -> Option<PointRecord> {
 /// One case of a finished point, from its `summary.json`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CaseOutcome {
+    /// The case's name.
     pub name: String,
+    /// As in the run's `summary.json` (`None` when it did not converge).
     pub first_converged_trial: Option<u64>,
     /// Max |e_i| per joint at the last trial.
     pub max_abs_error: Vec<f64>,
@@ -68,21 +80,30 @@ pub struct CaseOutcome {
 /// What a point's folder holds.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Outcome {
+    /// The point ran: its cases.
     Ok {
+        /// Wall time of the run in s.
         wall_time_s: f64,
+        /// Every case of the run.
         cases: Vec<CaseOutcome>,
     },
+    /// The point's run failed.
     Failed {
+        /// Wall time until the failure in s.
         wall_time_s: f64,
+        /// The failure's message.
         error: String,
     },
+    /// The point has not run (no finished folder).
     Missing,
 }
 
 /// Every point of a plan with its outcome.
 #[derive(Clone, Debug)]
 pub struct Collected {
+    /// Every point, in plan order.
     pub points: Vec<PlannedPoint>,
+    /// The outcome of each point, in the same order.
     pub outcomes: Vec<Outcome>,
 }
 
@@ -334,9 +355,13 @@ pub fn results_csv(collected: &Collected) -> String {
 /// Median and quartiles (linear interpolation between order statistics).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Quartiles {
+    /// The first quartile.
     pub q1: f64,
+    /// The median.
     pub median: f64,
+    /// The third quartile.
     pub q3: f64,
+    /// `q3 - q1`.
     pub iqr: f64,
 }
 
@@ -367,11 +392,13 @@ pub fn quartiles(values: &[f64]) -> Option<Quartiles> {
 pub struct Group {
     /// The overrides the group shares, `[path, value]`.
     pub overrides: Vec<(String, String)>,
+    /// The case's name.
     pub case: String,
     /// Points of the group that ran (one per seed).
     pub runs: usize,
     /// Points that failed or have not run.
     pub failed: usize,
+    /// Points that have not run.
     pub missing: usize,
     /// Runs that converged within their trials.
     pub converged: usize,
@@ -384,11 +411,17 @@ pub struct Group {
 /// `summary.json`.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct StudySummary {
+    /// The study's hash.
     pub study: String,
+    /// Number of points in the plan.
     pub points: usize,
+    /// Points that ran.
     pub ok: usize,
+    /// Points whose run failed.
     pub failed: usize,
+    /// Points that have not run.
     pub missing: usize,
+    /// The groups, in plan order.
     pub groups: Vec<Group>,
 }
 
