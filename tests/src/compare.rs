@@ -76,6 +76,7 @@ pub struct Checker {
 }
 
 impl Checker {
+    /// A checker with no comparison yet.
     pub fn new() -> Self {
         Self::default()
     }

@@ -22,13 +22,17 @@ pub const TOLERANCE: f64 = 1e-9;
 /// Characteristic sizes of one robot at one state: the floors are 1e-3 of them, so
 /// they only matter where a quantity vanishes altogether.
 pub struct Scales {
+    /// The largest entry of `a(q)`.
     pub inertia: f64,
+    /// `sum_i m_i (|g| + 1)`: a force scale.
     pub force: f64,
+    /// `sum_i m_i |g| (|r_Ci| + 1)`: an energy scale.
     pub energy: f64,
     /// `|qd|^2`.
     pub qd2: f64,
 }
 
+/// The scales of `robot` with `params` at state `st`.
 pub fn scales(
     robot: &Robot,
     reference: &ReferenceModel,

@@ -10,6 +10,8 @@
 //! - [`convert`]: between model-gen's and the generated crate's parameter types;
 //! - [`integrate`]: a fixed-step RK4 integrator for the energy-conservation checks.
 
+#![warn(missing_docs)]
+
 pub mod compare;
 pub mod convert;
 pub mod evaluation;

@@ -125,12 +125,17 @@ pub fn random_robot(rng: &mut ChaCha8Rng, dof: usize, name: &str) -> Robot {
 /// `qd` in `[-2, 2)`, `qdd` and `tau` in `[-3, 3)`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct State {
+    /// Joint positions.
     pub q: Vec<f64>,
+    /// Joint velocities.
     pub qd: Vec<f64>,
+    /// Joint accelerations.
     pub qdd: Vec<f64>,
+    /// Joint efforts.
     pub tau: Vec<f64>,
 }
 
+/// A random state of a robot with joints `kinds` (ranges as in [`State`]).
 pub fn random_state(rng: &mut ChaCha8Rng, kinds: &[JointKind]) -> State {
     let q = kinds
         .iter()

@@ -33,6 +33,7 @@ use robot::model::{InertialParams, JointKind, Robot};
 /// One joint's geometry, in the reference configuration.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ReferenceJoint {
+    /// Revolute or prismatic.
     pub kind: JointKind,
     /// `e_i`, unit.
     pub axis: Unit<Vector3<f64>>,
@@ -43,7 +44,9 @@ pub struct ReferenceJoint {
 /// The geometry of an open chain; inertial parameters are passed per call.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ReferenceModel {
+    /// The joints, base first.
     pub joints: Vec<ReferenceJoint>,
+    /// `g` in m/s^2.
     pub gravity: Vector3<f64>,
 }
 
@@ -95,6 +98,7 @@ impl ReferenceModel {
         }
     }
 
+    /// Number of joints.
     pub fn dof(&self) -> usize {
         self.joints.len()
     }
