@@ -396,7 +396,7 @@ pub struct Group {
     pub case: String,
     /// Points of the group that ran (one per seed).
     pub runs: usize,
-    /// Points that failed or have not run.
+    /// Points whose run failed.
     pub failed: usize,
     /// Points that have not run.
     pub missing: usize,
