@@ -317,7 +317,9 @@ impl RobotVisitor for LiftedHandOff {
         system.apply(&u, &mut y);
         let mut product_error = 0.0_f64;
         for row in 0..intervals * N {
-            let expected: f64 = (0..intervals * N).map(|col| dense[(row, col)] * u[col]).sum();
+            let expected: f64 = (0..intervals * N)
+                .map(|col| dense[(row, col)] * u[col])
+                .sum();
             product_error = product_error.max((y[row] - expected).abs());
         }
         (worst / largest, product_error / largest)
@@ -334,7 +336,11 @@ fn the_linearisation_feeds_the_lifted_system_with_the_same_conventions() {
                 "{} {control:?}: dense G vs blocks {blocks:.1e}, G·u vs dense {product:.1e}",
                 robot.name
             );
-            assert!(blocks < 1e-13, "{}: dense G differs by {blocks}", robot.name);
+            assert!(
+                blocks < 1e-13,
+                "{}: dense G differs by {blocks}",
+                robot.name
+            );
             assert!(product < 1e-10, "{}: G·u differs by {product}", robot.name);
         }
     }

@@ -73,7 +73,6 @@ pub fn registered_robots() -> Vec<AvailableRobot<'static>> {
         .collect()
 }
 
-
 /// Per-joint bounds as a message reads them: `0.008 rad` when every joint has the
 /// same bound and unit, else each joint's (`[0.01 rad, 0.01 rad, 0.002 m]`).
 pub fn describe_bounds(bounds: &[f64], units: &[&str]) -> String {

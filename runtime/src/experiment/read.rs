@@ -377,9 +377,7 @@ impl<'s> Reader<'s> {
         let joint_units: Vec<&'static str> = (0..dof)
             .map(|i| {
                 let joints = robot.map_or(&[][..], |r| r.joints);
-                joints
-                    .get(i)
-                    .map_or("rad", |j| j.kind.position_unit())
+                joints.get(i).map_or("rad", |j| j.kind.position_unit())
             })
             .collect();
         let output = match top.given("output") {

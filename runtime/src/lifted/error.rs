@@ -15,11 +15,17 @@ pub enum LiftedError {
          {expected_rows}×{expected_cols}"
     )]
     Shape {
+        /// Which matrix (`A_k`, `B_k` or `C`).
         what: &'static str,
+        /// The sample `k` of the block.
         sample: usize,
+        /// The rows the system needs.
         expected_rows: usize,
+        /// The columns the system needs.
         expected_cols: usize,
+        /// The rows given.
         found_rows: usize,
+        /// The columns given.
         found_cols: usize,
     },
     /// A Jacobian entry is NaN or infinite.
@@ -27,17 +33,25 @@ pub enum LiftedError {
         "{what} at sample {sample} has a non-finite entry ({value}) at row {row}, column {col}"
     )]
     NotFinite {
+        /// Which matrix (`A_k`, `B_k` or `C`).
         what: &'static str,
+        /// The sample `k` of the block.
         sample: usize,
+        /// Row of the entry in its block.
         row: usize,
+        /// Column of the entry in its block.
         col: usize,
+        /// The entry.
         value: f64,
     },
     /// A vector or data slice has the wrong length.
     #[error("{what} has {found} values, expected {expected}")]
     Length {
+        /// Which vector or data slice.
         what: &'static str,
+        /// The length needed.
         expected: usize,
+        /// The length given.
         found: usize,
     },
     /// A weight is negative or not finite.
@@ -46,15 +60,21 @@ pub enum LiftedError {
          help: weights are per joint and may be zero but not negative"
     )]
     Weight {
+        /// Which weights: `output` (Q), `input` (R) or the D-type gains.
         which: &'static str,
+        /// The joint, counted from 0.
         joint: usize,
+        /// The weight given.
         value: f64,
     },
     /// A scalar parameter is out of range.
     #[error("{what} is {value}, expected {expected}")]
     Parameter {
+        /// Which parameter.
         what: &'static str,
+        /// The value given.
         value: f64,
+        /// The range it must lie in.
         expected: &'static str,
     },
     /// The q-filter's cutoff is at or above the Nyquist frequency.
@@ -63,22 +83,38 @@ pub enum LiftedError {
          (dt = {dt} s)\nhelp: choose a cutoff below 1/(2 dt), typically well below it"
     )]
     CutoffAboveNyquist {
+        /// The cutoff given, in Hz.
         cutoff_hz: f64,
+        /// The Nyquist frequency `1/(2 dt)`, in Hz.
         nyquist_hz: f64,
+        /// The sample time, in s.
         dt: f64,
     },
     /// The q-filter's order is not supported.
     #[error("q_filter order {order} is not supported, expected 1 or 2")]
-    FilterOrder { order: usize },
+    FilterOrder {
+        /// The order given.
+        order: usize,
+    },
     /// The lead does not fit in the trial.
     #[error("lead of {lead} samples does not fit a trial of {samples} control samples\nhelp: the lead must be shorter than the trial")]
-    LeadTooLong { lead: usize, samples: usize },
+    LeadTooLong {
+        /// The lead given, in samples.
+        lead: usize,
+        /// The trial's control samples.
+        samples: usize,
+    },
     /// The inverse law needs as many inputs as outputs.
     #[error(
         "the inverse law needs as many inputs as outputs, the system has {inputs} inputs and \
          {outputs} outputs"
     )]
-    NotSquare { inputs: usize, outputs: usize },
+    NotSquare {
+        /// Inputs per sample (`m`).
+        inputs: usize,
+        /// Outputs per sample (`p`).
+        outputs: usize,
+    },
     /// A diagonal block `C B_k` of `G` is singular or too ill-conditioned to invert.
     #[error(
         "diagonal block C·B_k of G at sample {sample} is singular or ill-conditioned \
@@ -87,9 +123,13 @@ pub enum LiftedError {
          on the outputs within one sample; use the norm-optimal or gradient law instead"
     )]
     SingularDiagonalBlock {
+        /// The sample `k` of the block.
         sample: usize,
+        /// The input joint (counted from 0) that barely acts on the outputs.
         joint: usize,
+        /// The block's condition number.
         condition: f64,
+        /// The largest condition number accepted.
         limit: f64,
     },
     /// The inverse of `G` is numerically unstable (a zero of the trial system outside the
@@ -101,8 +141,11 @@ pub enum LiftedError {
          the norm-optimal or gradient law, or an output with relative degree one"
     )]
     UnstableInverse {
+        /// How much the zero dynamics grow over the trial.
         amplification: f64,
+        /// The largest growth accepted.
         limit: f64,
+        /// The trial's control samples.
         samples: usize,
     },
     /// A dense matrix would exceed the memory limit.
@@ -112,11 +155,17 @@ pub enum LiftedError {
          the limit"
     )]
     DenseTooLarge {
+        /// Which matrix.
         what: &'static str,
+        /// Its rows.
         rows: usize,
+        /// Its columns.
         cols: usize,
+        /// The memory it would need, in MiB.
         needed_mib: f64,
+        /// The memory limit, in MiB.
         limit_mib: f64,
+        /// The matrix-free type to use instead.
         alternative: &'static str,
     },
     /// `GᵀQG + R` (or a per-sample block of the Riccati recursion) is not positive definite.
@@ -124,8 +173,16 @@ pub enum LiftedError {
         "{what} is not positive definite\nhelp: give every input joint a positive weight \
          (input weight r > 0), or outputs that every input reaches"
     )]
-    NotPositiveDefinite { what: String },
+    NotPositiveDefinite {
+        /// Which matrix.
+        what: String,
+    },
     /// A decomposition or an iteration did not converge.
     #[error("{what} did not converge\nhelp: {help}")]
-    NotConverged { what: String, help: &'static str },
+    NotConverged {
+        /// Which decomposition or iteration.
+        what: String,
+        /// What to do about it.
+        help: &'static str,
+    },
 }
