@@ -196,11 +196,16 @@ pub fn layout(cases: &[CaseLayout], error_bound: f64, arm_eye: Option<ArmEye>) -
 
     let mut convergence: Vec<String> = cases
         .iter()
-        .map(|c| paths::metric(&c.name, "max_abs_error"))
+        .flat_map(|c| {
+            [
+                paths::metric(&c.name, "max_abs_error"),
+                paths::metric(&c.name, "first_converged"),
+            ]
+        })
         .collect();
     convergence.push(paths::ERROR_BOUND.to_string());
     let convergence: ContainerLike = TimeSeriesView::new(
-        "max |e_i| per trial, both cases (strong: first case, pale: second; red: error bound)",
+        "max |e_i| per trial (strong: first case, pale: second; red: bound; diamond: first converged trial)",
     )
     .with_contents(convergence)
     .into();
@@ -224,9 +229,9 @@ pub fn layout(cases: &[CaseLayout], error_bound: f64, arm_eye: Option<ArmEye>) -
             &legends,
         ),
         series_view(
-            "cost J",
+            "log10 of the cost J",
             cases,
-            |c| vec![paths::metric(c, "cost")],
+            |c| vec![paths::metric(c, "log10_cost")],
             &legends,
         ),
         series_view(

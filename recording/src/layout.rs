@@ -117,35 +117,63 @@ pub(crate) fn log_arm(
     })
 }
 
-/// Series styles of the case's metrics (static: they hold on every timeline).
+/// Series styles of the case's metrics (static: they hold on every timeline). The
+/// names are short (`pso |e1|`, `pso M1`, `pso log10 J`) so that the legends fit.
 pub(crate) fn log_case_series_styles(
     rec: &RecordingStream,
     case: &CaseInfo,
     index: usize,
 ) -> Result<(), RecordingError> {
-    // Series styles (static: they hold on every timeline).
     let dof = case.dof;
     let joint_series = |prefix: &str, suffix: &str| -> rerun::SeriesLines {
         rerun::SeriesLines::new()
-            .with_names((0..dof).map(|i| format!("{}: {prefix}{}{suffix}", case.name, i + 1)))
+            .with_names((0..dof).map(|i| format!("{} {prefix}{}{suffix}", case.name, i + 1)))
             .with_colors((0..dof).map(|i| color(style::joint_color(index, i))))
             .with_widths([2.0f32])
     };
     rec.log_static(
         paths::metric(&case.name, "max_abs_error"),
-        &joint_series("max |e", "|"),
+        &joint_series("|e", "|"),
     )?;
     rec.log_static(
         paths::metric(&case.name, "rms_error"),
-        &joint_series("rms e", ""),
+        &joint_series("e", ""),
     )?;
     rec.log_static(paths::metric(&case.name, "gains"), &joint_series("M", ""))?;
+    for (name, label) in [("cost", "J"), ("log10_cost", "log10 J")] {
+        rec.log_static(
+            paths::metric(&case.name, name),
+            &rerun::SeriesLines::new()
+                .with_names([format!("{} {label}", case.name)])
+                .with_colors([color(style::joint_color(index, 0))])
+                .with_widths([2.0f32]),
+        )?;
+    }
+    Ok(())
+}
+
+/// The first trial from which every joint stays below the error bound, `trial`, as a
+/// marker in the convergence view at that trial's largest `max |e_i|`, `peak`.
+pub(crate) fn log_first_converged(
+    rec: &RecordingStream,
+    case: &CaseInfo,
+    index: usize,
+    trial: usize,
+    peak: f64,
+) -> Result<(), RecordingError> {
+    let path = paths::metric(&case.name, "first_converged");
     rec.log_static(
-        paths::metric(&case.name, "cost"),
-        &rerun::SeriesLines::new()
-            .with_names([format!("{}: J", case.name)])
-            .with_colors([color(style::joint_color(index, 0))])
-            .with_widths([2.0f32]),
+        path.as_str(),
+        &rerun::SeriesPoints::new()
+            .with_names([format!("{} converged: trial {trial}", case.name)])
+            .with_colors([color(style::converged_color(index))])
+            .with_markers([rerun::components::MarkerShape::Diamond])
+            .with_marker_sizes([6.0f32]),
+    )?;
+    rec.send_columns(
+        path.as_str(),
+        [TimeColumn::new_sequence(TRIAL_TIMELINE, [trial as i64])],
+        rerun::Scalars::new([peak]).columns_of_unit_batches()?,
     )?;
     Ok(())
 }
@@ -158,7 +186,7 @@ pub(crate) fn log_error_bound(
     rec.log_static(
         paths::ERROR_BOUND,
         &rerun::SeriesLines::new()
-            .with_names(["error bound"])
+            .with_names([format!("bound {} rad", case.error_bound)])
             .with_colors([color(style::BOUND_COLOR)])
             .with_widths([1.5f32]),
     )?;

@@ -9,7 +9,8 @@
 //!
 //! | path | content | timelines |
 //! | --- | --- | --- |
-//! | `/C/metrics/{max_abs_error,rms_error,gains,cost}` | per-trial metrics (one series per joint) | `trial` |
+//! | `/C/metrics/{max_abs_error,rms_error,gains,cost,log10_cost}` | per-trial metrics (one series per joint; `log10_cost` is `log10 J`) | `trial` |
+//! | `/C/metrics/first_converged` | a marker at the first trial from which every joint stays below the bound, at that trial's largest `max \|e_i\|` | `trial` |
 //! | `/error_bound` | the error bound, drawn over the trial range | `trial` |
 //! | `/C/trials/kkk/{q,q_desired,e,ed,u,u_ff,torque}` | trial `k`'s signals, every `stride`-th sample | `time` |
 //! | `/C/last_trial/…` | the same and `qd`, `qd_desired`, of the case's last trial, every sample | `time` |

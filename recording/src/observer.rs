@@ -172,6 +172,8 @@ struct CaseState {
     last: Option<(TrialRecord, TrialSeries)>,
     finished: bool,
     first_converged: Option<usize>,
+    /// Per trial logged: its number and its largest `max |e_i|` over the joints.
+    peaks: Vec<(usize, f64)>,
 }
 
 /// Records an experiment run to Rerun; see the module docs for the layout.
@@ -377,6 +379,7 @@ impl RerunObserver {
             last: None,
             finished: false,
             first_converged: None,
+            peaks: Vec::new(),
         });
         self.send_blueprint()
     }
@@ -447,6 +450,15 @@ impl RerunObserver {
             point.clone(),
             &rerun::Scalars::new([record.cost]),
         )?;
+        // `J` spans decades over the trials: its log10 too, as its own series (Rerun
+        // 0.36 has no logarithmic axis); not for a cost that is zero or not finite.
+        if record.cost.is_finite() && record.cost > 0.0 {
+            self.send_row(
+                &paths::metric(&case.name, "log10_cost"),
+                point.clone(),
+                &rerun::Scalars::new([record.cost.log10()]),
+            )?;
+        }
         if record.diverged {
             self.send_row(
                 paths::EVENTS,
@@ -763,6 +775,12 @@ impl RerunObserver {
             self.log_swarm(case, swarm, record)?;
         }
         let state = &mut self.cases[ci];
+        let peak = record
+            .max_abs_error
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max);
+        state.peaks.push((record.trial, peak));
         state.desired_path_logged = true;
         state.swarm = None;
         state.trials_logged += 1;
@@ -970,6 +988,18 @@ impl Observer for RerunObserver {
             .unwrap_or(0);
         let result = self.log_last_trial(ci);
         self.record_error(result);
+        let peak = first_converged_trial.and_then(|k| {
+            self.cases[ci]
+                .peaks
+                .iter()
+                .find(|(trial, _)| *trial == k)
+                .map(|&(_, peak)| (k, peak))
+        });
+        if let Some((k, peak)) = peak.filter(|(_, p)| p.is_finite()) {
+            let result =
+                layout::log_first_converged(&self.rec, case, self.cases[ci].index, k, peak);
+            self.record_error(result);
+        }
         let msg = match first_converged_trial {
             Some(k) => format!(
                 "{}: every joint below the error bound from trial {k} on",

@@ -27,6 +27,14 @@ pub fn joint_color(case: usize, joint: usize) -> [u8; 3] {
 
 /// Red of the error-bound line.
 pub const BOUND_COLOR: [u8; 3] = [230, 30, 30];
+/// The first-converged-trial marker of case number `case` (0: the first case, brighter).
+pub fn converged_color(case: usize) -> [u8; 3] {
+    if case == 0 {
+        [255, 255, 255]
+    } else {
+        [190, 190, 190]
+    }
+}
 /// Desired end-effector path.
 pub const DESIRED_PATH_COLOR: [u8; 3] = [240, 240, 240];
 /// Actual end-effector path.

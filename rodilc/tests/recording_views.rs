@@ -222,3 +222,95 @@ fn a_six_joint_robot_shows_every_gain_dimension_and_its_body_links() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The convergence view of a short paper run whose bound the errors cross: each case's
+/// marker stands at summary.json's `first_converged_trial`, at that trial's largest
+/// `max |e_i|`; the cost view's series is `log10` of summary.json's costs; the bound line
+/// is named with its value; the views hold the marker and the log series.
+#[test]
+fn the_convergence_view_marks_the_first_converged_trial_and_plots_log10_cost() {
+    let dir = scratch("rodilc-views", "convergence");
+    let out = rodilc_command(&[
+        "run",
+        "experiments/paper.yaml",
+        "--set",
+        "trials=4",
+        "--set",
+        "pso.particles=6",
+        "--set",
+        "pso.iterations=2",
+        "--set",
+        "duration=1.0",
+        "--set",
+        "error_bound=0.2",
+        "--quiet",
+        "--no-table",
+        "--output",
+        dir.to_str().unwrap(),
+    ])
+    .output()
+    .unwrap();
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let rec = Recording::read(&dir.join("recording.rrd")).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let mut converged = 0;
+    for case in summary["cases"].as_array().unwrap() {
+        let name = case["name"].as_str().unwrap();
+        let trials = case["trials"].as_array().unwrap();
+        let marker = rec.scalars(&paths::metric(name, "first_converged"), "trial");
+        match case["first_converged_trial"].as_u64() {
+            Some(k) => {
+                converged += 1;
+                let peak = trials[k as usize]["max_abs_error"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|v| v.as_f64().unwrap())
+                    .fold(f64::NEG_INFINITY, f64::max);
+                assert_eq!(marker.len(), 1, "{name}: {marker:?}");
+                assert_eq!(marker[0].time, Some(k as i64), "{name}");
+                assert_eq!(marker[0].values, [peak], "{name}");
+                let names = rec.strings(
+                    &paths::metric(name, "first_converged"),
+                    "SeriesPoints:names",
+                    "trial",
+                );
+                assert_eq!(names, [format!("{name} converged: trial {k}")]);
+            }
+            None => assert!(marker.is_empty(), "{name}: {marker:?}"),
+        }
+        let log_cost = rec.scalars(&paths::metric(name, "log10_cost"), "trial");
+        assert_eq!(log_cost.len(), trials.len(), "{name}");
+        for (row, t) in log_cost.iter().zip(trials) {
+            assert_eq!(row.time, t["trial"].as_i64());
+            let cost = t["cost"].as_f64().unwrap();
+            assert!(cost > 0.0, "{name}: cost {cost}");
+            assert!(
+                (row.values[0] - cost.log10()).abs() <= 1e-12 * cost.log10().abs().max(1.0),
+                "{name} trial {}: {} vs log10 {cost}",
+                t["trial"],
+                row.values[0]
+            );
+        }
+        let max_names = rec.strings(
+            &paths::metric(name, "max_abs_error"),
+            "SeriesLines:names",
+            "trial",
+        );
+        assert_eq!(
+            max_names,
+            (1..=3)
+                .map(|i| format!("{name} |e{i}|"))
+                .collect::<Vec<_>>()
+        );
+    }
+    assert!(converged > 0, "no case converged: {summary}");
+    let bound = rec.strings(paths::ERROR_BOUND, "SeriesLines:names", "trial");
+    // logged with each case's styles: the same name every time
+    assert!(
+        !bound.is_empty() && bound.iter().all(|b| b == "bound 0.2 rad"),
+        "{bound:?}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
