@@ -2,7 +2,7 @@
 //! code (`RobotModel::link_poses`, docs/method.md §1 `A_i`, `r_{O_i}`) and triangle meshes
 //! of the links' frustums in their reference-configuration frames.
 
-use generated::{LinkParams, LinkShape, Pose, RobotModel, RobotVisitor};
+use generated::{JointInfo, JointKind, LinkParams, LinkShape, Pose, RobotModel, RobotVisitor};
 use std::marker::PhantomData;
 
 /// Forward kinematics and shapes of a robot, on `f64` slices of length `dof`.
@@ -16,6 +16,11 @@ pub trait ArmKinematics: Send {
     /// The model's inertial parameters of every link (none known: empty), from which a
     /// link without a shape is drawn as its [`equivalent_inertia_box`].
     fn inertials(&self) -> Vec<LinkParams<f64>> {
+        Vec::new()
+    }
+    /// The joints of the robot file (none known: empty), whose prismatic ones are drawn
+    /// with a [`PrismaticSleeve`].
+    fn joints(&self) -> Vec<JointInfo> {
         Vec::new()
     }
 }
@@ -55,6 +60,9 @@ impl<R: RobotModel<N>, const N: usize> ArmKinematics for ModelArm<R, N> {
     }
     fn inertials(&self) -> Vec<LinkParams<f64>> {
         R::nominal_params().links.to_vec()
+    }
+    fn joints(&self) -> Vec<JointInfo> {
+        R::JOINTS.to_vec()
     }
 }
 
@@ -107,6 +115,122 @@ pub fn reach(poses_at_reference: &[Pose<f64>], shapes: &[LinkShape]) -> f64 {
         .zip(shapes)
         .map(|(pose, shape)| norm(link_tip(pose, shape)).max(norm(pose.translation)))
         .fold(0.0, f64::max)
+}
+
+/// How a prismatic joint is drawn so that its link stays joined to its parent at any
+/// `q_i`: a sleeve fixed to the parent (the link's frame at `q_i = 0`, which the
+/// parent carries) spanning the joint's travel along its axis, and a rod fixed to the
+/// link, reaching back from the link's origin by the travel's length into the sleeve.
+/// The link's origin sits at `q_i axis` in the sleeve's frame, inside the sleeve for
+/// every `q_i` within the travel.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PrismaticSleeve {
+    /// The link (and joint) index.
+    pub link: usize,
+    /// The unit joint axis in the link's frame: `q_i` moves the link by `q_i axis`.
+    pub axis: [f64; 3],
+    /// The travel `[lower, upper]` along the axis (m), the joint's limits widened to
+    /// include 0 (a quarter of the arm's reach downwards without limits).
+    pub travel: [f64; 2],
+    /// Radius of the rod; the sleeve's is [`PrismaticSleeve::SLEEVE_WIDENING`] times it.
+    pub rod_radius: f64,
+}
+
+impl PrismaticSleeve {
+    /// The sleeve's radius over the rod's.
+    pub const SLEEVE_WIDENING: f64 = 1.6;
+
+    /// The travel's length (m).
+    pub fn span(&self) -> f64 {
+        self.travel[1] - self.travel[0]
+    }
+
+    /// The sleeve's mesh in its frame (the link's frame at `q_i = 0`): a cylinder from
+    /// `travel[0] axis` to `travel[1] axis`.
+    pub fn sleeve_mesh(&self, segments: usize) -> TriangleMesh {
+        let r = Self::SLEEVE_WIDENING * self.rod_radius;
+        let mut mesh = frustum_mesh(self.axis, self.span(), r, r, segments);
+        let start = self.axis.map(|a| (a * self.travel[0]) as f32);
+        for p in &mut mesh.positions {
+            for k in 0..3 {
+                p[k] += start[k];
+            }
+        }
+        mesh
+    }
+
+    /// The rod's mesh in the link's frame: a cylinder from the origin back to
+    /// `-span axis`.
+    pub fn rod_mesh(&self, segments: usize) -> TriangleMesh {
+        let back = self.axis.map(|a| -a);
+        frustum_mesh(
+            back,
+            self.span(),
+            self.rod_radius,
+            self.rod_radius,
+            segments,
+        )
+    }
+
+    /// `q` with this joint's coordinate at 0: the sleeve's pose is the link's pose there.
+    pub fn parent_side(&self, q: &[f64]) -> Vec<f64> {
+        let mut at_zero = q.to_vec();
+        if let Some(v) = at_zero.get_mut(self.link) {
+            *v = 0.0;
+        }
+        at_zero
+    }
+}
+
+/// The sleeves of the prismatic joints of `kinematics` (see [`PrismaticSleeve`]); the
+/// axis in the link's frame is found from the forward kinematics, `R^T (r(e_i) - r(0))`
+/// for the link's rotation `R` and origin `r` (exact: a prismatic joint moves its link's
+/// frame without turning it).
+pub fn prismatic_sleeves(
+    kinematics: &dyn ArmKinematics,
+    shapes: &[LinkShape],
+    reach: f64,
+) -> Vec<PrismaticSleeve> {
+    let dof = kinematics.dof();
+    let mut at_zero = Vec::new();
+    kinematics.link_poses(&vec![0.0; dof], &mut at_zero);
+    let joints = kinematics.joints();
+    joints
+        .iter()
+        .enumerate()
+        .filter(|(i, j)| j.kind == JointKind::Prismatic && *i < dof && *i < at_zero.len())
+        .filter_map(|(i, joint)| {
+            let mut unit = vec![0.0; dof];
+            unit[i] = 1.0;
+            let mut moved = Vec::new();
+            kinematics.link_poses(&unit, &mut moved);
+            let (p0, p1) = (&at_zero[i], moved.get(i)?);
+            let shift: [f64; 3] = [0, 1, 2].map(|k| p1.translation[k] - p0.translation[k]);
+            let local = [0, 1, 2].map(|c| (0..3).map(|r| p0.rotation[r][c] * shift[r]).sum());
+            if norm(local) < 1e-12 {
+                return None;
+            }
+            let lower = joint.lower.unwrap_or(0.0).min(0.0);
+            let mut upper = joint.upper.unwrap_or(0.0).max(0.0);
+            if upper - lower < 1e-9 {
+                upper = 0.25 * reach;
+            }
+            let rod_radius = match shapes.get(i) {
+                Some(LinkShape::Frustum {
+                    base_radius,
+                    tip_radius,
+                    ..
+                }) => base_radius.max(*tip_radius),
+                _ => 0.015 * reach,
+            };
+            Some(PrismaticSleeve {
+                link: i,
+                axis: normalized(local),
+                travel: [lower, upper],
+                rod_radius,
+            })
+        })
+        .collect()
 }
 
 /// The uniform solid box with a link's mass and central inertia, in the link's frame.

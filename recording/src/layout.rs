@@ -19,6 +19,8 @@ pub(crate) struct Arm {
     pub kinematics: Box<dyn ArmKinematics>,
     pub shapes: Vec<LinkShape>,
     pub link_names: Vec<String>,
+    /// The prismatic joints' sleeves.
+    pub sleeves: Vec<arm::PrismaticSleeve>,
 }
 
 /// The robot file, as a text document (once per robot).
@@ -108,7 +110,29 @@ pub(crate) fn log_arm(
             )?;
         }
     }
+    let sleeves = arm::prismatic_sleeves(kinematics.as_ref(), &shapes, reach);
+    for sleeve in &sleeves {
+        let name = &link_names[sleeve.link];
+        let c = style::LINK_COLORS[sleeve.link % style::LINK_COLORS.len()];
+        for (path, mesh, shade) in [
+            (paths::sleeve(&case.name, name), sleeve.sleeve_mesh(24), 0.6),
+            (
+                format!("{}/rod", paths::link(&case.name, name)),
+                sleeve.rod_mesh(24),
+                1.0,
+            ),
+        ] {
+            rec.log_static(
+                path,
+                &rerun::Mesh3D::new(mesh.positions)
+                    .with_vertex_normals(mesh.normals)
+                    .with_triangle_indices(mesh.triangles)
+                    .with_albedo_factor(c.map(|v| (f64::from(v) * shade) as u8)),
+            )?;
+        }
+    }
     Ok(Arm {
+        sleeves,
         spacing: 1.6 * reach,
         reach,
         kinematics,

@@ -15,6 +15,7 @@
 //! | `/C/trials/kkk/{q,q_desired,e,ed,u,u_ff,torque}` | trial `k`'s signals, every `stride`-th sample | `time` |
 //! | `/C/last_trial/…` | the same and `qd`, `qd_desired`, of the case's last trial, every sample | `time` |
 //! | `/C/arm/<link>` | frustum mesh (static) and pose per frame | `trial`, `time` |
+//! | `/C/arm/<link>_sleeve`, `/C/arm/<link>/rod` | a prismatic link's sleeve (on the parent side) and rod (static meshes; the sleeve's pose per frame) | `trial`, `time` |
 //! | `/C/arm/desired_path`, `/C/arm/actual_path` | end-effector paths | static / `trial` |
 //! | `/C/swarm/{particles,global_best_path,global_best}` | every particle of every PSO iteration of trial `k`, coloured by cost | `trial` |
 //! | `/experiment`, `/robots/<name>` | the experiment and robot files | static |
@@ -99,6 +100,11 @@ pub mod paths {
     }
     pub fn link(case: &str, link: &str) -> String {
         format!("/{case}/arm/{link}")
+    }
+    /// The sleeve of prismatic link `link`, fixed to its parent; the link's sliding rod is
+    /// `<link>/rod`, under the link's own path.
+    pub fn sleeve(case: &str, link: &str) -> String {
+        format!("/{case}/arm/{link}_sleeve")
     }
     pub fn swarm(case: &str) -> String {
         format!("/{case}/swarm")

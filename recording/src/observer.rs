@@ -615,13 +615,41 @@ impl RerunObserver {
                 rotations[l].push(rotation_columns(&pose.rotation));
             }
         }
-        for (l, name) in arm.link_names.iter().enumerate() {
+        // The sleeves ride on the parent side: the link's pose with its joint at 0.
+        let mut sleeve_translations = vec![Vec::with_capacity(frames.len()); arm.sleeves.len()];
+        let mut sleeve_rotations = vec![Vec::with_capacity(frames.len()); arm.sleeves.len()];
+        for &j in &frames {
+            for (s, sleeve) in arm.sleeves.iter().enumerate() {
+                poses.clear();
+                arm.kinematics.link_poses(
+                    &sleeve.parent_side(&series.q[j * dof..(j + 1) * dof]),
+                    &mut poses,
+                );
+                if let Some(pose) = poses.get(sleeve.link) {
+                    sleeve_translations[s].push(to_f32(pose.translation));
+                    sleeve_rotations[s].push(rotation_columns(&pose.rotation));
+                }
+            }
+        }
+        let sleeve_paths: Vec<String> = arm
+            .sleeves
+            .iter()
+            .map(|s| paths::sleeve(&case.name, &arm.link_names[s.link]))
+            .collect();
+        let link_paths: Vec<String> = arm
+            .link_names
+            .iter()
+            .map(|name| paths::link(&case.name, name))
+            .collect();
+        translations.append(&mut sleeve_translations);
+        rotations.append(&mut sleeve_rotations);
+        for (l, path) in link_paths.iter().chain(&sleeve_paths).enumerate() {
             let transforms = rerun::Transform3D::update_fields()
                 .with_many_translation(std::mem::take(&mut translations[l]))
                 .with_many_mat3x3(std::mem::take(&mut rotations[l]))
                 .columns_of_unit_batches()?;
             self.rec.send_columns(
-                paths::link(&case.name, name),
+                path.as_str(),
                 [
                     TimeColumn::new_sequence(
                         TRIAL_TIMELINE,

@@ -314,3 +314,93 @@ fn the_convergence_view_marks_the_first_converged_trial_and_plots_log10_cost() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The frames of `entity`'s pose (`Transform3D:translation`) of trial `trial`, in order.
+fn frames_of(rec: &Recording, entity: &str, trial: i64) -> Vec<[f64; 3]> {
+    rec.vec3_rows(entity, "Transform3D:translation", "trial")
+        .into_iter()
+        .filter(|r| r.time == Some(trial))
+        .flat_map(|r| r.values)
+        .map(|v| v.map(f64::from))
+        .collect()
+}
+
+/// scara_rrp's prismatic quill (axis `[0, 0, -1]`, limits 0..0.2 m, joint origin
+/// `[0.30, 0, 0]` of the outer arm in its robot file) hangs in a sleeve fixed to the
+/// outer arm: at every frame the sleeve sits 0.30 m from the outer arm's origin in its
+/// horizontal plane, the quill's origin is the sleeve's moved down by `q3` (0 at the
+/// first frame, the last trial's final `q3` at the last), so it stays inside the
+/// sleeve's span (0..0.2 m down); the rod reaches 0.2 m up from the quill's origin.
+#[test]
+fn a_prismatic_link_slides_in_a_sleeve_joined_to_its_parent() {
+    let dir = scratch("rodilc-views", "sleeve");
+    let rec = scara_run(&dir);
+    let extent = |entity: &str| {
+        let rows = rec.vec3_rows(entity, "Mesh3D:vertex_positions", "trial");
+        assert_eq!(rows.len(), 1, "{entity}");
+        let z: Vec<f64> = rows[0].values.iter().map(|p| f64::from(p[2])).collect();
+        let xy = rows[0]
+            .values
+            .iter()
+            .map(|p| f64::from(p[0]).hypot(f64::from(p[1])))
+            .fold(0.0, f64::max);
+        (
+            z.iter().copied().fold(f64::INFINITY, f64::min),
+            z.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            xy,
+        )
+    };
+    for case in ["pso", "constant"] {
+        let (bottom, top, sleeve_radius) = extent(&paths::sleeve(case, "quill"));
+        assert!(
+            (bottom + 0.2).abs() < 1e-6 && top.abs() < 1e-6,
+            "{bottom} {top}"
+        );
+        let (rod_bottom, rod_top, rod_radius) =
+            extent(&format!("{}/rod", paths::link(case, "quill")));
+        assert!(
+            rod_bottom.abs() < 1e-6 && (rod_top - 0.2).abs() < 1e-6,
+            "{rod_bottom} {rod_top}"
+        );
+        // the quill's frustum radius, the sleeve 1.6 times as wide
+        assert!((rod_radius - 0.012).abs() < 1e-6, "{rod_radius}");
+        assert!(
+            (sleeve_radius - 1.6 * 0.012).abs() < 1e-6,
+            "{sleeve_radius}"
+        );
+
+        let outer = frames_of(&rec, &paths::link(case, "outer_arm"), 1);
+        let sleeve = frames_of(&rec, &paths::sleeve(case, "quill"), 1);
+        let quill = frames_of(&rec, &paths::link(case, "quill"), 1);
+        assert!(sleeve.len() > 2 && sleeve.len() == quill.len() && sleeve.len() == outer.len());
+        for ((o, s), q) in outer.iter().zip(&sleeve).zip(&quill) {
+            let d = [s[0] - o[0], s[1] - o[1], s[2] - o[2]];
+            assert!(
+                (d[0].hypot(d[1]) - 0.30).abs() < 1e-5 && d[2].abs() < 1e-6,
+                "{d:?}"
+            );
+            assert!(
+                (q[0] - s[0]).abs() < 1e-6 && (q[1] - s[1]).abs() < 1e-6,
+                "{q:?} {s:?}"
+            );
+            let down = s[2] - q[2];
+            assert!(
+                (-1e-6..=0.2 + 1e-6).contains(&down),
+                "quill out of its sleeve: {down}"
+            );
+        }
+        let q3_end = rec
+            .scalars(&paths::last_trial_signal(case, "q"), "time")
+            .last()
+            .unwrap()
+            .values[2];
+        let first = sleeve[0][2] - quill[0][2];
+        let last = sleeve.last().unwrap()[2] - quill.last().unwrap()[2];
+        assert!(first.abs() < 1e-6, "q3 = 0 at the start: {first}");
+        assert!(
+            (last - q3_end).abs() < 1e-5 && q3_end > 0.05,
+            "{last} vs q3 {q3_end}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
