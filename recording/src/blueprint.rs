@@ -129,17 +129,58 @@ fn with_legend(view: ContainerLike, legends: &LegendPaths) -> ContainerLike {
     view
 }
 
+/// Legend entries a time-series view of the layout shows in full (about a dozen lines
+/// at 1600 x 900; the metric row's views are the smallest): with more series, each case
+/// gets its own view.
+pub const LEGEND_ENTRIES: usize = 7;
+
+/// Whether each case gets its own time-series views: the cases' joints together would
+/// not fit one legend ([`LEGEND_ENTRIES`]).
+pub fn views_per_case(cases: &[CaseLayout]) -> bool {
+    cases.iter().map(|c| c.dof).sum::<usize>() > LEGEND_ENTRIES
+}
+
+/// Time-series views of `leaf`'s entities: one for all cases, or one per case
+/// (`<case>: title`) when [`views_per_case`].
+fn series_views(
+    title: &str,
+    cases: &[CaseLayout],
+    leaf: impl Fn(&CaseLayout) -> Vec<String>,
+    legends: &LegendPaths,
+) -> Vec<ContainerLike> {
+    let groups: Vec<(String, Vec<&CaseLayout>)> = if views_per_case(cases) {
+        cases
+            .iter()
+            .map(|c| (format!("{}: {title}", c.name), vec![c]))
+            .collect()
+    } else {
+        vec![(title.to_string(), cases.iter().collect())]
+    };
+    groups
+        .into_iter()
+        .map(|(title, group)| {
+            let contents: Vec<String> = group.into_iter().flat_map(&leaf).collect();
+            with_legend(
+                TimeSeriesView::new(title).with_contents(contents).into(),
+                legends,
+            )
+        })
+        .collect()
+}
+
+/// [`series_views`] as one container: the view, or the cases' views as tabs.
 fn series_view(
     title: &str,
     cases: &[CaseLayout],
-    leaf: impl Fn(&str) -> Vec<String>,
+    leaf: impl Fn(&CaseLayout) -> Vec<String>,
     legends: &LegendPaths,
 ) -> ContainerLike {
-    let contents: Vec<String> = cases.iter().flat_map(|c| leaf(&c.name)).collect();
-    with_legend(
-        TimeSeriesView::new(title).with_contents(contents).into(),
-        legends,
-    )
+    let mut views = series_views(title, cases, leaf, legends);
+    if views.len() == 1 {
+        views.remove(0)
+    } else {
+        Tabs::new(views).into()
+    }
 }
 
 /// The layout for the given cases; the convergence plot's vertical axis shows
@@ -194,23 +235,21 @@ pub fn layout(cases: &[CaseLayout], error_bound: f64, arm_eye: Option<ArmEye>) -
     }
     let left = Vertical::new(left).with_row_shares([0.55, 0.45]);
 
-    let mut convergence: Vec<String> = cases
-        .iter()
-        .flat_map(|c| {
-            [
+    // The convergence view: the cases side by side when each has its own.
+    let convergence = series_views(
+        "max |e_i| per trial (strong: first case, pale: second; red: bound; diamond: first converged trial)",
+        cases,
+        |c| {
+            vec![
                 paths::metric(&c.name, "max_abs_error"),
                 paths::metric(&c.name, "first_converged"),
+                paths::ERROR_BOUND.to_string(),
             ]
-        })
-        .collect();
-    convergence.push(paths::ERROR_BOUND.to_string());
-    let convergence: ContainerLike = TimeSeriesView::new(
-        "max |e_i| per trial (strong: first case, pale: second; red: bound; diamond: first converged trial)",
-    )
-    .with_contents(convergence)
-    .into();
-    if let Some(path) = view_path(&convergence) {
-        if error_bound.is_finite() && error_bound > 0.0 {
+        },
+        &legends,
+    );
+    if error_bound.is_finite() && error_bound > 0.0 {
+        for path in convergence.iter().filter_map(view_path) {
             properties.push((
                 format!("{path}/ScalarAxis"),
                 ScalarAxis::new()
@@ -218,39 +257,46 @@ pub fn layout(cases: &[CaseLayout], error_bound: f64, arm_eye: Option<ArmEye>) -
                     .as_serialized_batches(),
             ));
         }
-        legends.borrow_mut().push(path);
     }
+    let convergence: ContainerLike = if convergence.len() == 1 {
+        convergence
+            .into_iter()
+            .next()
+            .unwrap_or_else(|| unreachable!())
+    } else {
+        Horizontal::new(convergence).into()
+    };
 
     let metrics = Horizontal::new([
         series_view(
             "learning gains M_i",
             cases,
-            |c| vec![paths::metric(c, "gains")],
+            |c| vec![paths::metric(&c.name, "gains")],
             &legends,
         ),
         series_view(
             "log10 of the cost J",
             cases,
-            |c| vec![paths::metric(c, "log10_cost")],
+            |c| vec![paths::metric(&c.name, "log10_cost")],
             &legends,
         ),
         series_view(
             "RMS error per joint",
             cases,
-            |c| vec![paths::metric(c, "rms_error")],
+            |c| vec![paths::metric(&c.name, "rms_error")],
             &legends,
         ),
     ]);
 
     let default_legends = LegendPaths::default();
     let last = |title: &str, signals: &[&str]| {
-        series_view(
+        series_views(
             title,
             cases,
             |c| {
                 signals
                     .iter()
-                    .map(|s| paths::last_trial_signal(c, s))
+                    .map(|s| paths::last_trial_signal(&c.name, s))
                     .collect()
             },
             &default_legends,
@@ -266,37 +312,61 @@ pub fn layout(cases: &[CaseLayout], error_bound: f64, arm_eye: Option<ArmEye>) -
     .with_origin("/")
     .with_contents(chart_contents)
     .into();
-    let trial_views = Tabs::new([
-        error_chart,
-        last("position errors e, last trial (timeline time)", &["e"]),
-        {
-            // The desired motion is the same in every case: drawn once.
-            let mut contents: Vec<String> = cases
-                .iter()
-                .take(1)
-                .map(|c| paths::last_trial_signal(&c.name, "q_desired"))
-                .collect();
-            contents.extend(cases.iter().map(|c| paths::last_trial_signal(&c.name, "q")));
-            TimeSeriesView::new("joint positions desired vs actual, last trial (timeline time)")
-                .with_contents(contents)
-                .into()
+    let split = views_per_case(cases);
+    let mut trial_views = vec![error_chart];
+    trial_views.extend(last(
+        "position errors e, last trial (timeline time)",
+        &["e"],
+    ));
+    trial_views.extend(series_views(
+        "joint positions desired vs actual, last trial (timeline time)",
+        cases,
+        |c| {
+            // The desired motion is the same in every case: drawn once (with the
+            // first case) when the cases share a view.
+            let first = cases.first().map(|f| f.name == c.name).unwrap_or(false);
+            let mut contents = Vec::new();
+            if split || first {
+                contents.push(paths::last_trial_signal(&c.name, "q_desired"));
+            }
+            contents.push(paths::last_trial_signal(&c.name, "q"));
+            contents
         },
-        last("velocity errors ed, last trial (timeline time)", &["ed"]),
-        last(
-            "command u and learning feed-forward u_ff, last trial (timeline time)",
-            &["u", "u_ff"],
-        ),
-        last("joint torques, last trial (timeline time)", &["torque"]),
+        &default_legends,
+    ));
+    trial_views.extend(last(
+        "velocity errors ed, last trial (timeline time)",
+        &["ed"],
+    ));
+    trial_views.extend(last(
+        "command u and learning feed-forward u_ff, last trial (timeline time)",
+        &["u", "u_ff"],
+    ));
+    trial_views.extend(last(
+        "joint torques, last trial (timeline time)",
+        &["torque"],
+    ));
+    trial_views.push(
         TextDocumentView::new("experiment file")
             .with_origin(paths::EXPERIMENT)
             .into(),
+    );
+    trial_views.push(
         TextDocumentView::new("robot file")
             .with_origin(paths::ROBOTS)
             .into(),
-    ]);
+    );
+    let trial_views = Tabs::new(trial_views);
 
-    let right = Vertical::new([convergence, metrics.into(), trial_views.into()])
-        .with_row_shares([0.42, 0.24, 0.34]);
+    // With a view per case the metric row's views hold a case's joints each: a little
+    // more height for their legends.
+    let shares = if split {
+        [0.36, 0.28, 0.36]
+    } else {
+        [0.42, 0.24, 0.34]
+    };
+    let right =
+        Vertical::new([convergence, metrics.into(), trial_views.into()]).with_row_shares(shares);
 
     let blueprint =
         Blueprint::new(Horizontal::new([left.into(), right.into()]).with_column_shares([0.4, 0.6]))
@@ -319,5 +389,43 @@ pub fn layout(cases: &[CaseLayout], error_bound: f64, arm_eye: Option<ArmEye>) -
     Layout {
         blueprint,
         properties,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cases(dof: usize) -> Vec<CaseLayout> {
+        ["pso", "constant"]
+            .map(|name| CaseLayout {
+                name: name.into(),
+                has_swarm: name == "pso",
+                dof,
+            })
+            .to_vec()
+    }
+
+    fn count(layout: &Layout, suffix: &str) -> usize {
+        layout
+            .properties
+            .iter()
+            .filter(|(path, _)| path.ends_with(suffix))
+            .count()
+    }
+
+    /// Two three-joint cases share each view (6 legend entries fit); two six-joint cases
+    /// (12) get a view each: two convergence views with the axis range, and twice the
+    /// top-right legends (convergence, gains, log10 J, RMS).
+    #[test]
+    fn cases_whose_legends_do_not_fit_one_view_get_a_view_each() {
+        assert!(!views_per_case(&cases(3)));
+        assert!(views_per_case(&cases(6)));
+        let shared = layout(&cases(3), 0.008, None);
+        assert_eq!(count(&shared, "/ScalarAxis"), 1);
+        assert_eq!(count(&shared, "/PlotLegend"), 4);
+        let split = layout(&cases(6), 0.008, None);
+        assert_eq!(count(&split, "/ScalarAxis"), 2);
+        assert_eq!(count(&split, "/PlotLegend"), 8);
     }
 }
