@@ -7,7 +7,9 @@ use std::marker::PhantomData;
 
 /// Forward kinematics and shapes of a robot, on `f64` slices of length `dof`.
 pub trait ArmKinematics: Send {
+    /// Number of joints (and links).
     fn dof(&self) -> usize;
+    /// Names of the links (the entity names of their meshes), base to tip.
     fn link_names(&self) -> Vec<String>;
     /// Shape of every link, in its frame at the reference configuration.
     fn shapes(&self) -> Vec<LinkShape>;
@@ -31,6 +33,7 @@ pub struct RobotDrawing {
     pub source: String,
     /// Text of the robot file.
     pub yaml: String,
+    /// The robot's forward kinematics and shapes.
     pub kinematics: Box<dyn ArmKinematics>,
 }
 
@@ -305,8 +308,11 @@ fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
 /// A triangle mesh with per-vertex normals.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct TriangleMesh {
+    /// Vertex positions.
     pub positions: Vec<[f32; 3]>,
+    /// Unit normal of each vertex.
     pub normals: Vec<[f32; 3]>,
+    /// Vertex indices of each triangle.
     pub triangles: Vec<[u32; 3]>,
 }
 

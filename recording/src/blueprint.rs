@@ -28,6 +28,7 @@ use rerun::{AsComponents, RecordingStream, RecordingStreamBuilder, TimePoint, Ti
 
 /// A blueprint with view properties the Rust API cannot set.
 pub struct Layout {
+    /// The containers and views.
     pub blueprint: Blueprint,
     /// Blueprint entity path and the property archetype's components.
     pub properties: Vec<(String, Vec<rerun::SerializedComponentBatch>)>,
@@ -88,7 +89,9 @@ pub fn send(rec: &RecordingStream, layout: Layout) -> Result<(), super::Recordin
 /// Where the 3D arm view's camera starts.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ArmEye {
+    /// The camera's position (m, world frame).
     pub position: [f32; 3],
+    /// The point the camera looks at.
     pub look_target: [f32; 3],
 }
 
@@ -112,7 +115,9 @@ pub fn arm_eye(cases: usize, spacing: f64, reach: f64) -> ArmEye {
 /// One case as the layout needs it.
 #[derive(Clone, Debug)]
 pub struct CaseLayout {
+    /// The case's name (the first segment of its entity paths).
     pub name: String,
+    /// Whether the case's gains are PSO-tuned (it has swarm views).
     pub has_swarm: bool,
     /// Joints (and gain dimensions): the swarm is shown three dimensions per view.
     pub dof: usize,

@@ -26,6 +26,8 @@
 //! Reading a recording back (the `readback` module) is for tests only: it is built with the
 //! `readback` feature, which only dev-dependencies enable.
 
+#![warn(missing_docs)]
+
 pub mod arm;
 pub mod blueprint;
 mod layout;
@@ -81,23 +83,33 @@ pub const TRIAL_SIGNALS: [(&str, &str); 7] = [
 
 /// Entity paths of the recording (see the module docs).
 pub mod paths {
+    /// The error bound's series.
     pub const ERROR_BOUND: &str = "/error_bound";
+    /// The experiment file's document.
     pub const EXPERIMENT: &str = "/experiment";
+    /// The robot files' documents (one per robot under it).
     pub const ROBOTS: &str = "/robots";
+    /// Divergence, convergence and interruption messages.
     pub const EVENTS: &str = "/events";
 
+    /// Per-trial metric `name` of `case` (`max_abs_error`, `rms_error`, `gains`, `cost`,
+    /// `log10_cost`, `first_converged`).
     pub fn metric(case: &str, name: &str) -> String {
         format!("/{case}/metrics/{name}")
     }
+    /// Signal `signal` of trial `trial` of `case` (decimated).
     pub fn trial_signal(case: &str, trial: usize, signal: &str) -> String {
         format!("/{case}/trials/{trial:03}/{signal}")
     }
+    /// Signal `signal` of `case`'s last trial, every sample.
     pub fn last_trial_signal(case: &str, signal: &str) -> String {
         format!("/{case}/last_trial/{signal}")
     }
+    /// The arm of `case` (its base transform; the links under it).
     pub fn arm(case: &str) -> String {
         format!("/{case}/arm")
     }
+    /// Link `link` of `case`'s arm (its mesh or box, its pose per frame).
     pub fn link(case: &str, link: &str) -> String {
         format!("/{case}/arm/{link}")
     }
@@ -106,6 +118,7 @@ pub mod paths {
     pub fn sleeve(case: &str, link: &str) -> String {
         format!("/{case}/arm/{link}_sleeve")
     }
+    /// `case`'s PSO swarm in gain dimensions `M1 ..= M3`.
     pub fn swarm(case: &str) -> String {
         format!("/{case}/swarm")
     }
@@ -122,12 +135,15 @@ pub mod paths {
     pub fn swarm_groups(dims: usize) -> usize {
         dims.div_ceil(3).max(1)
     }
+    /// The robot file of robot `name`.
     pub fn robot(name: &str) -> String {
         format!("/robots/{name}")
     }
+    /// `case`'s 2D chart of the position errors of the trial at the cursor.
     pub fn error_chart(case: &str) -> String {
         format!("/{case}/error_plot")
     }
+    /// `case`'s settings and outcome.
     pub fn summary(case: &str) -> String {
         format!("/{case}/summary")
     }

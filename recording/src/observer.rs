@@ -41,7 +41,9 @@ pub struct RecordingConfig {
 }
 
 impl RecordingConfig {
+    /// Samples kept of each trial's signals by default (but the last trial's).
     pub const MAX_SERIES_POINTS: usize = 500;
+    /// Frames of the arm's animation per trial by default.
     pub const ARM_FRAMES: usize = 250;
 
     /// A configuration writing only the file `rrd`.
@@ -68,42 +70,77 @@ pub struct ExperimentDocument {
     pub overrides: Vec<String>,
 }
 
+/// Why a recording could not be made or completed.
 #[derive(Debug, thiserror::Error)]
 pub enum RecordingError {
+    /// The recording file could not be created.
     #[error("cannot create the recording file {}: {}", path.display(), io_reason(io))]
-    File { path: PathBuf, io: std::io::Error },
+    File {
+        /// The recording file.
+        path: PathBuf,
+        /// The file system's error.
+        io: std::io::Error,
+    },
     /// The recording could not be written completely (a full disk, an I/O error):
     /// the partial file is removed.
     #[error("cannot write the recording {}: {}", path.display(), io_reason(io))]
-    Write { path: PathBuf, io: std::io::Error },
+    Write {
+        /// The recording file.
+        path: PathBuf,
+        /// The file system's error.
+        io: std::io::Error,
+    },
+    /// `--spawn` without a `rerun` binary on `PATH`.
     #[error(
         "the rerun viewer (`rerun`) was not found on PATH; install it with \
          `pip install rerun-sdk==0.36.3` or `cargo install rerun-cli --version 0.36.3 --locked`, \
          or drop --spawn and open the recording file later with `rerun FILE`"
     )]
     ViewerNotFound,
+    /// The viewer binary was found but could not be started (the reason).
     #[error("cannot start the rerun viewer: {0}")]
     Spawn(String),
+    /// A `--connect` URL Rerun cannot parse.
     #[error("--connect expects a viewer url like {example}, got {url:?}: {reason}")]
     BadUrl {
+        /// The URL given.
         url: String,
+        /// A URL of the expected form.
         example: &'static str,
+        /// Rerun's parse error.
         reason: String,
     },
+    /// The completed file could not be renamed from its temporary name into place.
     #[error("cannot put the finished recording in place at {}: {}", path.display(), io_reason(io))]
-    Finish { path: PathBuf, io: std::io::Error },
+    Finish {
+        /// The recording file.
+        path: PathBuf,
+        /// The file system's error.
+        io: std::io::Error,
+    },
+    /// No file, `--spawn` nor `--connect`.
     #[error("nothing to record to: give an .rrd file, --spawn or --connect")]
     NoDestination,
+    /// Rerun's recording stream failed.
     #[error("rerun: {0}")]
     Rerun(#[from] rerun::RecordingStreamError),
+    /// A chunk could not be built.
     #[error("rerun: {0}")]
     Chunk(#[from] rerun::log::ChunkError),
+    /// Data could not be serialised to Arrow.
     #[error("rerun: {0}")]
     Serialization(#[from] rerun::SerializationError),
+    /// Flushing the stream failed (the reason).
     #[error("rerun: flushing the recording failed: {0}")]
     Flush(String),
+    /// Logging steps failed during the run (each was skipped, the run went on).
     #[error("{count} recording step(s) failed, the first: {first}")]
-    Logging { count: usize, first: String },
+    Logging {
+        /// How many failed.
+        count: usize,
+        /// The first failure's message.
+        first: String,
+    },
 }
 
 impl RecordingError {
@@ -120,6 +157,7 @@ impl RecordingError {
 /// What was recorded.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RecordingSummary {
+    /// The recording file written, if any.
     pub rrd: Option<PathBuf>,
     /// Per case (in start order): name and number of trials recorded.
     pub trials: Vec<(String, usize)>,

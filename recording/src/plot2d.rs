@@ -4,8 +4,9 @@
 //! this chart follows the `trial` cursor — scrubbing it shows the errors shrink
 //! trial by trial — while the time-series plots need the `time` timeline.
 
-/// Width and half-height of a chart in view units.
+/// Width of a chart in view units.
 pub const WIDTH: f32 = 2.6;
+/// Half-height of a chart in view units.
 pub const HALF_HEIGHT: f32 = 0.5;
 /// Horizontal gap between the cases' charts.
 pub const GAP: f32 = 0.6;
@@ -17,7 +18,9 @@ pub struct ErrorChart {
     pub x0: f32,
     /// Half-range of the vertical axis (rad, or m for prismatic joints).
     pub y_max: f64,
+    /// The chart's frame, a closed strip.
     pub frame: Vec<[f32; 2]>,
+    /// The line at zero error.
     pub zero_line: Vec<[f32; 2]>,
     /// One strip per joint.
     pub curves: Vec<Vec<[f32; 2]>>,

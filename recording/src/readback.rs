@@ -8,16 +8,26 @@ use std::collections::BTreeSet;
 use std::io::BufReader;
 use std::path::Path;
 
+/// Why a recording could not be read back.
 #[derive(Debug, thiserror::Error)]
 pub enum ReadbackError {
+    /// The file could not be opened.
     #[error("cannot open {path}: {source}")]
     Open {
+        /// The file.
         path: String,
+        /// The file system's error.
         #[source]
         source: std::io::Error,
     },
+    /// The file is not an `.rrd` recording Rerun's decoder reads.
     #[error("{path} is not a readable rerun recording: {reason}")]
-    Decode { path: String, reason: String },
+    Decode {
+        /// The file.
+        path: String,
+        /// The decoder's error.
+        reason: String,
+    },
 }
 
 /// One row of a component: the time on the requested timeline and the values.
@@ -26,16 +36,21 @@ pub struct Row<T> {
     /// Time on the timeline (sequence number, or nanoseconds for durations);
     /// `None` for static data.
     pub time: Option<i64>,
+    /// The row's values.
     pub values: Vec<T>,
 }
 
 /// The decoded recording: the data store's chunks, and whether a blueprint came with it.
 pub struct Recording {
+    /// The recording's application id (`rodilc`), from its store info.
     pub application_id: Option<String>,
+    /// The recording's name, from its properties.
     pub recording_name: Option<String>,
+    /// The chunks of the recording store.
     pub chunks: Vec<Chunk>,
     /// The chunks of the blueprint store(s) sent with the recording.
     pub blueprint: Vec<Chunk>,
+    /// How many blueprint activation commands came with it.
     pub blueprint_activations: usize,
 }
 

@@ -10,11 +10,12 @@ use rerun::RecordingStreamBuilder;
 use runtime::study::results::{quartiles, summarise, summary_table, Collected, Outcome};
 use std::path::Path;
 
-/// The entity of the runs of `case` along `axis` for `seed`, and of their median.
+/// The entity of the runs of `case` along `axis` for `seed`.
 pub fn seed_entity(case: &str, axis: &str, seed: &str) -> String {
     format!("study/{case}/{axis}/seed_{seed}")
 }
 
+/// The entity of the median over the seeds of the runs of `case` along `axis`.
 pub fn median_entity(case: &str, axis: &str) -> String {
     format!("study/{case}/{axis}/median")
 }
