@@ -242,7 +242,7 @@ pub fn layout(cases: &[CaseLayout], error_bound: f64, arm_eye: Option<ArmEye>) -
 
     // The convergence view: the cases side by side when each has its own.
     let convergence = series_views(
-        "max |e_i| per trial (strong: first case, pale: second; red: bound; diamond: first converged trial)",
+        "max |e_i| per trial (red: bound; diamond: first converged trial; pale: second case)",
         cases,
         |c| {
             vec![
@@ -363,12 +363,12 @@ pub fn layout(cases: &[CaseLayout], error_bound: f64, arm_eye: Option<ArmEye>) -
     );
     let trial_views = Tabs::new(trial_views);
 
-    // With a view per case the metric row's views hold a case's joints each: a little
-    // more height for their legends.
+    // The metric row's views are the smallest: height for six legend lines (two cases of
+    // three joints, or one case of six when each has its own views).
     let shares = if split {
-        [0.36, 0.28, 0.36]
+        [0.33, 0.31, 0.36]
     } else {
-        [0.42, 0.24, 0.34]
+        [0.38, 0.30, 0.32]
     };
     let right =
         Vertical::new([convergence, metrics.into(), trial_views.into()]).with_row_shares(shares);

@@ -210,7 +210,17 @@ pub(crate) fn log_error_bound(
     rec.log_static(
         paths::ERROR_BOUND,
         &rerun::SeriesLines::new()
-            .with_names([format!("bound {} rad", case.error_bound)])
+            .with_names([format!("bound {} {}", case.error_bound, {
+                // the joints' common unit, or both
+                let units = super::observer::joint_units(&case.robot, case.dof);
+                if units.iter().all(|u| *u == "rad") {
+                    "rad"
+                } else if units.iter().all(|u| *u == "m") {
+                    "m"
+                } else {
+                    "rad | m"
+                }
+            })])
             .with_colors([color(style::BOUND_COLOR)])
             .with_widths([1.5f32]),
     )?;

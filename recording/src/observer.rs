@@ -181,7 +181,7 @@ struct SwarmBuffer {
 
 /// Units of each joint's position (`rad`, or `m` for a prismatic joint) of the generated
 /// robot `robot` (`rad` for a robot this build does not know).
-fn joint_units(robot: &str, dof: usize) -> Vec<&'static str> {
+pub(crate) fn joint_units(robot: &str, dof: usize) -> Vec<&'static str> {
     let known = generated::ROBOTS.iter().find(|r| r.name == robot);
     (0..dof)
         .map(|i| match known.and_then(|r| r.joints.get(i)) {

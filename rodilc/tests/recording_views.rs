@@ -118,9 +118,16 @@ fn links_without_a_shape_are_drawn_as_their_inertia_box() {
         );
         assert!(labels.iter().any(|l| l.ends_with(" rad | m")), "{labels:?}");
         let quill = paths::link(case, "quill");
+        // the rod under the quill's path is a mesh of its own: the quill's is one row
         assert_eq!(rec.row_count(&quill, "Mesh3D:vertex_positions"), 1);
         assert_eq!(rec.row_count(&quill, "Boxes3D:half_sizes"), 0);
     }
+    // the bound line names both units of the joints it bounds
+    let bound = rec.strings(paths::ERROR_BOUND, "SeriesLines:names", "trial");
+    assert!(
+        !bound.is_empty() && bound.iter().all(|b| b == "bound 0.008 rad | m"),
+        "{bound:?}"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
