@@ -55,7 +55,27 @@ pub(crate) fn log_arm(
     let inertials = kinematics.inertials();
     let mut reference = Vec::new();
     kinematics.link_poses(&vec![0.0; kinematics.dof()], &mut reference);
-    let reach = arm::reach(&reference, &shapes).max(0.2);
+    // The farthest point of any link's frustum or inertia box (its centre plus its
+    // half-diagonal), so that the cases' arms do not overlap.
+    let box_reach = reference
+        .iter()
+        .zip(&inertials)
+        .filter_map(|(pose, link)| {
+            let body = arm::equivalent_inertia_box(link)?;
+            let c = body.center;
+            let centre: Vec<f64> = (0..3)
+                .map(|r| {
+                    pose.translation[r] + (0..3).map(|k| pose.rotation[r][k] * c[k]).sum::<f64>()
+                })
+                .collect();
+            let h = body.half_sizes;
+            Some(
+                centre.iter().map(|v| v * v).sum::<f64>().sqrt()
+                    + (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt(),
+            )
+        })
+        .fold(0.0f64, f64::max);
+    let reach = arm::reach(&reference, &shapes).max(box_reach).max(0.2);
     let base = [1.6 * reach * index as f64, 0.0, 0.0];
     let arm_path = paths::arm(&case.name);
     rec.log_static(
