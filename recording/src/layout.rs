@@ -19,6 +19,8 @@ pub(crate) struct Arm {
     pub kinematics: Box<dyn ArmKinematics>,
     pub shapes: Vec<LinkShape>,
     pub link_names: Vec<String>,
+    /// The prismatic joints' sleeves.
+    pub sleeves: Vec<arm::PrismaticSleeve>,
 }
 
 /// The robot file, as a text document (once per robot).
@@ -53,7 +55,27 @@ pub(crate) fn log_arm(
     let inertials = kinematics.inertials();
     let mut reference = Vec::new();
     kinematics.link_poses(&vec![0.0; kinematics.dof()], &mut reference);
-    let reach = arm::reach(&reference, &shapes).max(0.2);
+    // The farthest point of any link's frustum or inertia box (its centre plus its
+    // half-diagonal), so that the cases' arms do not overlap.
+    let box_reach = reference
+        .iter()
+        .zip(&inertials)
+        .filter_map(|(pose, link)| {
+            let body = arm::equivalent_inertia_box(link)?;
+            let c = body.center;
+            let centre: Vec<f64> = (0..3)
+                .map(|r| {
+                    pose.translation[r] + (0..3).map(|k| pose.rotation[r][k] * c[k]).sum::<f64>()
+                })
+                .collect();
+            let h = body.half_sizes;
+            Some(
+                centre.iter().map(|v| v * v).sum::<f64>().sqrt()
+                    + (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt(),
+            )
+        })
+        .fold(0.0f64, f64::max);
+    let reach = arm::reach(&reference, &shapes).max(box_reach).max(0.2);
     let base = [1.6 * reach * index as f64, 0.0, 0.0];
     let arm_path = paths::arm(&case.name);
     rec.log_static(
@@ -108,7 +130,29 @@ pub(crate) fn log_arm(
             )?;
         }
     }
+    let sleeves = arm::prismatic_sleeves(kinematics.as_ref(), &shapes, reach);
+    for sleeve in &sleeves {
+        let name = &link_names[sleeve.link];
+        let c = style::LINK_COLORS[sleeve.link % style::LINK_COLORS.len()];
+        for (path, mesh, shade) in [
+            (paths::sleeve(&case.name, name), sleeve.sleeve_mesh(24), 0.6),
+            (
+                format!("{}/rod", paths::link(&case.name, name)),
+                sleeve.rod_mesh(24),
+                1.0,
+            ),
+        ] {
+            rec.log_static(
+                path,
+                &rerun::Mesh3D::new(mesh.positions)
+                    .with_vertex_normals(mesh.normals)
+                    .with_triangle_indices(mesh.triangles)
+                    .with_albedo_factor(c.map(|v| (f64::from(v) * shade) as u8)),
+            )?;
+        }
+    }
     Ok(Arm {
+        sleeves,
         spacing: 1.6 * reach,
         reach,
         kinematics,
@@ -117,35 +161,63 @@ pub(crate) fn log_arm(
     })
 }
 
-/// Series styles of the case's metrics (static: they hold on every timeline).
+/// Series styles of the case's metrics (static: they hold on every timeline). The
+/// names are short (`pso |e1|`, `pso M1`, `pso log10 J`) so that the legends fit.
 pub(crate) fn log_case_series_styles(
     rec: &RecordingStream,
     case: &CaseInfo,
     index: usize,
 ) -> Result<(), RecordingError> {
-    // Series styles (static: they hold on every timeline).
     let dof = case.dof;
     let joint_series = |prefix: &str, suffix: &str| -> rerun::SeriesLines {
         rerun::SeriesLines::new()
-            .with_names((0..dof).map(|i| format!("{}: {prefix}{}{suffix}", case.name, i + 1)))
+            .with_names((0..dof).map(|i| format!("{} {prefix}{}{suffix}", case.name, i + 1)))
             .with_colors((0..dof).map(|i| color(style::joint_color(index, i))))
             .with_widths([2.0f32])
     };
     rec.log_static(
         paths::metric(&case.name, "max_abs_error"),
-        &joint_series("max |e", "|"),
+        &joint_series("|e", "|"),
     )?;
     rec.log_static(
         paths::metric(&case.name, "rms_error"),
-        &joint_series("rms e", ""),
+        &joint_series("e", ""),
     )?;
     rec.log_static(paths::metric(&case.name, "gains"), &joint_series("M", ""))?;
+    for (name, label) in [("cost", "J"), ("log10_cost", "log10 J")] {
+        rec.log_static(
+            paths::metric(&case.name, name),
+            &rerun::SeriesLines::new()
+                .with_names([format!("{} {label}", case.name)])
+                .with_colors([color(style::joint_color(index, 0))])
+                .with_widths([2.0f32]),
+        )?;
+    }
+    Ok(())
+}
+
+/// The first trial from which every joint stays below the error bound, `trial`, as a
+/// marker in the convergence view at that trial's largest `max |e_i|`, `peak`.
+pub(crate) fn log_first_converged(
+    rec: &RecordingStream,
+    case: &CaseInfo,
+    index: usize,
+    trial: usize,
+    peak: f64,
+) -> Result<(), RecordingError> {
+    let path = paths::metric(&case.name, "first_converged");
     rec.log_static(
-        paths::metric(&case.name, "cost"),
-        &rerun::SeriesLines::new()
-            .with_names([format!("{}: J", case.name)])
-            .with_colors([color(style::joint_color(index, 0))])
-            .with_widths([2.0f32]),
+        path.as_str(),
+        &rerun::SeriesPoints::new()
+            .with_names([format!("{} converged: trial {trial}", case.name)])
+            .with_colors([color(style::converged_color(index))])
+            .with_markers([rerun::components::MarkerShape::Diamond])
+            .with_marker_sizes([6.0f32]),
+    )?;
+    rec.send_columns(
+        path.as_str(),
+        [TimeColumn::new_sequence(TRIAL_TIMELINE, [trial as i64])],
+        rerun::Scalars::new([peak]).columns_of_unit_batches()?,
     )?;
     Ok(())
 }
@@ -158,7 +230,17 @@ pub(crate) fn log_error_bound(
     rec.log_static(
         paths::ERROR_BOUND,
         &rerun::SeriesLines::new()
-            .with_names(["error bound"])
+            .with_names([format!("bound {} {}", case.error_bound, {
+                // the joints' common unit, or both
+                let units = super::observer::joint_units(&case.robot, case.dof);
+                if units.iter().all(|u| *u == "rad") {
+                    "rad"
+                } else if units.iter().all(|u| *u == "m") {
+                    "m"
+                } else {
+                    "rad | m"
+                }
+            })])
             .with_colors([color(style::BOUND_COLOR)])
             .with_widths([1.5f32]),
     )?;

@@ -9,11 +9,13 @@
 //!
 //! | path | content | timelines |
 //! | --- | --- | --- |
-//! | `/C/metrics/{max_abs_error,rms_error,gains,cost}` | per-trial metrics (one series per joint) | `trial` |
+//! | `/C/metrics/{max_abs_error,rms_error,gains,cost,log10_cost}` | per-trial metrics (one series per joint; `log10_cost` is `log10 J`) | `trial` |
+//! | `/C/metrics/first_converged` | a marker at the first trial from which every joint stays below the bound, at that trial's largest `max \|e_i\|` | `trial` |
 //! | `/error_bound` | the error bound, drawn over the trial range | `trial` |
 //! | `/C/trials/kkk/{q,q_desired,e,ed,u,u_ff,torque}` | trial `k`'s signals, every `stride`-th sample | `time` |
 //! | `/C/last_trial/…` | the same and `qd`, `qd_desired`, of the case's last trial, every sample | `time` |
 //! | `/C/arm/<link>` | frustum mesh (static) and pose per frame | `trial`, `time` |
+//! | `/C/arm/<link>_sleeve`, `/C/arm/<link>/rod` | a prismatic link's sleeve (on the parent side) and rod (static meshes; the sleeve's pose per frame) | `trial`, `time` |
 //! | `/C/arm/desired_path`, `/C/arm/actual_path` | end-effector paths | static / `trial` |
 //! | `/C/swarm/{particles,global_best_path,global_best}` | every particle of every PSO iteration of trial `k`, coloured by cost | `trial` |
 //! | `/experiment`, `/robots/<name>` | the experiment and robot files | static |
@@ -23,6 +25,8 @@
 //!
 //! Reading a recording back (the `readback` module) is for tests only: it is built with the
 //! `readback` feature, which only dev-dependencies enable.
+
+#![warn(missing_docs)]
 
 pub mod arm;
 pub mod blueprint;
@@ -79,26 +83,42 @@ pub const TRIAL_SIGNALS: [(&str, &str); 7] = [
 
 /// Entity paths of the recording (see the module docs).
 pub mod paths {
+    /// The error bound's series.
     pub const ERROR_BOUND: &str = "/error_bound";
+    /// The experiment file's document.
     pub const EXPERIMENT: &str = "/experiment";
+    /// The robot files' documents (one per robot under it).
     pub const ROBOTS: &str = "/robots";
+    /// Divergence, convergence and interruption messages.
     pub const EVENTS: &str = "/events";
 
+    /// Per-trial metric `name` of `case` (`max_abs_error`, `rms_error`, `gains`, `cost`,
+    /// `log10_cost`, `first_converged`).
     pub fn metric(case: &str, name: &str) -> String {
         format!("/{case}/metrics/{name}")
     }
+    /// Signal `signal` of trial `trial` of `case` (decimated).
     pub fn trial_signal(case: &str, trial: usize, signal: &str) -> String {
         format!("/{case}/trials/{trial:03}/{signal}")
     }
+    /// Signal `signal` of `case`'s last trial, every sample.
     pub fn last_trial_signal(case: &str, signal: &str) -> String {
         format!("/{case}/last_trial/{signal}")
     }
+    /// The arm of `case` (its base transform; the links under it).
     pub fn arm(case: &str) -> String {
         format!("/{case}/arm")
     }
+    /// Link `link` of `case`'s arm (its mesh or box, its pose per frame).
     pub fn link(case: &str, link: &str) -> String {
         format!("/{case}/arm/{link}")
     }
+    /// The sleeve of prismatic link `link`, fixed to its parent; the link's sliding rod is
+    /// `<link>/rod`, under the link's own path.
+    pub fn sleeve(case: &str, link: &str) -> String {
+        format!("/{case}/arm/{link}_sleeve")
+    }
+    /// `case`'s PSO swarm in gain dimensions `M1 ..= M3`.
     pub fn swarm(case: &str) -> String {
         format!("/{case}/swarm")
     }
@@ -115,12 +135,15 @@ pub mod paths {
     pub fn swarm_groups(dims: usize) -> usize {
         dims.div_ceil(3).max(1)
     }
+    /// The robot file of robot `name`.
     pub fn robot(name: &str) -> String {
         format!("/robots/{name}")
     }
+    /// `case`'s 2D chart of the position errors of the trial at the cursor.
     pub fn error_chart(case: &str) -> String {
         format!("/{case}/error_plot")
     }
+    /// `case`'s settings and outcome.
     pub fn summary(case: &str) -> String {
         format!("/{case}/summary")
     }

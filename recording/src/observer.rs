@@ -41,7 +41,9 @@ pub struct RecordingConfig {
 }
 
 impl RecordingConfig {
+    /// Samples kept of each trial's signals by default (but the last trial's).
     pub const MAX_SERIES_POINTS: usize = 500;
+    /// Frames of the arm's animation per trial by default.
     pub const ARM_FRAMES: usize = 250;
 
     /// A configuration writing only the file `rrd`.
@@ -68,42 +70,77 @@ pub struct ExperimentDocument {
     pub overrides: Vec<String>,
 }
 
+/// Why a recording could not be made or completed.
 #[derive(Debug, thiserror::Error)]
 pub enum RecordingError {
+    /// The recording file could not be created.
     #[error("cannot create the recording file {}: {}", path.display(), io_reason(io))]
-    File { path: PathBuf, io: std::io::Error },
+    File {
+        /// The recording file.
+        path: PathBuf,
+        /// The file system's error.
+        io: std::io::Error,
+    },
     /// The recording could not be written completely (a full disk, an I/O error):
     /// the partial file is removed.
     #[error("cannot write the recording {}: {}", path.display(), io_reason(io))]
-    Write { path: PathBuf, io: std::io::Error },
+    Write {
+        /// The recording file.
+        path: PathBuf,
+        /// The file system's error.
+        io: std::io::Error,
+    },
+    /// `--spawn` without a `rerun` binary on `PATH`.
     #[error(
         "the rerun viewer (`rerun`) was not found on PATH; install it with \
          `pip install rerun-sdk==0.36.3` or `cargo install rerun-cli --version 0.36.3 --locked`, \
          or drop --spawn and open the recording file later with `rerun FILE`"
     )]
     ViewerNotFound,
+    /// The viewer binary was found but could not be started (the reason).
     #[error("cannot start the rerun viewer: {0}")]
     Spawn(String),
+    /// A `--connect` URL Rerun cannot parse.
     #[error("--connect expects a viewer url like {example}, got {url:?}: {reason}")]
     BadUrl {
+        /// The URL given.
         url: String,
+        /// A URL of the expected form.
         example: &'static str,
+        /// Rerun's parse error.
         reason: String,
     },
+    /// The completed file could not be renamed from its temporary name into place.
     #[error("cannot put the finished recording in place at {}: {}", path.display(), io_reason(io))]
-    Finish { path: PathBuf, io: std::io::Error },
+    Finish {
+        /// The recording file.
+        path: PathBuf,
+        /// The file system's error.
+        io: std::io::Error,
+    },
+    /// No file, `--spawn` nor `--connect`.
     #[error("nothing to record to: give an .rrd file, --spawn or --connect")]
     NoDestination,
+    /// Rerun's recording stream failed.
     #[error("rerun: {0}")]
     Rerun(#[from] rerun::RecordingStreamError),
+    /// A chunk could not be built.
     #[error("rerun: {0}")]
     Chunk(#[from] rerun::log::ChunkError),
+    /// Data could not be serialised to Arrow.
     #[error("rerun: {0}")]
     Serialization(#[from] rerun::SerializationError),
+    /// Flushing the stream failed (the reason).
     #[error("rerun: flushing the recording failed: {0}")]
     Flush(String),
+    /// Logging steps failed during the run (each was skipped, the run went on).
     #[error("{count} recording step(s) failed, the first: {first}")]
-    Logging { count: usize, first: String },
+    Logging {
+        /// How many failed.
+        count: usize,
+        /// The first failure's message.
+        first: String,
+    },
 }
 
 impl RecordingError {
@@ -120,6 +157,7 @@ impl RecordingError {
 /// What was recorded.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RecordingSummary {
+    /// The recording file written, if any.
     pub rrd: Option<PathBuf>,
     /// Per case (in start order): name and number of trials recorded.
     pub trials: Vec<(String, usize)>,
@@ -143,7 +181,7 @@ struct SwarmBuffer {
 
 /// Units of each joint's position (`rad`, or `m` for a prismatic joint) of the generated
 /// robot `robot` (`rad` for a robot this build does not know).
-fn joint_units(robot: &str, dof: usize) -> Vec<&'static str> {
+pub(crate) fn joint_units(robot: &str, dof: usize) -> Vec<&'static str> {
     let known = generated::ROBOTS.iter().find(|r| r.name == robot);
     (0..dof)
         .map(|i| match known.and_then(|r| r.joints.get(i)) {
@@ -172,6 +210,8 @@ struct CaseState {
     last: Option<(TrialRecord, TrialSeries)>,
     finished: bool,
     first_converged: Option<usize>,
+    /// Per trial logged: its number and its largest `max |e_i|` over the joints.
+    peaks: Vec<(usize, f64)>,
 }
 
 /// Records an experiment run to Rerun; see the module docs for the layout.
@@ -377,6 +417,7 @@ impl RerunObserver {
             last: None,
             finished: false,
             first_converged: None,
+            peaks: Vec::new(),
         });
         self.send_blueprint()
     }
@@ -447,6 +488,15 @@ impl RerunObserver {
             point.clone(),
             &rerun::Scalars::new([record.cost]),
         )?;
+        // `J` spans decades over the trials: its log10 too, as its own series (Rerun
+        // 0.36 has no logarithmic axis); not for a cost that is zero or not finite.
+        if record.cost.is_finite() && record.cost > 0.0 {
+            self.send_row(
+                &paths::metric(&case.name, "log10_cost"),
+                point.clone(),
+                &rerun::Scalars::new([record.cost.log10()]),
+            )?;
+        }
         if record.diverged {
             self.send_row(
                 paths::EVENTS,
@@ -603,13 +653,41 @@ impl RerunObserver {
                 rotations[l].push(rotation_columns(&pose.rotation));
             }
         }
-        for (l, name) in arm.link_names.iter().enumerate() {
+        // The sleeves ride on the parent side: the link's pose with its joint at 0.
+        let mut sleeve_translations = vec![Vec::with_capacity(frames.len()); arm.sleeves.len()];
+        let mut sleeve_rotations = vec![Vec::with_capacity(frames.len()); arm.sleeves.len()];
+        for &j in &frames {
+            for (s, sleeve) in arm.sleeves.iter().enumerate() {
+                poses.clear();
+                arm.kinematics.link_poses(
+                    &sleeve.parent_side(&series.q[j * dof..(j + 1) * dof]),
+                    &mut poses,
+                );
+                if let Some(pose) = poses.get(sleeve.link) {
+                    sleeve_translations[s].push(to_f32(pose.translation));
+                    sleeve_rotations[s].push(rotation_columns(&pose.rotation));
+                }
+            }
+        }
+        let sleeve_paths: Vec<String> = arm
+            .sleeves
+            .iter()
+            .map(|s| paths::sleeve(&case.name, &arm.link_names[s.link]))
+            .collect();
+        let link_paths: Vec<String> = arm
+            .link_names
+            .iter()
+            .map(|name| paths::link(&case.name, name))
+            .collect();
+        translations.append(&mut sleeve_translations);
+        rotations.append(&mut sleeve_rotations);
+        for (l, path) in link_paths.iter().chain(&sleeve_paths).enumerate() {
             let transforms = rerun::Transform3D::update_fields()
                 .with_many_translation(std::mem::take(&mut translations[l]))
                 .with_many_mat3x3(std::mem::take(&mut rotations[l]))
                 .columns_of_unit_batches()?;
             self.rec.send_columns(
-                paths::link(&case.name, name),
+                path.as_str(),
                 [
                     TimeColumn::new_sequence(
                         TRIAL_TIMELINE,
@@ -763,6 +841,12 @@ impl RerunObserver {
             self.log_swarm(case, swarm, record)?;
         }
         let state = &mut self.cases[ci];
+        let peak = record
+            .max_abs_error
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max);
+        state.peaks.push((record.trial, peak));
         state.desired_path_logged = true;
         state.swarm = None;
         state.trials_logged += 1;
@@ -970,6 +1054,18 @@ impl Observer for RerunObserver {
             .unwrap_or(0);
         let result = self.log_last_trial(ci);
         self.record_error(result);
+        let peak = first_converged_trial.and_then(|k| {
+            self.cases[ci]
+                .peaks
+                .iter()
+                .find(|(trial, _)| *trial == k)
+                .map(|&(_, peak)| (k, peak))
+        });
+        if let Some((k, peak)) = peak.filter(|(_, p)| p.is_finite()) {
+            let result =
+                layout::log_first_converged(&self.rec, case, self.cases[ci].index, k, peak);
+            self.record_error(result);
+        }
         let msg = match first_converged_trial {
             Some(k) => format!(
                 "{}: every joint below the error bound from trial {k} on",

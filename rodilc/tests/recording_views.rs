@@ -118,9 +118,16 @@ fn links_without_a_shape_are_drawn_as_their_inertia_box() {
         );
         assert!(labels.iter().any(|l| l.ends_with(" rad | m")), "{labels:?}");
         let quill = paths::link(case, "quill");
+        // the rod under the quill's path is a mesh of its own: the quill's is one row
         assert_eq!(rec.row_count(&quill, "Mesh3D:vertex_positions"), 1);
         assert_eq!(rec.row_count(&quill, "Boxes3D:half_sizes"), 0);
     }
+    // the bound line names both units of the joints it bounds
+    let bound = rec.strings(paths::ERROR_BOUND, "SeriesLines:names", "trial");
+    assert!(
+        !bound.is_empty() && bound.iter().all(|b| b == "bound 0.008 rad | m"),
+        "{bound:?}"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -219,6 +226,188 @@ fn a_six_joint_robot_shows_every_gain_dimension_and_its_body_links() {
     for link in ["waist", "shoulder", "elbow"] {
         let entity = paths::link("pso", link);
         assert_eq!(rec.row_count(&entity, "Boxes3D:half_sizes"), 1, "{entity}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The convergence view of a short paper run whose bound the errors cross: each case's
+/// marker stands at summary.json's `first_converged_trial`, at that trial's largest
+/// `max |e_i|`; the cost view's series is `log10` of summary.json's costs; the bound line
+/// is named with its value; the views hold the marker and the log series.
+#[test]
+fn the_convergence_view_marks_the_first_converged_trial_and_plots_log10_cost() {
+    let dir = scratch("rodilc-views", "convergence");
+    let out = rodilc_command(&[
+        "run",
+        "experiments/paper.yaml",
+        "--set",
+        "trials=4",
+        "--set",
+        "pso.particles=6",
+        "--set",
+        "pso.iterations=2",
+        "--set",
+        "duration=1.0",
+        "--set",
+        "error_bound=0.2",
+        "--quiet",
+        "--no-table",
+        "--output",
+        dir.to_str().unwrap(),
+    ])
+    .output()
+    .unwrap();
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let rec = Recording::read(&dir.join("recording.rrd")).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let mut converged = 0;
+    for case in summary["cases"].as_array().unwrap() {
+        let name = case["name"].as_str().unwrap();
+        let trials = case["trials"].as_array().unwrap();
+        let marker = rec.scalars(&paths::metric(name, "first_converged"), "trial");
+        match case["first_converged_trial"].as_u64() {
+            Some(k) => {
+                converged += 1;
+                let peak = trials[k as usize]["max_abs_error"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|v| v.as_f64().unwrap())
+                    .fold(f64::NEG_INFINITY, f64::max);
+                assert_eq!(marker.len(), 1, "{name}: {marker:?}");
+                assert_eq!(marker[0].time, Some(k as i64), "{name}");
+                assert_eq!(marker[0].values, [peak], "{name}");
+                let names = rec.strings(
+                    &paths::metric(name, "first_converged"),
+                    "SeriesPoints:names",
+                    "trial",
+                );
+                assert_eq!(names, [format!("{name} converged: trial {k}")]);
+            }
+            None => assert!(marker.is_empty(), "{name}: {marker:?}"),
+        }
+        let log_cost = rec.scalars(&paths::metric(name, "log10_cost"), "trial");
+        assert_eq!(log_cost.len(), trials.len(), "{name}");
+        for (row, t) in log_cost.iter().zip(trials) {
+            assert_eq!(row.time, t["trial"].as_i64());
+            let cost = t["cost"].as_f64().unwrap();
+            assert!(cost > 0.0, "{name}: cost {cost}");
+            assert!(
+                (row.values[0] - cost.log10()).abs() <= 1e-12 * cost.log10().abs().max(1.0),
+                "{name} trial {}: {} vs log10 {cost}",
+                t["trial"],
+                row.values[0]
+            );
+        }
+        let max_names = rec.strings(
+            &paths::metric(name, "max_abs_error"),
+            "SeriesLines:names",
+            "trial",
+        );
+        assert_eq!(
+            max_names,
+            (1..=3)
+                .map(|i| format!("{name} |e{i}|"))
+                .collect::<Vec<_>>()
+        );
+    }
+    assert!(converged > 0, "no case converged: {summary}");
+    let bound = rec.strings(paths::ERROR_BOUND, "SeriesLines:names", "trial");
+    // logged with each case's styles: the same name every time
+    assert!(
+        !bound.is_empty() && bound.iter().all(|b| b == "bound 0.2 rad"),
+        "{bound:?}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The frames of `entity`'s pose (`Transform3D:translation`) of trial `trial`, in order.
+fn frames_of(rec: &Recording, entity: &str, trial: i64) -> Vec<[f64; 3]> {
+    rec.vec3_rows(entity, "Transform3D:translation", "trial")
+        .into_iter()
+        .filter(|r| r.time == Some(trial))
+        .flat_map(|r| r.values)
+        .map(|v| v.map(f64::from))
+        .collect()
+}
+
+/// scara_rrp's prismatic quill (axis `[0, 0, -1]`, limits 0..0.2 m, joint origin
+/// `[0.30, 0, 0]` of the outer arm in its robot file) hangs in a sleeve fixed to the
+/// outer arm: at every frame the sleeve sits 0.30 m from the outer arm's origin in its
+/// horizontal plane, the quill's origin is the sleeve's moved down by `q3` (0 at the
+/// first frame, the last trial's final `q3` at the last), so it stays inside the
+/// sleeve's span (0..0.2 m down); the rod reaches 0.2 m up from the quill's origin.
+#[test]
+fn a_prismatic_link_slides_in_a_sleeve_joined_to_its_parent() {
+    let dir = scratch("rodilc-views", "sleeve");
+    let rec = scara_run(&dir);
+    let extent = |entity: &str| {
+        let rows = rec.vec3_rows(entity, "Mesh3D:vertex_positions", "trial");
+        assert_eq!(rows.len(), 1, "{entity}");
+        let z: Vec<f64> = rows[0].values.iter().map(|p| f64::from(p[2])).collect();
+        let xy = rows[0]
+            .values
+            .iter()
+            .map(|p| f64::from(p[0]).hypot(f64::from(p[1])))
+            .fold(0.0, f64::max);
+        (
+            z.iter().copied().fold(f64::INFINITY, f64::min),
+            z.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            xy,
+        )
+    };
+    for case in ["pso", "constant"] {
+        let (bottom, top, sleeve_radius) = extent(&paths::sleeve(case, "quill"));
+        assert!(
+            (bottom + 0.2).abs() < 1e-6 && top.abs() < 1e-6,
+            "{bottom} {top}"
+        );
+        let (rod_bottom, rod_top, rod_radius) =
+            extent(&format!("{}/rod", paths::link(case, "quill")));
+        assert!(
+            rod_bottom.abs() < 1e-6 && (rod_top - 0.2).abs() < 1e-6,
+            "{rod_bottom} {rod_top}"
+        );
+        // the quill's frustum radius, the sleeve 1.6 times as wide
+        assert!((rod_radius - 0.012).abs() < 1e-6, "{rod_radius}");
+        assert!(
+            (sleeve_radius - 1.6 * 0.012).abs() < 1e-6,
+            "{sleeve_radius}"
+        );
+
+        let outer = frames_of(&rec, &paths::link(case, "outer_arm"), 1);
+        let sleeve = frames_of(&rec, &paths::sleeve(case, "quill"), 1);
+        let quill = frames_of(&rec, &paths::link(case, "quill"), 1);
+        assert!(sleeve.len() > 2 && sleeve.len() == quill.len() && sleeve.len() == outer.len());
+        for ((o, s), q) in outer.iter().zip(&sleeve).zip(&quill) {
+            let d = [s[0] - o[0], s[1] - o[1], s[2] - o[2]];
+            assert!(
+                (d[0].hypot(d[1]) - 0.30).abs() < 1e-5 && d[2].abs() < 1e-6,
+                "{d:?}"
+            );
+            assert!(
+                (q[0] - s[0]).abs() < 1e-6 && (q[1] - s[1]).abs() < 1e-6,
+                "{q:?} {s:?}"
+            );
+            let down = s[2] - q[2];
+            assert!(
+                (-1e-6..=0.2 + 1e-6).contains(&down),
+                "quill out of its sleeve: {down}"
+            );
+        }
+        let q3_end = rec
+            .scalars(&paths::last_trial_signal(case, "q"), "time")
+            .last()
+            .unwrap()
+            .values[2];
+        let first = sleeve[0][2] - quill[0][2];
+        let last = sleeve.last().unwrap()[2] - quill.last().unwrap()[2];
+        assert!(first.abs() < 1e-6, "q3 = 0 at the start: {first}");
+        assert!(
+            (last - q3_end).abs() < 1e-5 && q3_end > 0.05,
+            "{last} vs q3 {q3_end}"
+        );
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
