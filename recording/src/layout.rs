@@ -232,7 +232,7 @@ pub(crate) fn log_error_bound(
         &rerun::SeriesLines::new()
             .with_names([format!("bound {} {}", case.error_bound, {
                 // the joints' common unit, or both
-                let units = super::observer::joint_units(&case.robot, case.dof);
+                let units = &case.joint_units;
                 if units.iter().all(|u| *u == "rad") {
                     "rad"
                 } else if units.iter().all(|u| *u == "m") {

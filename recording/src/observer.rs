@@ -179,18 +179,6 @@ struct SwarmBuffer {
     global_best_cost: f64,
 }
 
-/// Units of each joint's position (`rad`, or `m` for a prismatic joint) of the generated
-/// robot `robot` (`rad` for a robot this build does not know).
-pub(crate) fn joint_units(robot: &str, dof: usize) -> Vec<&'static str> {
-    let known = generated::ROBOTS.iter().find(|r| r.name == robot);
-    (0..dof)
-        .map(|i| match known.and_then(|r| r.joints.get(i)) {
-            Some(j) if j.kind == generated::JointKind::Prismatic => "m",
-            _ => "rad",
-        })
-        .collect()
-}
-
 /// The gain dimensions `3 group .. 3 group + 3` of `x`, zero where `x` has none.
 fn gain_group(x: &[f64], group: usize) -> [f32; 3] {
     let mut p = [0f32; 3];
@@ -577,7 +565,7 @@ impl RerunObserver {
             dof,
             &idx,
             case.error_bound,
-            &joint_units(&case.robot, dof),
+            &case.joint_units,
         );
         let base = paths::error_chart(&case.name);
         let point = self.trial_start_point(trial);
