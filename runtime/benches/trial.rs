@@ -32,7 +32,10 @@ fn bench_scalar<R: RobotModel<N>, S: Lanes, const N: usize>(
     // learn from trial 0 so that the feed-forward terms are those of a real learning trial
     let mut series = empty_series(N, e.intervals + 1);
     sim.simulate(&inputs, &[[0.0; N]], &mut series);
-    inputs.learn_from(&e.learning, &series);
+    let runtime::law::Law::Heuristic(law) = &e.learning.law else {
+        panic!("the benchmark's experiment has a heuristic law");
+    };
+    inputs.learn_from(law, &series);
     let gains: Vec<[f64; N]> = (0..S::LANES).map(|l| [0.02 * (l + 1) as f64; N]).collect();
     c.bench_function(name, |b| {
         b.iter(|| black_box(sim.simulate(black_box(&inputs), &gains, &mut NoRecording)))

@@ -10,7 +10,8 @@
 //! bars and recorders, such as the `recording` crate's Rerun recorder); [`dual`] (dual
 //! numbers), [`linearise`] (the exact Jacobians of a trial's sample steps) and
 //! [`lifted`] (the lifted trial system, model-based learning laws and their
-//! convergence certificates); [`machine`] names the machine beside every timing. With the `fuzzing` feature, `fuzzing` holds
+//! convergence certificates); [`law`] (a case's learning law in a run, heuristic or
+//! model-based, and its lifted operator); [`machine`] names the machine beside every timing. With the `fuzzing` feature, `fuzzing` holds
 //! the body of the fuzz target `experiment`.
 
 #![warn(missing_docs)]
@@ -23,6 +24,7 @@ pub mod fuzzing;
 pub mod integrator;
 pub mod interrupt;
 pub mod lanes;
+pub mod law;
 pub mod lifted;
 pub mod linearise;
 pub mod machine;

@@ -250,6 +250,7 @@ pub fn run_experiment_on<R: RobotModel<N>, const N: usize>(
             simulator: &simulator,
             experiment,
             info,
+            learning: &case.learning,
             inputs: TrialInputs::first_trial(&trajectory, experiment.intervals),
             series: empty_series(N, experiment.intervals + 1),
             records: Vec::with_capacity(experiment.trials + 1),
@@ -272,6 +273,7 @@ struct CaseRunner<'a, R, const N: usize> {
     simulator: &'a BatchSimulator<R, BatchScalar, N>,
     experiment: &'a Experiment,
     info: CaseInfo,
+    learning: &'a crate::law::LearningSpec,
     inputs: TrialInputs<N>,
     series: TrialSeries,
     records: Vec<TrialRecord>,
@@ -329,8 +331,10 @@ impl<R: RobotModel<N>, const N: usize> CaseRunner<'_, R, N> {
         };
         observer.trial_finished(&self.info, &record, &self.series);
         self.records.push(record);
-        self.inputs
-            .learn_from(&self.experiment.learning, &self.series);
+        match &self.learning.law {
+            crate::law::Law::Heuristic(law) => self.inputs.learn_from(law, &self.series),
+            _ => unimplemented!("model-based laws in a run"),
+        }
     }
 
     /// Runs the swarm that picks `diag(M^trial)`, appending its iterations to

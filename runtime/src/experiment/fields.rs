@@ -34,7 +34,7 @@ pub(super) const TOP_FIELDS: &[FieldSpec] = &[
     ),
     field(
         "learning",
-        "the learning law `{ law: sign_d | d | p | pd }`",
+        "the learning law `{ law: sign_d | d | p | pd | norm_optimal | gradient | inverse, ... }`",
     ),
     field(
         "error_bound",
@@ -105,7 +105,10 @@ pub(super) const FEEDBACK_FIELDS: &[FieldSpec] = &[
     field("kv", "the velocity gain, one or one per joint"),
 ];
 pub(super) const LEARNING_FIELDS: &[FieldSpec] = &[
-    field("law", "`sign_d`, `d`, `p` or `pd`"),
+    field(
+        "law",
+        "`sign_d`, `d`, `p`, `pd`, `norm_optimal`, `gradient` or `inverse`",
+    ),
     field(
         "proportional",
         "the P part of a `pd` law, one or one per joint",
@@ -114,6 +117,44 @@ pub(super) const LEARNING_FIELDS: &[FieldSpec] = &[
         "injection",
         "where the feed-forward enters: `acceleration` or `torque`",
     ),
+    field(
+        "tau",
+        "τ in s of the output y = q + τ qd a model-based law works on (default 0.05)",
+    ),
+    field(
+        "weights",
+        "`{ output, input }`: Q and R per joint of `norm_optimal` (Q of `gradient`)",
+    ),
+    field("solver", "`auto`, `dense` or `riccati` (norm_optimal)"),
+    field(
+        "q_filter",
+        "a zero-phase low-pass on the update `{ cutoff_hz, order: 1 | 2 }`",
+    ),
+    field(
+        "lead",
+        "samples of non-causal shift of the update (default 0)",
+    ),
+    field(
+        "linearise_about",
+        "`desired` or `last_trial`: where a model-based law is linearised",
+    ),
+];
+pub(super) const WEIGHTS_FIELDS: &[FieldSpec] = &[
+    field(
+        "output",
+        "Q, the weight of the error, >= 0, one or one per joint (default 1)",
+    ),
+    field(
+        "input",
+        "R, the weight of the update, > 0, one or one per joint",
+    ),
+];
+pub(super) const Q_FILTER_FIELDS: &[FieldSpec] = &[
+    field(
+        "cutoff_hz",
+        "the cutoff in Hz, below the Nyquist frequency 1/(2 dt)",
+    ),
+    field("order", "the order of one pass, 1 or 2 (default 2)"),
 ];
 pub(super) const CONTROL_FIELDS: &[FieldSpec] = &[field(
     "inner",
@@ -145,7 +186,14 @@ pub(super) const PSO_FIELDS: &[FieldSpec] = &[
 pub(super) const CASE_FIELDS: &[FieldSpec] = &[
     field("name", "a name for the case, e.g. `pso`"),
     field("schedule", "`pso` or `constant`"),
-    field("gains", "the constant learning gains, one or one per joint"),
+    field(
+        "gains",
+        "the constant learning gains (a model-based law's step sizes), one or one per joint",
+    ),
+    field(
+        "learning",
+        "the case's own learning law, over the experiment's `learning` field by field",
+    ),
 ];
 
 /// The tables of the mappings below the top level, by the field that holds them.
@@ -156,6 +204,11 @@ const NESTED: &[(&str, &[FieldSpec])] = &[
     ("trajectory", TRAJECTORY_FIELDS),
     ("feedback", FEEDBACK_FIELDS),
     ("learning", LEARNING_FIELDS),
+    ("learning.weights", WEIGHTS_FIELDS),
+    ("learning.q_filter", Q_FILTER_FIELDS),
+    ("cases.learning", LEARNING_FIELDS),
+    ("cases.learning.weights", WEIGHTS_FIELDS),
+    ("cases.learning.q_filter", Q_FILTER_FIELDS),
     ("divergence", DIVERGENCE_FIELDS),
     ("pso", PSO_FIELDS),
     ("cases", CASE_FIELDS),

@@ -37,8 +37,9 @@ mod read;
 mod resolved;
 pub mod sizes;
 
-use crate::control::{ControlStructure, LearningLaw};
+use crate::control::ControlStructure;
 use crate::integrator::IntegrationMethod;
+use crate::law::LearningSpec;
 use crate::plant::Uncertainty;
 use crate::pso::SwarmSettings;
 use crate::trial::{CostWeights, DivergenceLimits};
@@ -149,8 +150,11 @@ impl fmt::Display for ScheduleKind {
 pub struct CaseSpec {
     /// The case's name (its folder and entity path component, e.g. `pso`).
     pub name: String,
-    /// How the learning gains `M^k` are chosen.
+    /// How the learning gains `M^k` are chosen (for a model-based law, its step sizes).
     pub schedule: GainSchedule,
+    /// The case's learning law, resolved: the case's own `learning:` block over the
+    /// experiment's.
+    pub learning: LearningSpec,
 }
 
 /// The swarm and its cost (docs/method.md §3).
@@ -221,8 +225,9 @@ pub struct Experiment {
     /// The inner loop (`control.inner`) and the feed-forward's injection
     /// (`learning.injection`), docs/method.md §3.12.
     pub control: ControlStructure,
-    /// The learning law that updates `uff` after each trial.
-    pub learning: LearningLaw,
+    /// The experiment's learning law (`learning:`), which a case's own `learning:`
+    /// block overrides field by field ([`CaseSpec::learning`] is what each case runs).
+    pub learning: LearningSpec,
     /// Per joint, in the joint's unit: the bound on `max |e_i|` for "converged".
     pub error_bound: Vec<f64>,
     /// Bounds whose crossing ends a trial as diverged (docs/method.md §4.7).

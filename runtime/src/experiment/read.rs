@@ -3,8 +3,9 @@
 //! below, every problem collected as a [`Diagnostic`] before failing.
 
 use super::{sizes, AvailableRobot, CaseSpec, Experiment, GainSchedule, PsoSpec, TrajectorySpec};
-use crate::control::{ControlStructure, Injection, InnerLoop, LearningLaw};
+use crate::control::{ControlStructure, Injection, InnerLoop};
 use crate::integrator::{DormandPrinceSettings, IntegrationMethod};
+use crate::law::LearningSpec;
 use crate::plant::{Payload, Uncertainty};
 use crate::pso::{SwarmSettings, Topology};
 use crate::trajectory::{BoundaryState, QuinticPolynomial};
@@ -16,10 +17,12 @@ use robot::yaml::{
 };
 use std::path::{Path, PathBuf};
 
+mod learning;
+use learning::{LearningBlock, Sampling};
+
 use super::fields::{
     field_help, CASE_FIELDS, CONTROL_FIELDS, DIVERGENCE_FIELDS, FEEDBACK_FIELDS, INTEGRATOR_FIELDS,
-    LEARNING_FIELDS, MAX_CASE_NAME, PAYLOAD_FIELDS, PSO_FIELDS, TOP_FIELDS, TRAJECTORY_FIELDS,
-    UNCERTAINTY_FIELDS,
+    MAX_CASE_NAME, PAYLOAD_FIELDS, PSO_FIELDS, TOP_FIELDS, TRAJECTORY_FIELDS, UNCERTAINTY_FIELDS,
 };
 
 /// Reads experiment `text` from the file `source`, with `overrides` applied.
@@ -90,6 +93,10 @@ pub(super) fn read_experiment(
         }
     }
 }
+
+/// What a case's learning is read against: the experiment's block, its spec (`None` when
+/// invalid) and the sampling.
+type CaseLearning<'a> = (&'a LearningBlock, Option<&'a LearningSpec>, Sampling);
 
 struct Reader<'s> {
     source: &'s Path,
@@ -397,10 +404,16 @@ impl<'s> Reader<'s> {
             self.check_trajectory_is_finite(spec, t, mark);
         }
         let (kp, kv) = self.feedback(&mut top, dof);
-        let learning = self.learning(&mut top, dof);
+        let sampling = Sampling { dt, intervals };
+        let learning_block = self.learning(&mut top, dof, sampling);
+        let learning = self.learning_spec(&learning_block, None, dof);
         let control = self.control_structure(&mut top);
         let pso = self.pso(&mut top, dof);
-        let cases = self.cases(&mut top, dof);
+        let cases = self.cases(
+            &mut top,
+            dof,
+            (&learning_block, learning.as_ref(), sampling),
+        );
         let error_bound = self.error_bound(&mut top, &joint_units);
         let divergence = self.divergence(&mut top);
         if let (Some(n), Some(cases)) = (intervals, &cases) {
@@ -709,28 +722,12 @@ impl<'s> Reader<'s> {
         (kp, kv)
     }
 
-    fn learning(&mut self, top: &mut Fields<'_>, dof: usize) -> Option<LearningLaw> {
-        let Some(node) = top.given("learning") else {
-            return Some(LearningLaw::SignD);
-        };
-        let mut fields = self.open(node, "learning", "the learning law", LEARNING_FIELDS)?;
-        let law = self.choice(&mut fields, "law", "sign_d", &["sign_d", "d", "p", "pd"]);
-        let _ = fields.given("injection"); // read by `control_structure`
-        if law.is_some_and(|law| law != "pd") {
-            let only_pd = "only used with `law: pd`; remove it or switch law";
-            self.unused(&mut fields, "proportional", only_pd);
+    /// The experiment's `learning:` block (an empty one when absent).
+    fn learning(&mut self, top: &mut Fields<'_>, dof: usize, sampling: Sampling) -> LearningBlock {
+        match top.given("learning") {
+            Some(node) => self.learning_block(node, "learning", dof, sampling, false),
+            None => LearningBlock::empty("learning"),
         }
-        let gain = |x: f64| x >= 0.0 && x.is_finite();
-        let result = match law? {
-            "sign_d" => Some(LearningLaw::SignD),
-            "d" => Some(LearningLaw::DType),
-            "p" => Some(LearningLaw::PType),
-            _ => self
-                .vector(&mut fields, "proportional", dof, None, "a gain >= 0", gain)
-                .map(|proportional| LearningLaw::PdType { proportional }),
-        };
-        self.finish(fields);
-        result
     }
 
     /// `error_bound`: the bound on each joint's `max |e_i|` in the joint's unit (`rad`
@@ -943,7 +940,12 @@ impl<'s> Reader<'s> {
         (lower, upper)
     }
 
-    fn cases(&mut self, top: &mut Fields<'_>, dof: usize) -> Option<Vec<CaseSpec>> {
+    fn cases(
+        &mut self,
+        top: &mut Fields<'_>,
+        dof: usize,
+        learning: CaseLearning<'_>,
+    ) -> Option<Vec<CaseSpec>> {
         let node = self.required(top, "cases")?;
         let NodeKind::Seq(items) = &node.kind else {
             let message = format!("expected a list of cases, found {}", describe(node));
@@ -957,7 +959,7 @@ impl<'s> Reader<'s> {
         let mut cases = Vec::new();
         let mut ok = true;
         for (index, item) in items.iter().enumerate() {
-            match self.case(item, index, dof) {
+            match self.case(item, index, dof, learning) {
                 Some(case) => {
                     if cases.iter().any(|c: &CaseSpec| c.name == case.name) {
                         let message = format!(
@@ -975,7 +977,13 @@ impl<'s> Reader<'s> {
         ok.then_some(cases)
     }
 
-    fn case(&mut self, node: &Node, index: usize, dof: usize) -> Option<CaseSpec> {
+    fn case(
+        &mut self,
+        node: &Node,
+        index: usize,
+        dof: usize,
+        (experiment_block, experiment_spec, sampling): CaseLearning<'_>,
+    ) -> Option<CaseSpec> {
         let path = format!("cases.{index}");
         let mut fields = self.open(node, &path, "a case", CASE_FIELDS)?;
         let name = self.required(&mut fields, "name");
@@ -1020,10 +1028,19 @@ impl<'s> Reader<'s> {
             }
             None => None,
         };
+        let learning = match fields.given("learning") {
+            Some(block) => {
+                let path = format!("{path}.learning");
+                let own = self.learning_block(block, &path, dof, sampling, true);
+                self.learning_spec(&own, Some(experiment_block), dof)
+            }
+            None => experiment_spec.cloned(),
+        };
         self.finish(fields);
         Some(CaseSpec {
             name: name?,
             schedule: schedule?,
+            learning: learning?,
         })
     }
 }

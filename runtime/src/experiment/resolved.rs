@@ -7,10 +7,18 @@
 //!
 //! The output folder and the file the experiment was read from are not part of it:
 //! they say where a run is, not what it is.
+//!
+//! A learning spec is written with the fields its law uses (`tau` only for a model-based
+//! law, `proportional` only for `pd`, ...); at the top level an absent `q_filter` and a
+//! zero `lead` are left out, so that an experiment written before those fields keeps its
+//! identity. A case whose learning differs from the experiment's records its whole spec
+//! (`q_filter: off` where it has none), so that it reads back the same whatever the
+//! experiment's block holds.
 
 use super::{Experiment, GainSchedule};
 use crate::control::LearningLaw;
 use crate::integrator::IntegrationMethod;
+use crate::law::{Law, LearningSpec};
 use crate::pso::Topology;
 use serde_json::{json, Map, Value};
 use sha2::{Digest, Sha256};
@@ -56,9 +64,9 @@ impl Experiment {
             "control".into(),
             json!({ "inner": self.control.inner.name() }),
         );
-        let mut learning = learning(&self.learning);
-        learning["injection"] = json!(self.control.injection.name());
-        top.insert("learning".into(), learning);
+        let mut top_learning = learning(&self.learning, false);
+        top_learning["injection"] = json!(self.control.injection.name());
+        top.insert("learning".into(), top_learning);
         top.insert("error_bound".into(), json!(self.error_bound));
         top.insert(
             "divergence".into(),
@@ -90,11 +98,17 @@ impl Experiment {
         let cases: Vec<Value> = self
             .cases
             .iter()
-            .map(|c| match &c.schedule {
-                GainSchedule::Pso => json!({ "name": c.name, "schedule": "pso" }),
-                GainSchedule::Constant { gains } => {
-                    json!({ "name": c.name, "schedule": "constant", "gains": gains })
+            .map(|c| {
+                let mut case = match &c.schedule {
+                    GainSchedule::Pso => json!({ "name": c.name, "schedule": "pso" }),
+                    GainSchedule::Constant { gains } => {
+                        json!({ "name": c.name, "schedule": "constant", "gains": gains })
+                    }
+                };
+                if c.learning != self.learning {
+                    case["learning"] = learning(&c.learning, true);
                 }
+                case
             })
             .collect();
         top.insert("cases".into(), Value::Array(cases));
@@ -138,15 +152,41 @@ fn integrator(method: &IntegrationMethod) -> Value {
     }
 }
 
-fn learning(law: &LearningLaw) -> Value {
-    match law {
-        LearningLaw::SignD => json!({ "law": "sign_d" }),
-        LearningLaw::DType => json!({ "law": "d" }),
-        LearningLaw::PType => json!({ "law": "p" }),
-        LearningLaw::PdType { proportional } => {
+/// A learning spec in the file's form; `whole` also writes an absent q-filter (`off`) and
+/// a zero lead (a case's spec, which must not inherit them).
+fn learning(spec: &LearningSpec, whole: bool) -> Value {
+    let mut out = match &spec.law {
+        Law::Heuristic(LearningLaw::PdType { proportional }) => {
             json!({ "law": "pd", "proportional": proportional })
         }
+        Law::NormOptimal {
+            output,
+            input,
+            solver,
+        } => json!({
+            "law": spec.law.name(),
+            "weights": { "output": output, "input": input },
+            "solver": solver.name(),
+        }),
+        Law::Gradient { output } => json!({
+            "law": spec.law.name(),
+            "weights": { "output": output },
+        }),
+        law => json!({ "law": law.name() }),
+    };
+    if spec.law.is_model_based() {
+        out["tau"] = json!(spec.tau);
+        out["linearise_about"] = json!(spec.linearise_about.name());
     }
+    match &spec.q_filter {
+        Some(q) => out["q_filter"] = json!({ "cutoff_hz": q.cutoff_hz, "order": q.order }),
+        None if whole => out["q_filter"] = json!("off"),
+        None => {}
+    }
+    if whole || spec.lead > 0 {
+        out["lead"] = json!(spec.lead);
+    }
+    out
 }
 
 /// `value` as compact JSON with the keys of every object sorted, whatever order

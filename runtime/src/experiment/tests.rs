@@ -1,4 +1,6 @@
 use super::*;
+use crate::control::LearningLaw;
+use crate::law::Law;
 use crate::plant::Payload;
 use crate::pso::Topology;
 use generated::{JointInfo, JointKind};
@@ -74,7 +76,7 @@ fn paper_experiment_has_the_papers_values() {
     assert_eq!(e.trajectory.goal, vec![1.5708, 0.7854, 0.5236]);
     assert_eq!(e.trajectory.goal_velocity, vec![0.0; 3]);
     assert_eq!((e.kp.clone(), e.kv.clone()), (vec![10.0; 3], vec![6.3; 3]));
-    assert_eq!(e.learning, LearningLaw::SignD);
+    assert_eq!(e.learning.law, Law::Heuristic(LearningLaw::SignD));
     assert_eq!(e.error_bound, vec![0.008; 3]);
     assert_eq!(e.joint_units, vec!["rad"; 3]);
     assert_eq!(e.pso.swarm, SwarmSettings::default());
