@@ -599,3 +599,336 @@ impl LearningOperator for Sum<'_> {
         Some(a.into_iter().zip(b).map(|(a, b)| a + b).collect())
     }
 }
+
+/// The next trial's feed-forward terms at samples `0..=N` (`n` values each, eq. (3.38)):
+/// `(base, direction)` with `uff_j = base_j + M_j direction_j`, learned from the last
+/// trial `series` by `spec`'s law. A model-based law needs its lifted `system` (built
+/// with [`law_system`] from the nominal model) and reads `e_y` ([`lifted_error`]); a
+/// heuristic law reads the errors of each sample ([`LearningLaw::next_feedforward_terms`]).
+/// Shaping (`F S`, eq. (3.32)) acts on samples `0..N−1`; sample `N` holds sample
+/// `N − 1`'s shaped value (eq. (3.41)). Unshaped heuristic laws are exactly §3.4's.
+pub fn next_feedforward(
+    spec: &LearningSpec,
+    system: Option<&LtvSystem>,
+    series: &TrialSeries,
+    dt: f64,
+) -> Result<(Vec<f64>, Vec<f64>), LiftedError> {
+    let n = series.dof;
+    let finite = |x: f64| if x.is_finite() { x } else { 0.0 };
+    let law = match &spec.law {
+        Law::Heuristic(law) => law,
+        _ => {
+            let system = system.ok_or(LiftedError::EmptyHorizon)?;
+            let ones = vec![1.0; n];
+            let operator = lifted_operator(spec, system, &ones, dt)?;
+            let du = operator.operator.update(&lifted_error(spec, series))?;
+            let base = series.u_ff.iter().map(|&u| finite(u)).collect();
+            return Ok((base, direction_from_update(&du, n)));
+        }
+    };
+    let samples = series.t.len();
+    let (mut base, mut direction) = (vec![0.0; n * samples], vec![0.0; n * samples]);
+    for at in 0..n * samples {
+        let (b, d) =
+            law.next_feedforward_terms(at % n, series.u_ff[at], series.e[at], series.ed[at]);
+        base[at] = b;
+        direction[at] = d;
+    }
+    if !spec.is_shaped() || samples < 2 {
+        return Ok((base, direction));
+    }
+    let filter = spec.filter(dt)?;
+    let lead = crate::lifted::Lead::new(spec.lead);
+    let acting = n * (samples - 1);
+    let mut shaped = direction[..acting].to_vec();
+    crate::lifted::shape_update(&mut shaped, n, filter.as_ref(), lead)?;
+    direction = direction_from_update(&shaped, n);
+    if let LearningLaw::PdType { proportional } = law {
+        // the P part Γ_p e is part of the update too: shaped alike
+        let mut increment: Vec<f64> = (0..acting)
+            .map(|at| proportional[at % n] * finite(series.e[at]))
+            .collect();
+        crate::lifted::shape_update(&mut increment, n, filter.as_ref(), lead)?;
+        let increment = direction_from_update(&increment, n);
+        for (at, b) in base.iter_mut().enumerate() {
+            *b = series.u_ff[at] + increment[at];
+        }
+    }
+    Ok((base, direction))
+}
+
+/// The lifted system of a model-based law on robot `R`, from the nominal model only
+/// (module documentation): linearised along the desired trajectory (`about: None`) or
+/// about a recorded trial.
+pub fn nominal_system<R: generated::RobotModel<N>, const N: usize>(
+    spec: &LearningSpec,
+    settings: &crate::trial::TrialSettings<N>,
+    trajectory: &crate::trajectory::JointTrajectory<N>,
+    about: Option<&TrialSeries>,
+) -> Result<LtvSystem, ModelError> {
+    let nominal = R::nominal_params();
+    let points = match about {
+        None => crate::linearise::OperatingPoint::along_desired::<R>(
+            trajectory,
+            settings.intervals,
+            settings.control,
+            &nominal,
+        ),
+        Some(series) => crate::linearise::OperatingPoint::from_series(series),
+    };
+    let linearisation =
+        crate::linearise::linearise::<R, N>(&nominal, &nominal, settings, trajectory, &points)?;
+    Ok(law_system(spec, &linearisation)?)
+}
+
+/// Why a law's model could not be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ModelError {
+    /// The closed loop could not be linearised.
+    #[error("cannot linearise the closed loop: {0}")]
+    Linearisation(#[from] crate::linearise::LinearisationError),
+    /// The lifted system or the law refused it.
+    #[error("{0}")]
+    Lifted(#[from] LiftedError),
+}
+
+/// The check of a case's law against its model, before any trial (docs/method.md §3.14):
+/// as a diagnostic that names the field (`learning.law`, `learning.solver`) where the
+/// experiment file `source` wrote it, joints counted from 1.
+pub fn model_diagnostic(
+    spec: &LearningSpec,
+    error: &ModelError,
+    source: &str,
+) -> robot::diagnostic::Diagnostic {
+    let (field, message, help) = describe_model_error(spec, error);
+    let origin = field
+        .origin
+        .clone()
+        .unwrap_or(robot::diagnostic::Origin::File {
+            line: None,
+            column: None,
+        });
+    robot::diagnostic::Diagnostic {
+        severity: robot::diagnostic::Severity::Error,
+        file: source.into(),
+        origin,
+        field_path: field.path.clone(),
+        message,
+        help: Some(help),
+    }
+}
+
+fn describe_model_error<'s>(
+    spec: &'s LearningSpec,
+    error: &ModelError,
+) -> (&'s FieldOrigin, String, String) {
+    let law = &spec.origins.law;
+    let other_laws = "use `law: norm_optimal` or `law: gradient`, which need no inverse of G";
+    let lifted = match error {
+        ModelError::Linearisation(e) => {
+            let message = format!("`{}` needs the linearised model: {e}", spec.law.name());
+            return (
+                law,
+                message,
+                "check the controller and the trajectory".into(),
+            );
+        }
+        ModelError::Lifted(e) => e,
+    };
+    match lifted {
+        LiftedError::SingularDiagonalBlock {
+            sample,
+            joint,
+            condition,
+            limit,
+        } => (
+            law,
+            format!(
+                "`inverse` needs an invertible G, but its diagonal block C·B_k at sample {sample} \
+                 is singular or ill-conditioned (condition number {condition:.3e}, limit \
+                 {limit:.1e}): joint {} barely moves the output y = q + τ qd one sample later",
+                joint + 1
+            ),
+            other_laws.into(),
+        ),
+        LiftedError::UnstableInverse {
+            amplification,
+            limit,
+            samples,
+        } => (
+            law,
+            format!(
+                "`inverse` needs a stable inverse of G, but its zero dynamics grow by \
+                 {amplification:.3e} over the {samples} samples of the trial (limit {limit:.1e}) \
+                 with tau = {} s",
+                spec.tau
+            ),
+            format!(
+                "with y = q (tau 0) the sampling zero of the zero-order hold lies outside the \
+                 unit circle: give `tau` > 0 (default {DEFAULT_TAU} s), or {other_laws}"
+            ),
+        ),
+        LiftedError::DenseTooLarge {
+            rows,
+            cols,
+            needed_mib,
+            limit_mib,
+            ..
+        } => (
+            &spec.origins.solver,
+            format!(
+                "`solver: dense` needs the {rows}×{cols} normal matrix GᵀQG + R, \
+                 {needed_mib:.1} MiB, above the limit of {limit_mib:.0} MiB"
+            ),
+            "use `solver: riccati` (the same update in O(N) memory) or `solver: auto`".into(),
+        ),
+        other => {
+            let text = other.to_string();
+            let (message, help) = match text.split_once("\nhelp: ") {
+                Some((m, h)) => (m.to_string(), h.to_string()),
+                None => (text, "check the law's fields".to_string()),
+            };
+            (law, format!("`{}`: {message}", spec.law.name()), help)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lifted::synthetic::PdDoubleIntegrator;
+    use robot::diagnostic::Origin;
+
+    fn inverse_spec() -> LearningSpec {
+        LearningSpec {
+            law: Law::Inverse,
+            origins: SpecOrigins {
+                law: FieldOrigin {
+                    path: "cases.1.learning.law".into(),
+                    origin: Some(Origin::File {
+                        line: Some(12),
+                        column: Some(20),
+                    }),
+                },
+                ..SpecOrigins::default()
+            },
+            ..LearningSpec::default()
+        }
+    }
+
+    /// The lifted module counts joints from 0, experiment files from 1.
+    #[test]
+    fn a_singular_diagonal_block_names_the_law_field_and_the_joint_from_one() {
+        let (a, mut b, c) = PdDoubleIntegrator::paper(3, 20, 0.0, 1).matrices();
+        for row in 0..6 {
+            b[7][(row, 1)] = 0.0;
+        }
+        let system = LtvSystem::new(&a, &b, &c).unwrap();
+        let spec = inverse_spec();
+        let error = lifted_operator(&spec, &system, &[1.0; 3], 1e-3).unwrap_err();
+        let d = model_diagnostic(&spec, &ModelError::Lifted(error), "laws.yaml");
+        assert_eq!(
+            d.to_string(),
+            "error: laws.yaml:12:20: cases.1.learning.law: `inverse` needs an invertible G, but \
+             its diagonal block C·B_k at sample 7 is singular or ill-conditioned (condition \
+             number inf, limit 1.0e12): joint 2 barely moves the output y = q + τ qd one \
+             sample later\n  help: use `law: norm_optimal` or `law: gradient`, which need no \
+             inverse of G"
+        );
+    }
+
+    #[test]
+    fn an_unstable_inverse_names_the_law_field_and_suggests_tau() {
+        let system = PdDoubleIntegrator::paper(3, 400, 0.3, 5).system().unwrap();
+        let spec = LearningSpec {
+            tau: 0.0,
+            ..inverse_spec()
+        };
+        let error = lifted_operator(&spec, &system, &[1.0; 3], 1e-3).unwrap_err();
+        let text = model_diagnostic(&spec, &ModelError::Lifted(error), "laws.yaml").to_string();
+        assert!(
+            text.starts_with(
+                "error: laws.yaml:12:20: cases.1.learning.law: `inverse` needs a stable \
+                 inverse of G, but its zero dynamics grow by "
+            ),
+            "{text}"
+        );
+        assert!(
+            text.ends_with(
+                " over the 400 samples of the trial (limit 1.0e8) with tau = 0 s\n  help: with \
+                 y = q (tau 0) the sampling zero of the zero-order hold lies outside the unit \
+                 circle: give `tau` > 0 (default 0.05 s), or use `law: norm_optimal` or `law: \
+                 gradient`, which need no inverse of G"
+            ),
+            "{text}"
+        );
+    }
+
+    /// The operators this module adds are linear maps with their transposes:
+    /// `⟨L e, w⟩ = ⟨e, Lᵀ w⟩`.
+    #[test]
+    fn the_law_operators_have_consistent_transposes() {
+        let system = PdDoubleIntegrator::paper(2, 30, 0.2, 3).system().unwrap();
+        let len = system.output_len();
+        let e: Vec<f64> = (0..len).map(|i| ((i * 7 + 3) % 11) as f64 - 5.0).collect();
+        let w: Vec<f64> = (0..len).map(|i| ((i * 5 + 1) % 13) as f64 - 6.0).collect();
+        for law in [
+            Law::Heuristic(LearningLaw::PType),
+            Law::Heuristic(LearningLaw::PdType {
+                proportional: vec![0.3, 0.7],
+            }),
+            Law::Gradient {
+                output: vec![1.0, 2.0],
+            },
+            Law::NormOptimal {
+                output: vec![1.0, 1.0],
+                input: vec![1e-6, 1e-6],
+                solver: Solver::Riccati,
+            },
+        ] {
+            let spec = LearningSpec {
+                law,
+                lead: 2,
+                q_filter: Some(QFilter {
+                    cutoff_hz: 40.0,
+                    order: 1,
+                }),
+                ..LearningSpec::default()
+            };
+            let op = lifted_operator(&spec, &system, &[0.5, 2.0], 1e-3).unwrap();
+            let (mut le, mut ltw) = (vec![0.0; len], vec![0.0; len]);
+            op.operator.apply(&e, &mut le);
+            op.operator.apply_transpose(&w, &mut ltw);
+            let lhs: f64 = le.iter().zip(&w).map(|(a, b)| a * b).sum();
+            let rhs: f64 = e.iter().zip(&ltw).map(|(a, b)| a * b).sum();
+            assert!(
+                (lhs - rhs).abs() <= 1e-9 * lhs.abs().max(1e-12),
+                "{spec}: {lhs} {rhs}"
+            );
+        }
+    }
+
+    /// `p` reads the error of the sample its update acts at: a one-sample delay, `e_0 = 0`.
+    #[test]
+    fn the_p_law_is_a_one_sample_delay_scaled_per_joint() {
+        let system = PdDoubleIntegrator::paper(2, 4, 0.0, 1).system().unwrap();
+        let spec = LearningSpec {
+            law: Law::Heuristic(LearningLaw::PType),
+            ..LearningSpec::default()
+        };
+        let op = lifted_operator(&spec, &system, &[2.0, 3.0], 1e-3).unwrap();
+        assert_eq!(op.surrogate, None);
+        let du = op
+            .operator
+            .update(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0])
+            .unwrap();
+        assert_eq!(du, [0.0, 0.0, 2.0, 6.0, 6.0, 12.0, 10.0, 18.0]);
+        assert_eq!(
+            law_output(&spec, 2),
+            [1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0]
+        );
+        let sign_d = LearningSpec::default();
+        let op = lifted_operator(&sign_d, &system, &[1.0, 1.0], 1e-3).unwrap();
+        assert_eq!(op.surrogate, Some("D-type surrogate of sign-D"));
+    }
+}

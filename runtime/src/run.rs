@@ -14,8 +14,13 @@
 //! any number of threads. The record is re-simulated in lane 0, which gives
 //! bit for bit what the swarm computed for that candidate.
 
-use crate::experiment::{Experiment, GainSchedule};
+use crate::experiment::{ConfigErrors, Experiment, GainSchedule};
 use crate::lanes::MAX_LANES;
+use crate::law::{
+    lifted_operator, model_diagnostic, next_feedforward, nominal_system, LearningSpec,
+    LinearisationPoint,
+};
+use crate::lifted::{LiftedError, LtvSystem};
 use crate::observer::{CaseInfo, Observer, SwarmSnapshot, TrialRecord, TrialSeries};
 use crate::plant::{true_params, PlantError};
 use crate::pso::{Bounds, ParticleSwarm, SwarmError};
@@ -107,6 +112,19 @@ pub enum RunError {
         file: String,
         /// What does not fit.
         error: PlantError,
+    },
+    #[error("{0}")]
+    /// A case's learning law does not fit its model (checked before any trial).
+    Model(ConfigErrors),
+    #[error("case `{case}`, learning from trial {trial}: {error}")]
+    /// A model-based law failed on a model relinearised during the run.
+    Law {
+        /// The case's name.
+        case: String,
+        /// The trial learned from.
+        trial: usize,
+        /// What failed.
+        error: LiftedError,
     },
     #[error("{file}: pso: {error}")]
     /// The PSO settings are invalid.
@@ -222,8 +240,9 @@ pub fn run_experiment_on<R: RobotModel<N>, const N: usize>(
     let simulator =
         BatchSimulator::<R, BatchScalar, N>::new(&nominal, &plant, trial_settings(experiment));
     let trajectory = desired_trajectory::<N>(experiment);
+    let mut models = check_laws::<R, N>(experiment, simulator.settings(), &trajectory)?;
     let mut cases = Vec::new();
-    for case in &experiment.cases {
+    for (case, model) in experiment.cases.iter().zip(&mut models) {
         let (lower, upper) = match case.schedule {
             GainSchedule::Pso => (experiment.pso.lower.clone(), experiment.pso.upper.clone()),
             GainSchedule::Constant { .. } => (Vec::new(), Vec::new()),
@@ -251,6 +270,8 @@ pub fn run_experiment_on<R: RobotModel<N>, const N: usize>(
             experiment,
             info,
             learning: &case.learning,
+            model: model.take(),
+            trajectory: &trajectory,
             inputs: TrialInputs::first_trial(&trajectory, experiment.intervals),
             series: empty_series(N, experiment.intervals + 1),
             records: Vec::with_capacity(experiment.trials + 1),
@@ -273,7 +294,10 @@ struct CaseRunner<'a, R, const N: usize> {
     simulator: &'a BatchSimulator<R, BatchScalar, N>,
     experiment: &'a Experiment,
     info: CaseInfo,
-    learning: &'a crate::law::LearningSpec,
+    learning: &'a LearningSpec,
+    /// The lifted nominal model of a model-based law along the desired trajectory.
+    model: Option<LtvSystem>,
+    trajectory: &'a JointTrajectory<N>,
     inputs: TrialInputs<N>,
     series: TrialSeries,
     records: Vec<TrialRecord>,
@@ -288,7 +312,7 @@ impl<R: RobotModel<N>, const N: usize> CaseRunner<'_, R, N> {
         observer.case_started(&self.info);
         let mut rng = ChaCha8Rng::seed_from_u64(self.experiment.seed);
         let mut swarm_history = Vec::new();
-        self.record_trial(0, [0.0; N], observer);
+        self.record_trial(0, [0.0; N], observer)?;
         for trial in 1..=self.experiment.trials {
             // Ctrl-C stops the run between trials (the finished ones are kept).
             if crate::interrupt::requested() {
@@ -300,7 +324,7 @@ impl<R: RobotModel<N>, const N: usize> CaseRunner<'_, R, N> {
                     self.tune_gains(trial, &mut rng, observer, &mut swarm_history)?
                 }
             };
-            self.record_trial(trial, gains, observer);
+            self.record_trial(trial, gains, observer)?;
         }
         let first = first_converged_trial(&self.records, &self.experiment.error_bound);
         if !crate::interrupt::requested() {
@@ -317,7 +341,12 @@ impl<R: RobotModel<N>, const N: usize> CaseRunner<'_, R, N> {
 
     /// Simulates trial `trial` with `gains`, records it, tells the observers and
     /// learns from it for the next trial.
-    fn record_trial(&mut self, trial: usize, gains: [f64; N], observer: &mut dyn Observer) {
+    fn record_trial(
+        &mut self,
+        trial: usize,
+        gains: [f64; N],
+        observer: &mut dyn Observer,
+    ) -> Result<(), RunError> {
         let outcome = self
             .simulator
             .simulate(&self.inputs, &[gains], &mut self.series)[0];
@@ -331,10 +360,33 @@ impl<R: RobotModel<N>, const N: usize> CaseRunner<'_, R, N> {
         };
         observer.trial_finished(&self.info, &record, &self.series);
         self.records.push(record);
-        match &self.learning.law {
-            crate::law::Law::Heuristic(law) => self.inputs.learn_from(law, &self.series),
-            _ => unimplemented!("model-based laws in a run"),
-        }
+        self.learn(trial)
+    }
+
+    /// The next trial's feed-forward from the trial just recorded, by the case's law
+    /// (`crate::law`); a model-based law relinearised about the last trial keeps the
+    /// desired trajectory's model where that trial diverged.
+    fn learn(&mut self, trial: usize) -> Result<(), RunError> {
+        let spec = self.learning;
+        let relinearised = match (&self.model, spec.linearise_about) {
+            (Some(_), LinearisationPoint::LastTrial) => nominal_system::<R, N>(
+                spec,
+                self.simulator.settings(),
+                self.trajectory,
+                Some(&self.series),
+            )
+            .ok(),
+            _ => None,
+        };
+        let system = relinearised.as_ref().or(self.model.as_ref());
+        let (base, direction) = next_feedforward(spec, system, &self.series, self.experiment.dt)
+            .map_err(|error| RunError::Law {
+                case: self.info.name.clone(),
+                trial,
+                error,
+            })?;
+        self.inputs.set_feedforward(&base, &direction, &self.series);
+        Ok(())
     }
 
     /// Runs the swarm that picks `diag(M^trial)`, appending its iterations to
@@ -380,6 +432,45 @@ impl<R: RobotModel<N>, const N: usize> CaseRunner<'_, R, N> {
             },
         );
         Ok(array(swarm.global_best()))
+    }
+}
+
+/// The lifted nominal model of every case with a model-based law (`None` for the others),
+/// along the desired trajectory, with its law built on it once: every problem (a singular
+/// `G`, a dense size above the memory limit) is reported, naming its field, before any
+/// trial runs (docs/method.md §3.14).
+fn check_laws<R: RobotModel<N>, const N: usize>(
+    experiment: &Experiment,
+    settings: &TrialSettings<N>,
+    trajectory: &JointTrajectory<N>,
+) -> Result<Vec<Option<LtvSystem>>, RunError> {
+    let mut diagnostics = Vec::new();
+    let mut models = Vec::new();
+    for case in &experiment.cases {
+        let spec = &case.learning;
+        if !spec.law.is_model_based() {
+            models.push(None);
+            continue;
+        }
+        let checked = nominal_system::<R, N>(spec, settings, trajectory, None).and_then(|system| {
+            lifted_operator(spec, &system, &[1.0; N], experiment.dt)?;
+            Ok(system)
+        });
+        match checked {
+            Ok(system) => models.push(Some(system)),
+            Err(error) => {
+                let d = model_diagnostic(spec, &error, &experiment.source);
+                if !diagnostics.contains(&d) {
+                    diagnostics.push(d);
+                }
+                models.push(None);
+            }
+        }
+    }
+    if diagnostics.is_empty() {
+        Ok(models)
+    } else {
+        Err(RunError::Model(ConfigErrors(diagnostics)))
     }
 }
 

@@ -158,6 +158,30 @@ impl<const N: usize> TrialInputs<N> {
     }
 }
 
+impl<const N: usize> TrialInputs<N> {
+    /// The next trial's feed-forward terms from a learning law (`crate::law`):
+    /// `uff_j = base_j + M direction_j`, `N` values per sample each, and the previous
+    /// input from the trial just recorded in `series`.
+    ///
+    /// # Panics
+    /// If `base` or `direction` does not hold `N` values for every sample.
+    pub fn set_feedforward(&mut self, base: &[f64], direction: &[f64], series: &TrialSeries) {
+        let len = self.samples.len() * N;
+        assert!(
+            base.len() == len && direction.len() == len,
+            "feed-forward terms of the wrong length"
+        );
+        for (j, sample) in self.samples.iter_mut().enumerate() {
+            for i in 0..N {
+                let at = j * N + i;
+                sample.uff_base[i] = base[at];
+                sample.direction[i] = direction[at];
+                sample.u_previous[i] = series.u[at];
+            }
+        }
+    }
+}
+
 /// Metrics of one lane's trial.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LaneOutcome<const N: usize> {
