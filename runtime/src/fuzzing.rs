@@ -99,6 +99,9 @@ fn check_accepted(e: &Experiment) {
             assert!(gains.iter().all(|x| x.is_finite()), "{gains:?}");
         }
     }
+    for case in &e.cases {
+        check_learning(&case.learning, n, e);
+    }
     let scalars = [e.duration, e.dt, e.divergence.max_position];
     assert!(scalars.iter().all(|x| x.is_finite()), "{scalars:?}");
     assert_eq!(e.error_bound.len(), n, "error_bound");
@@ -113,6 +116,35 @@ fn check_accepted(e: &Experiment) {
         assert!(!message.ends_with('.'), "{message}");
     }
     generated::visit_robot(&e.robot, SetUp(e));
+}
+
+/// A case's learning spec fits the robot and the sampling: one finite value per joint,
+/// positive input weights, a cutoff below Nyquist, a lead shorter than the trial.
+fn check_learning(spec: &crate::law::LearningSpec, n: usize, e: &Experiment) {
+    use crate::control::LearningLaw;
+    use crate::law::Law;
+    let per_joint: Vec<&[f64]> = match &spec.law {
+        Law::Heuristic(LearningLaw::PdType { proportional }) => vec![proportional],
+        Law::NormOptimal { output, input, .. } => {
+            assert!(input.iter().all(|r| *r > 0.0), "input weights {input:?}");
+            vec![output, input]
+        }
+        Law::Gradient { output } => vec![output],
+        _ => Vec::new(),
+    };
+    for values in per_joint {
+        assert_eq!(values.len(), n, "{spec}: {values:?}");
+        assert!(
+            values.iter().all(|x| x.is_finite() && *x >= 0.0),
+            "{values:?}"
+        );
+    }
+    assert!(spec.tau.is_finite() && spec.tau >= 0.0, "tau {}", spec.tau);
+    if let Some(q) = &spec.q_filter {
+        assert!(q.cutoff_hz > 0.0 && q.cutoff_hz < 0.5 / e.dt, "{q:?}");
+        assert!(spec.filter(e.dt).is_ok(), "{q:?}");
+    }
+    assert!(spec.lead < e.intervals.max(1), "lead {}", spec.lead);
 }
 
 /// The set-up of `run::run_experiment_on` before the first trial: the plant, and the

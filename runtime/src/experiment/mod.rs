@@ -16,7 +16,8 @@
 //! trajectory: { start: [0, 0, 0], goal: [1.5708, 0.7854, 0.5236] }   # optional start/goal _velocity/_acceleration
 //! feedback: { kp: 10, kv: 6.3 }                 # one value or one per joint
 //! control: { inner: feedback_linearisation }    # | pd_gravity | pd (then kp, kv are torque gains)
-//! learning: { law: sign_d, injection: acceleration }   # sign_d | d | p | pd (pd also takes proportional: [..]); injection: acceleration | torque
+//! learning: { law: sign_d, injection: acceleration }   # sign_d | d | p | pd (pd also takes proportional: [..]) | norm_optimal | gradient | inverse; injection: acceleration | torque
+//!                               # and tau, weights, solver, q_filter, lead, linearise_about (docs/method.md §3.14)
 //! error_bound: 0.008          # per joint (rad or m), one value for every joint
 //! divergence: { max_position: 100, max_velocity: 1000 }
 //! pso: { particles: 30, iterations: 20, inertia: 0.9, c1: 1.9, c2: 2.0, topology: gbest,
@@ -24,6 +25,7 @@
 //! cases:
 //!   - { name: pso, schedule: pso }
 //!   - { name: constant, schedule: constant, gains: [0.05, 0.095, 0.06] }
+//!   - { name: nilc, schedule: constant, gains: 1, learning: { law: norm_optimal, weights: { input: 1e-8 } } }
 //! ```
 //!
 //! Every field except `robot`, `trajectory.goal` and `cases` has the paper's value

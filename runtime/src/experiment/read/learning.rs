@@ -296,38 +296,8 @@ impl Reader<'_> {
         );
         let q_filter = self.applicable(own, inherited, |b| &b.q_filter, true, "", &mut ok);
         let lead = self.applicable(own, inherited, |b| &b.lead, true, "", &mut ok);
-        let law = match law_name {
-            "sign_d" => Law::Heuristic(LearningLaw::SignD),
-            "d" => Law::Heuristic(LearningLaw::DType),
-            "p" => Law::Heuristic(LearningLaw::PType),
-            "pd" => {
-                let Some(p) = &proportional else {
-                    let expects =
-                        "the P part of a `pd` law, one or one per joint, e.g. `proportional: 0.5`";
-                    self.missing_in(own, "proportional", expects);
-                    return None;
-                };
-                Law::Heuristic(LearningLaw::PdType {
-                    proportional: p.value.clone(),
-                })
-            }
-            "gradient" => Law::Gradient {
-                output: output.as_ref().map_or(vec![1.0; dof], |g| g.value.clone()),
-            },
-            "inverse" => Law::Inverse,
-            _ => {
-                let Some(input) = &input else {
-                    let expects = "the input weight R > 0 per joint of the norm-optimal law, e.g. `weights: {output: 1, input: 1e-8}`";
-                    self.missing_in(own, "weights.input", expects);
-                    return None;
-                };
-                Law::NormOptimal {
-                    output: output.as_ref().map_or(vec![1.0; dof], |g| g.value.clone()),
-                    input: input.value.clone(),
-                    solver: solver.as_ref().map_or(Solver::Auto, |g| g.value),
-                }
-            }
-        };
+        let weights = (output.as_ref(), input.as_ref(), solver.as_ref());
+        let law = self.law_of(own, law_name, proportional.as_ref(), weights, dof)?;
         let origins = SpecOrigins {
             law: self.origin(own, law_given.map(|g| (g.mark, g.path.as_str())), "law"),
             solver: self.origin(
@@ -344,6 +314,53 @@ impl Reader<'_> {
             lead: lead.map_or(0, |g| g.value),
             linearise_about: about.map_or(LinearisationPoint::Desired, |g| g.value),
             origins,
+        })
+    }
+
+    /// The law `name` with its fields, or `None` (reported at `own`) where one it needs
+    /// is missing.
+    fn law_of(
+        &mut self,
+        own: &LearningBlock,
+        name: &str,
+        proportional: Option<&Given<Vec<f64>>>,
+        (output, input, solver): (
+            Option<&Given<Vec<f64>>>,
+            Option<&Given<Vec<f64>>>,
+            Option<&Given<Solver>>,
+        ),
+        dof: usize,
+    ) -> Option<Law> {
+        let output = || output.map_or(vec![1.0; dof], |g| g.value.clone());
+        Some(match name {
+            "sign_d" => Law::Heuristic(LearningLaw::SignD),
+            "d" => Law::Heuristic(LearningLaw::DType),
+            "p" => Law::Heuristic(LearningLaw::PType),
+            "pd" => {
+                let Some(p) = proportional else {
+                    let expects =
+                        "the P part of a `pd` law, one or one per joint, e.g. `proportional: 0.5`";
+                    self.missing_in(own, "proportional", expects);
+                    return None;
+                };
+                Law::Heuristic(LearningLaw::PdType {
+                    proportional: p.value.clone(),
+                })
+            }
+            "gradient" => Law::Gradient { output: output() },
+            "inverse" => Law::Inverse,
+            _ => {
+                let Some(input) = input else {
+                    let expects = "the input weight R > 0 per joint of the norm-optimal law, e.g. `weights: {output: 1, input: 1e-8}`";
+                    self.missing_in(own, "weights.input", expects);
+                    return None;
+                };
+                Law::NormOptimal {
+                    output: output(),
+                    input: input.value.clone(),
+                    solver: solver.map_or(Solver::Auto, |g| g.value),
+                }
+            }
         })
     }
 
