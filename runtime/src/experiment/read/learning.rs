@@ -22,6 +22,13 @@ struct Given<T> {
     path: String,
 }
 
+/// The weights `Q`, `R` and the solver as a block gives them.
+type NormOptimalFields<'a> = (
+    Option<&'a Given<Vec<f64>>>,
+    Option<&'a Given<Vec<f64>>>,
+    Option<&'a Given<Solver>>,
+);
+
 /// The fields one `learning:` block gives (`None`: not given, or given and invalid, which
 /// is reported already).
 #[derive(Clone, Debug, Default)]
@@ -324,11 +331,7 @@ impl Reader<'_> {
         own: &LearningBlock,
         name: &str,
         proportional: Option<&Given<Vec<f64>>>,
-        (output, input, solver): (
-            Option<&Given<Vec<f64>>>,
-            Option<&Given<Vec<f64>>>,
-            Option<&Given<Solver>>,
-        ),
+        (output, input, solver): NormOptimalFields<'_>,
         dof: usize,
     ) -> Option<Law> {
         let output = || output.map_or(vec![1.0; dof], |g| g.value.clone());
