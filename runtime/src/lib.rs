@@ -10,11 +10,13 @@
 //! bars and recorders, such as the `recording` crate's Rerun recorder); [`dual`] (dual
 //! numbers), [`linearise`] (the exact Jacobians of a trial's sample steps) and
 //! [`lifted`] (the lifted trial system, model-based learning laws and their
-//! convergence certificates); [`machine`] names the machine beside every timing. With the `fuzzing` feature, `fuzzing` holds
+//! convergence certificates), [`certification`] (the certificates of a run's cases:
+//! nominal, robust over the uncertainty set, and the simulated plant's); [`machine`] names the machine beside every timing. With the `fuzzing` feature, `fuzzing` holds
 //! the body of the fuzz target `experiment`.
 
 #![warn(missing_docs)]
 
+pub mod certification;
 pub mod control;
 pub mod dual;
 pub mod experiment;

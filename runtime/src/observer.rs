@@ -4,6 +4,7 @@
 //!
 //! Signals are flattened row-major: sample `j`, joint `i` is at `j * dof + i`.
 
+use crate::certification::CaseCertificates;
 use crate::experiment::ScheduleKind;
 
 /// Static facts about one case (e.g. "pso" or "constant") of an experiment.
@@ -105,6 +106,10 @@ pub trait Observer {
     fn swarm_iteration(&mut self, _case: &CaseInfo, _swarm: &SwarmSnapshot<'_>) {}
     /// Called once per trial, after it was simulated (with the chosen gains).
     fn trial_finished(&mut self, _case: &CaseInfo, _record: &TrialRecord, _series: &TrialSeries) {}
+    /// Called once per case with its convergence certificates (docs/method.md §3.15),
+    /// computed after trial 0 and before trial 1 is simulated (for a PSO case, after
+    /// trial 1's swarm).
+    fn case_certified(&mut self, _case: &CaseInfo, _certificates: &CaseCertificates) {}
     /// Called once when a case has run all its trials, with its first converged trial.
     fn case_finished(&mut self, _case: &CaseInfo, _first_converged_trial: Option<usize>) {}
     /// Called once when the run ends, also when it stopped early because the user
@@ -125,6 +130,10 @@ impl Observer for Vec<Box<dyn Observer>> {
     fn trial_finished(&mut self, case: &CaseInfo, record: &TrialRecord, series: &TrialSeries) {
         self.iter_mut()
             .for_each(|o| o.trial_finished(case, record, series));
+    }
+    fn case_certified(&mut self, case: &CaseInfo, certificates: &CaseCertificates) {
+        self.iter_mut()
+            .for_each(|o| o.case_certified(case, certificates));
     }
     fn case_finished(&mut self, case: &CaseInfo, first_converged_trial: Option<usize>) {
         self.iter_mut()
@@ -149,6 +158,10 @@ impl<A: Observer, B: Observer> Observer for (A, B) {
     fn trial_finished(&mut self, case: &CaseInfo, record: &TrialRecord, series: &TrialSeries) {
         self.0.trial_finished(case, record, series);
         self.1.trial_finished(case, record, series);
+    }
+    fn case_certified(&mut self, case: &CaseInfo, certificates: &CaseCertificates) {
+        self.0.case_certified(case, certificates);
+        self.1.case_certified(case, certificates);
     }
     fn case_finished(&mut self, case: &CaseInfo, first_converged_trial: Option<usize>) {
         self.0.case_finished(case, first_converged_trial);
@@ -175,6 +188,11 @@ impl<O: Observer> Observer for Option<O> {
     fn trial_finished(&mut self, case: &CaseInfo, record: &TrialRecord, series: &TrialSeries) {
         if let Some(o) = self {
             o.trial_finished(case, record, series);
+        }
+    }
+    fn case_certified(&mut self, case: &CaseInfo, certificates: &CaseCertificates) {
+        if let Some(o) = self {
+            o.case_certified(case, certificates);
         }
     }
     fn case_finished(&mut self, case: &CaseInfo, first_converged_trial: Option<usize>) {

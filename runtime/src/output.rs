@@ -3,7 +3,8 @@
 //! experiment, the overrides, the robot file's SHA-256, rodilc's version and commit,
 //! and its timing; per case: `name`, `schedule`,
 //! `trials` with `trial`, `max_abs_error`, `rms_error`, `gains`, `cost`,
-//! `diverged`, and `first_converged_trial`), `metrics.csv` (the same per-trial
+//! `diverged`, `first_converged_trial` and `certificates`, docs/method.md §3.15),
+//! `metrics.csv` (the same per-trial
 //! metrics, one row per case and trial), `<case>_final_trial.csv` (the last
 //! trial's `t`, `q_d`, `q`, `e`, `u`, `torque` per joint) and, for a PSO case,
 //! `<case>_swarm_history.csv` (every swarm iteration's best and mean cost and best gains).
@@ -24,6 +25,9 @@ struct CaseSummary<'a> {
     schedule: &'a str,
     trials: &'a [TrialRecord],
     first_converged_trial: Option<usize>,
+    /// docs/method.md §3.15; absent when the case has none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    certificates: Option<&'a crate::certification::CaseCertificates>,
 }
 
 /// What a run's results cannot tell by themselves: what ran them and how. The
@@ -131,6 +135,7 @@ pub fn summary_json(result: &ExperimentResult, facts: &RunFacts) -> String {
                 schedule: c.info.schedule.name(),
                 trials: &c.trials,
                 first_converged_trial: c.first_converged_trial,
+                certificates: c.certificates.as_ref(),
             })
             .collect(),
     };
@@ -499,6 +504,9 @@ pub fn case_table(case: &CaseResult) -> String {
     }
     if marked {
         let _ = writeln!(out, "* every joint below {bounds} in that trial");
+    }
+    if let Some(certificates) = &case.certificates {
+        out.push_str(&certificates.table(dof));
     }
     match case.first_converged_trial {
         Some(k) => {

@@ -14,6 +14,7 @@
 //! any number of threads. The record is re-simulated in lane 0, which gives
 //! bit for bit what the swarm computed for that candidate.
 
+use crate::certification::{CaseCertificates, Certifier, CONSTANT_GAINS, TRIAL_ONE_GAINS};
 use crate::experiment::{Experiment, GainSchedule};
 use crate::lanes::MAX_LANES;
 use crate::observer::{CaseInfo, Observer, SwarmSnapshot, TrialRecord, TrialSeries};
@@ -51,6 +52,9 @@ pub struct CaseResult {
     pub final_series: TrialSeries,
     /// Every PSO iteration of every tuned trial, in order (empty for constant gains).
     pub swarm_history: Vec<SwarmIteration>,
+    /// The convergence certificates at trial 1's gains (docs/method.md §3.15); `None`
+    /// when the case has no learning trial or was interrupted before trial 1.
+    pub certificates: Option<CaseCertificates>,
 }
 
 /// One iteration of the swarm that tunes a trial's gains (docs/method.md §3.8): the
@@ -219,9 +223,17 @@ pub fn run_experiment_on<R: RobotModel<N>, const N: usize>(
                 error,
             }
         })?;
-    let simulator =
-        BatchSimulator::<R, BatchScalar, N>::new(&nominal, &plant, trial_settings(experiment));
+    let settings = trial_settings(experiment);
+    let simulator = BatchSimulator::<R, BatchScalar, N>::new(&nominal, &plant, settings.clone());
     let trajectory = desired_trajectory::<N>(experiment);
+    let certifier = Certifier::<R, N>::new(
+        nominal,
+        plant,
+        &settings,
+        &trajectory,
+        experiment.uncertainty_set.as_ref(),
+        experiment.seed,
+    );
     let mut cases = Vec::new();
     for case in &experiment.cases {
         let (lower, upper) = match case.schedule {
@@ -248,6 +260,7 @@ pub fn run_experiment_on<R: RobotModel<N>, const N: usize>(
         };
         let mut runner = CaseRunner {
             simulator: &simulator,
+            certifier: &certifier,
             experiment,
             info,
             inputs: TrialInputs::first_trial(&trajectory, experiment.intervals),
@@ -270,6 +283,7 @@ pub fn run_experiment_on<R: RobotModel<N>, const N: usize>(
 
 struct CaseRunner<'a, R, const N: usize> {
     simulator: &'a BatchSimulator<R, BatchScalar, N>,
+    certifier: &'a Certifier<'a, R, N>,
     experiment: &'a Experiment,
     info: CaseInfo,
     inputs: TrialInputs<N>,
@@ -286,18 +300,27 @@ impl<R: RobotModel<N>, const N: usize> CaseRunner<'_, R, N> {
         observer.case_started(&self.info);
         let mut rng = ChaCha8Rng::seed_from_u64(self.experiment.seed);
         let mut swarm_history = Vec::new();
+        let mut certificates = None;
         self.record_trial(0, [0.0; N], observer);
         for trial in 1..=self.experiment.trials {
             // Ctrl-C stops the run between trials (the finished ones are kept).
             if crate::interrupt::requested() {
                 break;
             }
-            let gains = match schedule {
-                GainSchedule::Constant { gains } => array(gains),
-                GainSchedule::Pso => {
-                    self.tune_gains(trial, &mut rng, observer, &mut swarm_history)?
-                }
+            let (gains, source) = match schedule {
+                GainSchedule::Constant { gains } => (array(gains), CONSTANT_GAINS),
+                GainSchedule::Pso => (
+                    self.tune_gains(trial, &mut rng, observer, &mut swarm_history)?,
+                    TRIAL_ONE_GAINS,
+                ),
             };
+            if trial == 1 {
+                let certified =
+                    self.certifier
+                        .certify_case(&self.experiment.learning, &gains, source);
+                observer.case_certified(&self.info, &certified);
+                certificates = Some(certified);
+            }
             self.record_trial(trial, gains, observer);
         }
         let first = first_converged_trial(&self.records, &self.experiment.error_bound);
@@ -310,6 +333,7 @@ impl<R: RobotModel<N>, const N: usize> CaseRunner<'_, R, N> {
             first_converged_trial: first,
             final_series: self.series.clone(),
             swarm_history,
+            certificates,
         })
     }
 

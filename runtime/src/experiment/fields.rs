@@ -72,6 +72,24 @@ pub(super) const UNCERTAINTY_FIELDS: &[FieldSpec] = &[
         "payload",
         "a point mass `{ mass, position: [x, y, z] }` on the last link",
     ),
+    field(
+        "set",
+        "the plants of the robust certificate, `{ mass_scale: [low, high], samples: 64 }`",
+    ),
+];
+pub(super) const SET_FIELDS: &[FieldSpec] = &[
+    field(
+        "mass_scale",
+        "a range `[low, high]` of mass factors for all links, or one range per link",
+    ),
+    field(
+        "samples",
+        "the number of plants drawn from the ranges (seeded), a whole number >= 1",
+    ),
+    field(
+        "grid",
+        "the points per range of a gridded set (without `samples`), a whole number >= 2 (default 5)",
+    ),
 ];
 pub(super) const PAYLOAD_FIELDS: &[FieldSpec] = &[
     field("mass", "the payload's mass in kg"),
@@ -153,6 +171,7 @@ const NESTED: &[(&str, &[FieldSpec])] = &[
     ("integrator", INTEGRATOR_FIELDS),
     ("uncertainty", UNCERTAINTY_FIELDS),
     ("uncertainty.payload", PAYLOAD_FIELDS),
+    ("uncertainty.set", SET_FIELDS),
     ("trajectory", TRAJECTORY_FIELDS),
     ("feedback", FEEDBACK_FIELDS),
     ("learning", LEARNING_FIELDS),

@@ -13,6 +13,7 @@
 //! dt: 0.001                     # control sample time
 //! integrator: { method: rk4, substeps: 1 }      # or { method: dopri5, relative_tolerance: 1e-12, absolute_tolerance: 1e-12 }
 //! uncertainty: { mass_scale: 1.15 }             # one factor or one per link; optional payload: { mass, position: [x, y, z] }
+//!                                               # and set: { mass_scale: [1.0, 1.3], samples: 64 } (robust certificate)
 //! trajectory: { start: [0, 0, 0], goal: [1.5708, 0.7854, 0.5236] }   # optional start/goal _velocity/_acceleration
 //! feedback: { kp: 10, kv: 6.3 }                 # one value or one per joint
 //! control: { inner: feedback_linearisation }    # | pd_gravity | pd (then kp, kv are torque gains)
@@ -37,6 +38,7 @@ mod read;
 mod resolved;
 pub mod sizes;
 
+use crate::certification::UncertaintySet;
 use crate::control::{ControlStructure, LearningLaw};
 use crate::integrator::IntegrationMethod;
 use crate::plant::Uncertainty;
@@ -212,6 +214,9 @@ pub struct Experiment {
     pub integrator: IntegrationMethod,
     /// How the simulated robot differs from the nominal model (docs/method.md §2.3).
     pub uncertainty: Uncertainty,
+    /// The plants over which the robust certificate is the worst case
+    /// (`uncertainty.set`, docs/method.md §3.15); `None` without one.
+    pub uncertainty_set: Option<UncertaintySet>,
     /// Boundary conditions of the desired quintic motion (docs/method.md §4.3).
     pub trajectory: TrajectorySpec,
     /// Proportional feedback gains `Kp`, one per joint.

@@ -3,6 +3,7 @@
 //! below, every problem collected as a [`Diagnostic`] before failing.
 
 use super::{sizes, AvailableRobot, CaseSpec, Experiment, GainSchedule, PsoSpec, TrajectorySpec};
+use crate::certification::{MassScaleRanges, ScaleRange, SetSampling, UncertaintySet};
 use crate::control::{ControlStructure, Injection, InnerLoop, LearningLaw};
 use crate::integrator::{DormandPrinceSettings, IntegrationMethod};
 use crate::plant::{Payload, Uncertainty};
@@ -18,8 +19,8 @@ use std::path::{Path, PathBuf};
 
 use super::fields::{
     field_help, CASE_FIELDS, CONTROL_FIELDS, DIVERGENCE_FIELDS, FEEDBACK_FIELDS, INTEGRATOR_FIELDS,
-    LEARNING_FIELDS, MAX_CASE_NAME, PAYLOAD_FIELDS, PSO_FIELDS, TOP_FIELDS, TRAJECTORY_FIELDS,
-    UNCERTAINTY_FIELDS,
+    LEARNING_FIELDS, MAX_CASE_NAME, PAYLOAD_FIELDS, PSO_FIELDS, SET_FIELDS, TOP_FIELDS,
+    TRAJECTORY_FIELDS, UNCERTAINTY_FIELDS,
 };
 
 /// Reads experiment `text` from the file `source`, with `overrides` applied.
@@ -390,7 +391,7 @@ impl<'s> Reader<'s> {
         let trials = self.integer(&mut top, "trials", 50, (0, sizes::MAX_TRIALS));
         let (duration, dt, intervals) = self.sampling(&mut top);
         let integrator = self.integrator(&mut top);
-        let uncertainty = self.uncertainty(&mut top, dof);
+        let (uncertainty, uncertainty_set) = self.uncertainty(&mut top, dof);
         let trajectory = self.trajectory(&mut top, dof);
         if let (Some(spec), Some(t)) = (&trajectory, duration) {
             let mark = top.given("trajectory").map_or(top.mark(), Node::mark);
@@ -421,6 +422,7 @@ impl<'s> Reader<'s> {
             intervals: intervals?,
             integrator: integrator?,
             uncertainty: uncertainty?,
+            uncertainty_set: uncertainty_set?,
             trajectory: trajectory?,
             kp: kp?,
             kv: kv?,
@@ -583,14 +585,25 @@ impl<'s> Reader<'s> {
         }))
     }
 
-    fn uncertainty(&mut self, top: &mut Fields<'_>, dof: usize) -> Option<Uncertainty> {
+    /// The simulated plant's uncertainty and the uncertainty set of the robust
+    /// certificate (`uncertainty.set`).
+    fn uncertainty(
+        &mut self,
+        top: &mut Fields<'_>,
+        dof: usize,
+    ) -> (Option<Uncertainty>, Option<Option<UncertaintySet>>) {
         let Some(node) = top.given("uncertainty") else {
-            return Some(Uncertainty {
+            let nominal = Uncertainty {
                 mass_scale: vec![1.0; dof],
                 payload: None,
-            });
+            };
+            return (Some(nominal), Some(None));
         };
-        let mut fields = self.open(node, "uncertainty", "the uncertainty", UNCERTAINTY_FIELDS)?;
+        let Some(mut fields) =
+            self.open(node, "uncertainty", "the uncertainty", UNCERTAINTY_FIELDS)
+        else {
+            return (None, None);
+        };
         let positive = |x: f64| x > 0.0 && x.is_finite();
         let mass_scale = self.vector(
             &mut fields,
@@ -604,11 +617,124 @@ impl<'s> Reader<'s> {
             None => Some(None),
             Some(node) => self.payload(node),
         };
+        let set = match fields.given("set") {
+            None => Some(None),
+            Some(node) => self.uncertainty_set(node, dof).map(Some),
+        };
         self.finish(fields);
-        Some(Uncertainty {
+        let uncertainty = mass_scale.zip(payload).map(|(mass_scale, payload)| Uncertainty {
+            mass_scale,
+            payload,
+        });
+        (uncertainty, set)
+    }
+
+    /// `uncertainty.set: { mass_scale: [low, high] | [[low, high], ..], samples | grid }`.
+    fn uncertainty_set(&mut self, node: &Node, dof: usize) -> Option<UncertaintySet> {
+        let path = "uncertainty.set";
+        let mut fields = self.open(node, path, "the uncertainty set", SET_FIELDS)?;
+        let mass_scale = self
+            .required(&mut fields, "mass_scale")
+            .and_then(|n| self.scale_ranges(n, &format!("{path}.mass_scale"), dof));
+        let sampling = if fields.given("samples").is_some() {
+            self.unused(
+                &mut fields,
+                "grid",
+                "`grid` applies to a gridded set; with `samples` the plants are drawn",
+            );
+            let samples = self.integer(&mut fields, "samples", 1, (1, sizes::MAX_SET_PLANTS));
+            samples.map(|samples| SetSampling::Random {
+                samples: samples as usize,
+            })
+        } else {
+            let points = self.integer(&mut fields, "grid", 5, (2, sizes::MAX_GRID_POINTS));
+            points.map(|points| SetSampling::Grid {
+                points: points as usize,
+            })
+        };
+        self.finish(fields);
+        let set = UncertaintySet {
             mass_scale: mass_scale?,
-            payload: payload?,
-        })
+            sampling: sampling?,
+        };
+        let plants = set.plant_count();
+        if plants > sizes::MAX_SET_PLANTS {
+            let message = format!(
+                "the grid has {plants} plants, above the limit {}",
+                sizes::MAX_SET_PLANTS
+            );
+            let help = "give fewer `grid` points, a shared range instead of one per link, or draw `samples` plants".to_string();
+            self.error_help(node.mark(), path, message, help);
+            return None;
+        }
+        Some(set)
+    }
+
+    /// A range `[low, high]` of mass factors shared by all links, or one per link.
+    fn scale_ranges(&mut self, node: &Node, path: &str, dof: usize) -> Option<MassScaleRanges> {
+        let NodeKind::Seq(items) = &node.kind else {
+            let message = format!(
+                "expected a range [low, high] of mass factors, or one range per link, found {}",
+                describe(node)
+            );
+            self.error(node.mark(), path, message);
+            return None;
+        };
+        let per_link = items.iter().any(|i| matches!(i.kind, NodeKind::Seq(_)));
+        if !per_link {
+            return self.scale_range(node, path).map(MassScaleRanges::Shared);
+        }
+        if dof != 0 && items.len() != dof {
+            let message = format!(
+                "expected {dof} ranges (one per link), found {}",
+                items.len()
+            );
+            let help = format!(
+                "the robot has {dof} links: give {dof} ranges [low, high], or one range for all links"
+            );
+            self.error_help(node.mark(), path, message, help);
+            return None;
+        }
+        let ranges: Vec<Option<ScaleRange>> = items
+            .iter()
+            .enumerate()
+            .map(|(i, item)| self.scale_range(item, &format!("{path}.{i}")))
+            .collect();
+        ranges.into_iter().collect::<Option<Vec<_>>>().map(MassScaleRanges::PerLink)
+    }
+
+    /// One range `[low, high]`, `0 < low ≤ high`.
+    fn scale_range(&mut self, node: &Node, path: &str) -> Option<ScaleRange> {
+        let items = match &node.kind {
+            NodeKind::Seq(items) if items.len() == 2 => items,
+            _ => {
+                let message = format!(
+                    "expected a range [low, high] of two mass factors, found {}",
+                    describe(node)
+                );
+                self.error(node.mark(), path, message);
+                return None;
+            }
+        };
+        let mut ends = [0.0; 2];
+        for (i, item) in items.iter().enumerate() {
+            let item_path = format!("{path}.{i}");
+            let value = self.number_node(item, &item_path, "a positive mass factor")?;
+            if value <= 0.0 {
+                let message = format!("expected a positive mass factor, found {value}");
+                self.error(item.mark(), &item_path, message);
+                return None;
+            }
+            ends[i] = value;
+        }
+        let [low, high] = ends;
+        if low > high {
+            let message = format!("the range is inverted: low {low} is above high {high}");
+            let help = format!("write the range as [low, high]: [{high}, {low}]");
+            self.error_help(node.mark(), path, message, help);
+            return None;
+        }
+        Some(ScaleRange { low, high })
     }
 
     fn payload(&mut self, node: &Node) -> Option<Option<Payload>> {

@@ -9,6 +9,7 @@
 //! they say where a run is, not what it is.
 
 use super::{Experiment, GainSchedule};
+use crate::certification::{MassScaleRanges, ScaleRange, SetSampling, UncertaintySet};
 use crate::control::LearningLaw;
 use crate::integrator::IntegrationMethod;
 use crate::pso::Topology;
@@ -37,6 +38,9 @@ impl Experiment {
                 "payload".into(),
                 json!({ "mass": p.mass, "position": p.position }),
             );
+        }
+        if let Some(set) = &self.uncertainty_set {
+            uncertainty.insert("set".into(), uncertainty_set(set));
         }
         top.insert("uncertainty".into(), Value::Object(uncertainty));
         let t = &self.trajectory;
@@ -135,6 +139,18 @@ fn integrator(method: &IntegrationMethod) -> Value {
             "absolute_tolerance": d.absolute_tolerance,
             "max_steps_per_interval": d.max_steps_per_interval,
         }),
+    }
+}
+
+fn uncertainty_set(set: &UncertaintySet) -> Value {
+    let range = |r: &ScaleRange| json!([r.low, r.high]);
+    let mass_scale = match &set.mass_scale {
+        MassScaleRanges::Shared(r) => range(r),
+        MassScaleRanges::PerLink(ranges) => Value::Array(ranges.iter().map(range).collect()),
+    };
+    match set.sampling {
+        SetSampling::Random { samples } => json!({ "mass_scale": mass_scale, "samples": samples }),
+        SetSampling::Grid { points } => json!({ "mass_scale": mass_scale, "grid": points }),
     }
 }
 

@@ -14,6 +14,11 @@ pub const MAX_SUBSTEPS: u64 = 10_000;
 pub const MAX_STEPS_PER_INTERVAL: u64 = 10_000_000;
 /// Most control samples per trial, `N = T / dt` (e.g. 100 s at 10 µs).
 pub const MAX_INTERVALS: usize = 10_000_000;
+/// Most plants of an uncertainty set (`uncertainty.set`): each costs a linearisation
+/// of the trial and two certificates per case.
+pub const MAX_SET_PLANTS: u64 = 1024;
+/// Most grid points per range of a gridded uncertainty set.
+pub const MAX_GRID_POINTS: u64 = 1024;
 /// Most memory a run's signals may take (8 GiB).
 pub const MAX_RUN_BYTES: u64 = 8 << 30;
 
