@@ -34,6 +34,29 @@ use rayon::prelude::*;
 use serde::Serialize;
 use std::cell::OnceCell;
 
+/// Whether a run computes its cases' certificates (`certificates` in experiment files).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum CertificateMode {
+    /// Every case, before its trial 1 (the default).
+    #[default]
+    Auto,
+    /// None (a run that does not need them saves their time).
+    Off,
+}
+
+impl CertificateMode {
+    /// The names of experiment files, in the order of the variants.
+    pub const NAMES: [&'static str; 2] = ["auto", "off"];
+
+    /// Name used in experiment files.
+    pub fn name(self) -> &'static str {
+        match self {
+            CertificateMode::Auto => Self::NAMES[0],
+            CertificateMode::Off => Self::NAMES[1],
+        }
+    }
+}
+
 /// The ChaCha8 stream of the experiment's seed that draws the plants of the
 /// uncertainty set (the swarm uses stream 0).
 pub const UNCERTAINTY_SET_STREAM: u64 = 0x5e7;

@@ -14,7 +14,9 @@
 //! any number of threads. The record is re-simulated in lane 0, which gives
 //! bit for bit what the swarm computed for that candidate.
 
-use crate::certification::{CaseCertificates, Certifier, CONSTANT_GAINS, TRIAL_ONE_GAINS};
+use crate::certification::{
+    CaseCertificates, CertificateMode, Certifier, CONSTANT_GAINS, TRIAL_ONE_GAINS,
+};
 use crate::experiment::{Experiment, GainSchedule};
 use crate::lanes::MAX_LANES;
 use crate::observer::{CaseInfo, Observer, SwarmSnapshot, TrialRecord, TrialSeries};
@@ -53,7 +55,8 @@ pub struct CaseResult {
     /// Every PSO iteration of every tuned trial, in order (empty for constant gains).
     pub swarm_history: Vec<SwarmIteration>,
     /// The convergence certificates at trial 1's gains (docs/method.md §3.15); `None`
-    /// when the case has no learning trial or was interrupted before trial 1.
+    /// with `certificates: off`, or when the case has no learning trial or was
+    /// interrupted before trial 1.
     pub certificates: Option<CaseCertificates>,
 }
 
@@ -314,7 +317,7 @@ impl<R: RobotModel<N>, const N: usize> CaseRunner<'_, R, N> {
                     TRIAL_ONE_GAINS,
                 ),
             };
-            if trial == 1 {
+            if trial == 1 && self.experiment.certificates == CertificateMode::Auto {
                 let certified =
                     self.certifier
                         .certify_case(&self.experiment.learning, &gains, source);

@@ -49,6 +49,10 @@ pub(super) const TOP_FIELDS: &[FieldSpec] = &[
         "the swarm and its cost `{ particles, iterations, ..., w_u, w_e }`",
     ),
     field("cases", "a list of `{ name, schedule: pso | constant }`"),
+    field(
+        "certificates",
+        "`auto` (each case's convergence certificates before its trial 1) or `off`",
+    ),
 ];
 pub(super) const INTEGRATOR_FIELDS: &[FieldSpec] = &[
     field("method", "`rk4` or `dopri5`"),

@@ -19,6 +19,7 @@
 //! control: { inner: feedback_linearisation }    # | pd_gravity | pd (then kp, kv are torque gains)
 //! learning: { law: sign_d, injection: acceleration }   # sign_d | d | p | pd (pd also takes proportional: [..]); injection: acceleration | torque
 //! error_bound: 0.008          # per joint (rad or m), one value for every joint
+//! certificates: auto          # or off: the cases' convergence certificates before trial 1
 //! divergence: { max_position: 100, max_velocity: 1000 }
 //! pso: { particles: 30, iterations: 20, inertia: 0.9, c1: 1.9, c2: 2.0, topology: gbest,
 //!        lower: [0, 0, 0], upper: [1, 0.5, 0.3], w_u: 0.001, w_e: 1, w_max: 0 }
@@ -38,7 +39,7 @@ mod read;
 mod resolved;
 pub mod sizes;
 
-use crate::certification::UncertaintySet;
+use crate::certification::{CertificateMode, UncertaintySet};
 use crate::control::{ControlStructure, LearningLaw};
 use crate::integrator::IntegrationMethod;
 use crate::plant::Uncertainty;
@@ -236,6 +237,9 @@ pub struct Experiment {
     pub pso: PsoSpec,
     /// The cases, each run on its own from trial 0.
     pub cases: Vec<CaseSpec>,
+    /// Whether each case's convergence certificates are computed before its trial 1
+    /// (docs/method.md §3.15).
+    pub certificates: CertificateMode,
 }
 
 /// Every problem found in an experiment file and its `--set` overrides (never

@@ -3,7 +3,7 @@
 //! below, every problem collected as a [`Diagnostic`] before failing.
 
 use super::{sizes, AvailableRobot, CaseSpec, Experiment, GainSchedule, PsoSpec, TrajectorySpec};
-use crate::certification::{MassScaleRanges, ScaleRange, SetSampling, UncertaintySet};
+use crate::certification::{CertificateMode, MassScaleRanges, ScaleRange, SetSampling, UncertaintySet};
 use crate::control::{ControlStructure, Injection, InnerLoop, LearningLaw};
 use crate::integrator::{DormandPrinceSettings, IntegrationMethod};
 use crate::plant::{Payload, Uncertainty};
@@ -404,6 +404,12 @@ impl<'s> Reader<'s> {
         let cases = self.cases(&mut top, dof);
         let error_bound = self.error_bound(&mut top, &joint_units);
         let divergence = self.divergence(&mut top);
+        let certificates = self
+            .choice(&mut top, "certificates", "auto", &CertificateMode::NAMES)
+            .map(|name| match name {
+                "off" => CertificateMode::Off,
+                _ => CertificateMode::Auto,
+            });
         if let (Some(n), Some(cases)) = (intervals, &cases) {
             self.check_memory(n, dof, cases.len(), top.mark());
         }
@@ -432,6 +438,7 @@ impl<'s> Reader<'s> {
             divergence: divergence?,
             pso: pso?,
             cases: cases?,
+            certificates: certificates?,
         })
     }
 

@@ -9,7 +9,7 @@
 //! they say where a run is, not what it is.
 
 use super::{Experiment, GainSchedule};
-use crate::certification::{MassScaleRanges, ScaleRange, SetSampling, UncertaintySet};
+use crate::certification::{CertificateMode, MassScaleRanges, ScaleRange, SetSampling, UncertaintySet};
 use crate::control::LearningLaw;
 use crate::integrator::IntegrationMethod;
 use crate::pso::Topology;
@@ -102,6 +102,11 @@ impl Experiment {
             })
             .collect();
         top.insert("cases".into(), Value::Array(cases));
+        // written when not the default, so that the runs from before the field keep
+        // their identity (and folders)
+        if self.certificates != CertificateMode::Auto {
+            top.insert("certificates".into(), json!(self.certificates.name()));
+        }
         Value::Object(top)
     }
 
