@@ -19,10 +19,10 @@
 //! experiment's seed (or gridded), evaluated in parallel and reduced in their order,
 //! so the numbers do not depend on the thread count.
 
-use crate::control::LearningLaw;
+use crate::law::{law_output, lifted_operator, LearningSpec};
 use crate::lifted::{
-    induced_norm, spectral_radius, CertificateOptions, DType, Estimate, LearningOperator,
-    LiftedError, LtvSystem, Method,
+    induced_norm, spectral_radius, CertificateOptions, Estimate, LearningOperator, LiftedError,
+    LtvSystem, Method,
 };
 use crate::linearise::{linearise, ClosedLoopLinearisation, OperatingPoint};
 use crate::trajectory::JointTrajectory;
@@ -214,6 +214,10 @@ pub enum Quantity {
         /// `diagonal_blocks`, `dense_eigenvalues`, `dense_singular_values`,
         /// `krylov_schur` or `lanczos_bidiagonalisation`.
         method: &'static str,
+        /// How far from the true value it may be: the residual tolerance of a Krylov
+        /// iteration (whose value is a Ritz value, for `‖T‖₂` a lower bound); 0 for the
+        /// exact and dense methods, which are exact to rounding.
+        tolerance: f64,
     },
     /// The computation failed (a linearisation that failed, a law without a linear
     /// operator, an iteration that did not converge).
@@ -232,11 +236,15 @@ impl Quantity {
         }
     }
 
-    fn from_estimate(estimate: Result<Estimate, LiftedError>) -> Self {
+    fn from_estimate(estimate: Result<Estimate, LiftedError>, options: &CertificateOptions) -> Self {
         match estimate {
             Ok(e) => Quantity::Value {
                 value: e.value,
                 method: method_name(e.method),
+                tolerance: match e.method {
+                    Method::KrylovSchur | Method::LanczosBidiagonalisation => options.tolerance,
+                    _ => 0.0,
+                },
             },
             Err(e) => Quantity::Failed {
                 error: e.to_string(),
@@ -244,11 +252,28 @@ impl Quantity {
         }
     }
 
-    /// `0.999975 (diagonal blocks)`, or `not computed: REASON`.
+    /// Whether the value is 1 to within its tolerance: it decides neither way.
+    pub fn undecided(&self) -> bool {
+        matches!(self, Quantity::Value { value, tolerance, .. } if (value - 1.0).abs() <= *tolerance)
+    }
+
+    /// `0.999975 (diagonal blocks)`, `0.99999997 (lanczos bidiagonalisation ± 1e-6: 1
+    /// within the tolerance)`, or `not computed: REASON`.
     pub fn describe(&self) -> String {
         match self {
-            Quantity::Value { value, method } => {
-                format!("{value:.6} ({})", method.replace('_', " "))
+            Quantity::Value {
+                value,
+                method,
+                tolerance,
+            } => {
+                let method = method.replace('_', " ");
+                if *tolerance == 0.0 {
+                    format!("{value:.8} ({method})")
+                } else if self.undecided() {
+                    format!("{value:.8} ({method} ± {tolerance:e}: 1 within the tolerance)")
+                } else {
+                    format!("{value:.8} ({method} ± {tolerance:e})")
+                }
             }
             Quantity::Failed { error } => format!("not computed: {error}"),
         }
@@ -401,7 +426,7 @@ impl CaseCertificates {
         };
         let gains: Vec<String> = self.gains.iter().map(|g| format!("{g:.5}")).collect();
         let mut out = format!(
-            "certificates of {law} on {output}, {} [{}] (T = I - G L; rho < 1: converges, ||T||_2 < 1: monotone):\n",
+            "certificates of {law} on {output}, {} [{}] (T = I - G L; rho < 1: converges, ||T||_2 < 1: monotone, on the linear model):\n",
             self.gains_source,
             gains.join(", ")
         );
@@ -444,38 +469,6 @@ pub fn position_output(dof: usize) -> Vec<f64> {
     (0..dof * 2 * dof)
         .map(|i| if i / (2 * dof) == i % (2 * dof) { 1.0 } else { 0.0 })
         .collect()
-}
-
-/// A learning law's linear operator on its output, as the certificates use it.
-pub struct LawOperator {
-    /// `L`, from the last trial's lifted output error to the feed-forward change.
-    pub operator: Box<dyn LearningOperator>,
-    /// The surrogate's name when `L` stands for a nonlinear law.
-    pub surrogate: Option<&'static str>,
-}
-
-/// The output `C` (row-major, `p × 2n`) a law reads.
-fn law_output(_law: &LearningLaw, dof: usize) -> Vec<f64> {
-    position_output(dof)
-}
-
-/// The linear operator of `law` at `gains` on `system` (sample time `dt`).
-fn lifted_operator(
-    law: &LearningLaw,
-    system: &LtvSystem,
-    gains: &[f64],
-    dt: f64,
-) -> Result<LawOperator, String> {
-    match law {
-        LearningLaw::SignD | LearningLaw::DType => Ok(LawOperator {
-            operator: Box::new(DType::new(system, gains, dt).map_err(|e| e.to_string())?),
-            surrogate: Some("D-type surrogate"),
-        }),
-        other => Err(format!(
-            "the law `{}` has no linear operator on the lifted system",
-            other.name()
-        )),
-    }
 }
 
 /// The closed loop of a run: the controller on the nominal model, the trial's
@@ -549,24 +542,31 @@ impl<'a, R: RobotModel<N>, const N: usize> Certifier<'a, R, N> {
         }
     }
 
-    /// The certificates of `law` at `gains` (`gains_source` says which).
+    /// The certificates of the law of `spec` at `gains` (`gains_source` says which).
     pub fn certify_case(
         &self,
-        law: &LearningLaw,
+        spec: &LearningSpec,
         gains: &[f64],
         gains_source: &'static str,
     ) -> CaseCertificates {
         let closed_loop = &self.closed_loop;
-        let output = law_output(law, N);
+        let output = law_output(spec, N);
         let nominal_lin = self
             .nominal_lin
             .get_or_init(|| closed_loop.linearised(&closed_loop.nominal));
-        let built = nominal_lin.as_ref().map_err(Clone::clone).and_then(|l| {
-            let s = system(l, &output)?;
-            let law = lifted_operator(law, &s, gains, closed_loop.settings.dt())?;
-            Ok((s, law))
+        let nominal_system = nominal_lin
+            .as_ref()
+            .map_err(Clone::clone)
+            .and_then(|l| system(l, &output));
+        let dt = closed_loop.settings.dt();
+        let law = nominal_system.as_ref().map_err(Clone::clone).and_then(|s| {
+            lifted_operator(spec, s, gains, dt).map_err(|e| format!("the law's operator: {e}"))
         });
         let plants = self.set.map(|set| (set, set.plants(N, self.seed)));
+        let built = nominal_system
+            .as_ref()
+            .map_err(Clone::clone)
+            .and_then(|system| law.map(|law| (system, law)));
         let (nominal_system, law) = match built {
             Ok(pair) => pair,
             Err(error) => {
@@ -598,7 +598,7 @@ impl<'a, R: RobotModel<N>, const N: usize> Certifier<'a, R, N> {
             .as_ref()
             .map_err(Clone::clone)
             .and_then(|l| system(l, &output));
-        let plant = numbers(plant_system, operator, options);
+        let plant = numbers(plant_system.as_ref().map_err(Clone::clone), operator, options);
         let robust = plants.map(|(set, plants)| {
             // in parallel, collected in the set's order
             let samples: Vec<PlantNumbers> = plants
@@ -611,7 +611,7 @@ impl<'a, R: RobotModel<N>, const N: usize> Certifier<'a, R, N> {
                         .and_then(|l| system(&l, &output));
                     PlantNumbers {
                         mass_scale,
-                        numbers: numbers(system, operator, options),
+                        numbers: numbers(system.as_ref().map_err(Clone::clone), operator, options),
                     }
                 })
                 .collect();
@@ -631,14 +631,17 @@ impl<'a, R: RobotModel<N>, const N: usize> Certifier<'a, R, N> {
 
 /// `ρ` and `‖·‖₂` of `I − G L` for the `G` of `system`.
 fn numbers(
-    system: Result<LtvSystem, String>,
+    system: Result<&LtvSystem, String>,
     law: &dyn LearningOperator,
     options: &CertificateOptions,
 ) -> Numbers {
     match system {
         Ok(system) => Numbers {
-            spectral_radius: Quantity::from_estimate(spectral_radius(&system, law, options)),
-            norm: Quantity::from_estimate(induced_norm(&system, law, options)),
+            spectral_radius: Quantity::from_estimate(
+                spectral_radius(system, law, options),
+                options,
+            ),
+            norm: Quantity::from_estimate(induced_norm(system, law, options), options),
         },
         Err(error) => Numbers::failed(&error),
     }

@@ -10,8 +10,10 @@
 //! bars and recorders, such as the `recording` crate's Rerun recorder); [`dual`] (dual
 //! numbers), [`linearise`] (the exact Jacobians of a trial's sample steps) and
 //! [`lifted`] (the lifted trial system, model-based learning laws and their
-//! convergence certificates), [`certification`] (the certificates of a run's cases:
-//! nominal, robust over the uncertainty set, and the simulated plant's); [`machine`] names the machine beside every timing. With the `fuzzing` feature, `fuzzing` holds
+//! convergence certificates); [`law`] (a case's learning law in a run, heuristic or
+//! model-based, and its lifted operator), [`certification`] (the certificates of a
+//! run's cases: nominal, robust over the uncertainty set, and the simulated plant's);
+//! [`machine`] names the machine beside every timing. With the `fuzzing` feature, `fuzzing` holds
 //! the body of the fuzz target `experiment`.
 
 #![warn(missing_docs)]
@@ -25,6 +27,7 @@ pub mod fuzzing;
 pub mod integrator;
 pub mod interrupt;
 pub mod lanes;
+pub mod law;
 pub mod lifted;
 pub mod linearise;
 pub mod machine;
