@@ -426,7 +426,10 @@ fn metrics_signals_and_documents_read_back_equal_to_what_was_run() {
         ] {
             let rows = rec.scalars(&paths::certificate(case, name), "trial");
             assert_eq!(rows.len(), 1, "{case} {name}");
-            assert_eq!((rows[0].time, rows[0].values.clone()), (Some(0), vec![value]));
+            assert_eq!(
+                (rows[0].time, rows[0].values.clone()),
+                (Some(0), vec![value])
+            );
         }
         let table = certificates(0.9, 1.5).table(2);
         let text = format!("{case}: {}", table.trim_end());

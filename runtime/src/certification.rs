@@ -236,7 +236,10 @@ impl Quantity {
         }
     }
 
-    fn from_estimate(estimate: Result<Estimate, LiftedError>, options: &CertificateOptions) -> Self {
+    fn from_estimate(
+        estimate: Result<Estimate, LiftedError>,
+        options: &CertificateOptions,
+    ) -> Self {
         match estimate {
             Ok(e) => Quantity::Value {
                 value: e.value,
@@ -442,7 +445,8 @@ impl CaseCertificates {
         if let Some(robust) = &self.robust {
             let worst = |w: &Option<Worst>| match w {
                 Some(w) => {
-                    let scale: Vec<String> = w.mass_scale.iter().map(|x| format!("{x:.4}")).collect();
+                    let scale: Vec<String> =
+                        w.mass_scale.iter().map(|x| format!("{x:.4}")).collect();
                     format!("{:.6} at mass scale [{}]", w.value, scale.join(", "))
                 }
                 None => "not computed".to_string(),
@@ -467,7 +471,13 @@ impl CaseCertificates {
 /// `C = [I 0]`, row-major `n × 2n`: the output `y = q`.
 pub fn position_output(dof: usize) -> Vec<f64> {
     (0..dof * 2 * dof)
-        .map(|i| if i / (2 * dof) == i % (2 * dof) { 1.0 } else { 0.0 })
+        .map(|i| {
+            if i / (2 * dof) == i % (2 * dof) {
+                1.0
+            } else {
+                0.0
+            }
+        })
         .collect()
 }
 
@@ -598,7 +608,11 @@ impl<'a, R: RobotModel<N>, const N: usize> Certifier<'a, R, N> {
             .as_ref()
             .map_err(Clone::clone)
             .and_then(|l| system(l, &output));
-        let plant = numbers(plant_system.as_ref().map_err(Clone::clone), operator, options);
+        let plant = numbers(
+            plant_system.as_ref().map_err(Clone::clone),
+            operator,
+            options,
+        );
         let robust = plants.map(|(set, plants)| {
             // in parallel, collected in the set's order
             let samples: Vec<PlantNumbers> = plants

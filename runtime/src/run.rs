@@ -320,9 +320,7 @@ impl<R: RobotModel<N>, const N: usize> CaseRunner<'_, R, N> {
                 ),
             };
             if trial == 1 && self.experiment.certificates == CertificateMode::Auto {
-                let certified =
-                    self.certifier
-                        .certify_case(self.learning, &gains, source);
+                let certified = self.certifier.certify_case(self.learning, &gains, source);
                 observer.case_certified(&self.info, &certified);
                 certificates = Some(certified);
             }

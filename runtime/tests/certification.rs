@@ -128,7 +128,10 @@ fn every_case_is_certified_before_its_trial_1_at_the_gains_of_trial_1() {
         let smallest = c.gains.iter().copied().fold(f64::INFINITY, f64::min);
         let analytic = 1.0 - smallest * dt / 2.0;
         let rho = value(&c.nominal.spectral_radius);
-        eprintln!("{name}: rho {rho} (analytic {analytic}), norm {}", value(&c.nominal.norm));
+        eprintln!(
+            "{name}: rho {rho} (analytic {analytic}), norm {}",
+            value(&c.nominal.norm)
+        );
         assert!(
             ((1.0 - rho) / (1.0 - analytic) - 1.0).abs() < 0.05,
             "{rho} vs {analytic}"
@@ -142,8 +145,14 @@ fn every_case_is_certified_before_its_trial_1_at_the_gains_of_trial_1() {
             )),
             "{table}"
         );
-        assert!(table.contains("\n  nominal                    rho "), "{table}");
-        assert!(table.contains("\n  plant (simulation only)    rho "), "{table}");
+        assert!(
+            table.contains("\n  nominal                    rho "),
+            "{table}"
+        );
+        assert!(
+            table.contains("\n  plant (simulation only)    rho "),
+            "{table}"
+        );
     }
 }
 
@@ -163,8 +172,7 @@ fn summary_json_holds_the_certificates() {
         wall_time_s: 1.0,
         threads: 1,
     };
-    let summary: serde_json::Value =
-        serde_json::from_str(&summary_json(&result, &facts)).unwrap();
+    let summary: serde_json::Value = serde_json::from_str(&summary_json(&result, &facts)).unwrap();
     let json = &summary["cases"][0]["certificates"];
     let c = result.cases[0].certificates.as_ref().unwrap();
     assert_eq!(json["surrogate"], SIGN_D_SURROGATE);
@@ -224,7 +232,10 @@ fn the_robust_certificate_is_the_worst_case_over_the_set() {
     let result = run_experiment(&e, &mut ()).unwrap();
     let c = result.cases[0].certificates.as_ref().unwrap();
     let robust = c.robust.as_ref().unwrap();
-    assert_eq!((robust.plants, robust.sampling, robust.failures), (4, "grid", 0));
+    assert_eq!(
+        (robust.plants, robust.sampling, robust.failures),
+        (4, "grid", 0)
+    );
     let scales: Vec<f64> = robust.samples.iter().map(|s| s.mass_scale[0]).collect();
     assert_eq!(scales, [1.0, 1.1, 1.2, 1.3]);
     assert_eq!(robust.samples[0].numbers, c.nominal);
@@ -240,7 +251,10 @@ fn the_robust_certificate_is_the_worst_case_over_the_set() {
     for sample in &robust.samples {
         let reference = mass_matrix_radius(&e, &sample.mass_scale, &c.gains);
         let rho = value(&sample.numbers.spectral_radius);
-        eprintln!("{:?}: rho {rho}, from the mass matrices {reference}", sample.mass_scale);
+        eprintln!(
+            "{:?}: rho {rho}, from the mass matrices {reference}",
+            sample.mass_scale
+        );
         assert!(
             ((1.0 - rho) / (1.0 - reference) - 1.0).abs() < 0.05,
             "{rho} vs {reference}"
@@ -272,7 +286,11 @@ fn mass_matrix_radius(e: &Experiment, mass_scale: &[f64], gains: &[f64]) -> f64 
         let a_n = matrix(PaperArm::mass_matrix(&nominal, &q));
         let a_p = matrix(PaperArm::mass_matrix(&plant, &q));
         let t = Matrix3::identity() - a_p.try_inverse().unwrap() * a_n * gains * (e.dt / 2.0);
-        radius = t.complex_eigenvalues().iter().map(|z| z.norm()).fold(radius, f64::max);
+        radius = t
+            .complex_eigenvalues()
+            .iter()
+            .map(|z| z.norm())
+            .fold(radius, f64::max);
     }
     radius
 }
@@ -293,19 +311,30 @@ fn drawn_plants_are_seeded_and_independent_of_the_thread_count() {
             .build()
             .unwrap();
         let result = pool.install(|| run_experiment(e, &mut ()).unwrap());
-        result.cases[0].certificates.clone().unwrap().robust.unwrap()
+        result.cases[0]
+            .certificates
+            .clone()
+            .unwrap()
+            .robust
+            .unwrap()
     };
     let one = robust(&e, 1);
     assert_eq!(one, robust(&e, 2));
     assert_eq!((one.plants, one.sampling), (5, "random"));
     for s in &one.samples {
         let m = &s.mass_scale;
-        assert!((1.0..=1.2).contains(&m[0]) && (0.9..=1.0).contains(&m[1]), "{m:?}");
+        assert!(
+            (1.0..=1.2).contains(&m[0]) && (0.9..=1.0).contains(&m[1]),
+            "{m:?}"
+        );
         assert_eq!(m[2], 1.1);
     }
     let mut other = e.clone();
     other.seed = 2;
-    assert_ne!(robust(&other, 2).samples[0].mass_scale, one.samples[0].mass_scale);
+    assert_ne!(
+        robust(&other, 2).samples[0].mass_scale,
+        one.samples[0].mass_scale
+    );
 }
 
 /// A planted gain with `ρ > 1`: the D-type law with `M = 500` at `dt = 10 ms` has the
@@ -362,12 +391,19 @@ fn a_gain_certified_monotone_decreases_the_error_of_the_laws_output_in_every_tri
     let trajectory = desired_trajectory::<3>(&e);
     let spec: &LearningSpec = &e.cases[0].learning;
     assert!(matches!(spec.law, Law::Gradient { .. }));
-    let points =
-        OperatingPoint::along_desired::<PaperArm>(&trajectory, e.intervals, settings.control, &nominal);
-    let lin = linearise::<PaperArm, 3>(&nominal, &nominal, &settings, &trajectory, &points).unwrap();
+    let points = OperatingPoint::along_desired::<PaperArm>(
+        &trajectory,
+        e.intervals,
+        settings.control,
+        &nominal,
+    );
+    let lin =
+        linearise::<PaperArm, 3>(&nominal, &nominal, &settings, &trajectory, &points).unwrap();
     let system = law_system(spec, &lin).unwrap();
     // σ_max(G)² by power iteration on GᵀG
-    let mut v: Vec<f64> = (0..system.input_len()).map(|i| 1.0 + (i % 7) as f64).collect();
+    let mut v: Vec<f64> = (0..system.input_len())
+        .map(|i| 1.0 + (i % 7) as f64)
+        .collect();
     let mut sigma2 = 0.0;
     for _ in 0..200 {
         let mut gv = vec![0.0; system.output_len()];
@@ -436,8 +472,14 @@ fn on_the_arm_without_armature_the_plant_certificate_agrees_with_the_run() {
     .iter()
     .map(|s| s.to_string())
     .collect();
-    let e = Experiment::parse(PAPER, Path::new("paper.yaml"), "paper", &all, &registered_robots())
-        .unwrap();
+    let e = Experiment::parse(
+        PAPER,
+        Path::new("paper.yaml"),
+        "paper",
+        &all,
+        &registered_robots(),
+    )
+    .unwrap();
     let result = run_experiment(&e, &mut ()).unwrap();
     let case = &result.cases[0];
     let c = case.certificates.as_ref().unwrap();
@@ -455,6 +497,10 @@ fn on_the_arm_without_armature_the_plant_certificate_agrees_with_the_run() {
     let first = case.first_converged_trial.expect("the run converges");
     assert!(first > 50, "{first}");
     let peak = |t: &TrialRecord| t.max_abs_error.iter().copied().fold(0.0, f64::max);
-    let rises = case.trials.windows(2).filter(|w| peak(&w[1]) > peak(&w[0])).count();
+    let rises = case
+        .trials
+        .windows(2)
+        .filter(|w| peak(&w[1]) > peak(&w[0]))
+        .count();
     assert!(rises > 0);
 }

@@ -3,7 +3,9 @@
 //! below, every problem collected as a [`Diagnostic`] before failing.
 
 use super::{sizes, AvailableRobot, CaseSpec, Experiment, GainSchedule, PsoSpec, TrajectorySpec};
-use crate::certification::{CertificateMode, MassScaleRanges, ScaleRange, SetSampling, UncertaintySet};
+use crate::certification::{
+    CertificateMode, MassScaleRanges, ScaleRange, SetSampling, UncertaintySet,
+};
 use crate::control::{ControlStructure, Injection, InnerLoop};
 use crate::integrator::{DormandPrinceSettings, IntegrationMethod};
 use crate::law::LearningSpec;
@@ -643,10 +645,12 @@ impl<'s> Reader<'s> {
             Some(node) => self.uncertainty_set(node, dof).map(Some),
         };
         self.finish(fields);
-        let uncertainty = mass_scale.zip(payload).map(|(mass_scale, payload)| Uncertainty {
-            mass_scale,
-            payload,
-        });
+        let uncertainty = mass_scale
+            .zip(payload)
+            .map(|(mass_scale, payload)| Uncertainty {
+                mass_scale,
+                payload,
+            });
         (uncertainty, set)
     }
 
@@ -721,7 +725,10 @@ impl<'s> Reader<'s> {
             .enumerate()
             .map(|(i, item)| self.scale_range(item, &format!("{path}.{i}")))
             .collect();
-        ranges.into_iter().collect::<Option<Vec<_>>>().map(MassScaleRanges::PerLink)
+        ranges
+            .into_iter()
+            .collect::<Option<Vec<_>>>()
+            .map(MassScaleRanges::PerLink)
     }
 
     /// One range `[low, high]`, `0 < low ≤ high`.

@@ -16,7 +16,9 @@
 //! experiment's block holds.
 
 use super::{Experiment, GainSchedule};
-use crate::certification::{CertificateMode, MassScaleRanges, ScaleRange, SetSampling, UncertaintySet};
+use crate::certification::{
+    CertificateMode, MassScaleRanges, ScaleRange, SetSampling, UncertaintySet,
+};
 use crate::control::LearningLaw;
 use crate::integrator::IntegrationMethod;
 use crate::law::{Law, LearningSpec};

@@ -714,7 +714,11 @@ fn the_run_folder_named_in_the_readme_is_the_one_a_run_uses() {
 #[test]
 fn the_uncertainty_set_is_read_and_checked() {
     use crate::certification::{CertificateMode, MassScaleRanges, ScaleRange, SetSampling};
-    let e = parse(PAPER, &["uncertainty.set={mass_scale: [1.0, 1.3], samples: 64}"]).unwrap();
+    let e = parse(
+        PAPER,
+        &["uncertainty.set={mass_scale: [1.0, 1.3], samples: 64}"],
+    )
+    .unwrap();
     let set = e.uncertainty_set.clone().unwrap();
     let range = |low, high| ScaleRange { low, high };
     assert_eq!(set.mass_scale, MassScaleRanges::Shared(range(1.0, 1.3)));
@@ -744,7 +748,10 @@ fn the_uncertainty_set_is_read_and_checked() {
     assert_eq!(back.uncertainty_set, e.uncertainty_set);
     assert_eq!(back.certificates, CertificateMode::Off);
     assert_eq!(back.resolved_sha256(), e.resolved_sha256());
-    assert_ne!(e.resolved_sha256(), parse(PAPER, &[]).unwrap().resolved_sha256());
+    assert_ne!(
+        e.resolved_sha256(),
+        parse(PAPER, &[]).unwrap().resolved_sha256()
+    );
     // a grid by default: 5 points per range
     let e = parse(PAPER, &["uncertainty.set={mass_scale: [1, 2]}"]).unwrap();
     assert_eq!(
