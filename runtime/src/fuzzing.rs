@@ -99,7 +99,15 @@ fn check_accepted(e: &Experiment) {
             assert!(gains.iter().all(|x| x.is_finite()), "{gains:?}");
         }
     }
-    let scalars = [e.duration, e.dt, e.divergence.max_position];
+    // the robust certificate's plants: bounded in number, positive and finite
+    if let Some(set) = &e.uncertainty_set {
+        assert!(set.plant_count() <= sizes::MAX_SET_PLANTS);
+        let plants = set.plants(n, e.seed);
+        assert_eq!(plants.len() as u64, set.plant_count());
+        let valid = |x: &f64| x.is_finite() && *x > 0.0;
+        assert!(plants.iter().all(|p| p.len() == n && p.iter().all(valid)));
+    }
+        let scalars = [e.duration, e.dt, e.divergence.max_position];
     assert!(scalars.iter().all(|x| x.is_finite()), "{scalars:?}");
     assert_eq!(e.error_bound.len(), n, "error_bound");
     assert!(e.error_bound.iter().all(|x| x.is_finite() && *x > 0.0));
