@@ -4,19 +4,14 @@
 
 use generated::{PaperArm, RobotModel};
 use runtime::certification::{
-    position_output, CaseCertificates, Certifier, Quantity, CONSTANT_GAINS, TRIAL_ONE_GAINS,
+    position_output, CaseCertificates, Quantity, CONSTANT_GAINS, TRIAL_ONE_GAINS,
 };
 use runtime::experiment::{registered_robots, Experiment};
-use runtime::law::{
-    direction_from_update, law_system, lifted_error, lifted_operator, Law, LearningSpec,
-    SIGN_D_SURROGATE,
-};
+use runtime::law::{law_system, lifted_error, Law, LearningSpec, SIGN_D_SURROGATE};
 use runtime::linearise::{linearise, OperatingPoint};
 use runtime::observer::{CaseInfo, Observer, SwarmSnapshot, TrialRecord, TrialSeries};
 use runtime::output::{case_table, summary_json, RunFacts};
-use runtime::plant::true_params;
-use runtime::run::{desired_trajectory, run_experiment, trial_settings, BatchScalar};
-use runtime::trial::{empty_series, BatchSimulator, TrialInputs};
+use runtime::run::{desired_trajectory, run_experiment, trial_settings};
 use std::path::Path;
 
 const PAPER: &str = include_str!("../../experiments/paper.yaml");
@@ -367,17 +362,22 @@ fn l2(v: &[f64]) -> f64 {
     v.iter().map(|x| x * x).sum::<f64>().sqrt()
 }
 
+/// The lifted error of the law's output, `e_y` over samples `1..N`, of every trial.
+struct OutputErrors<'a>(&'a LearningSpec, Vec<Vec<f64>>);
+
+impl Observer for OutputErrors<'_> {
+    fn trial_finished(&mut self, _: &CaseInfo, _: &TrialRecord, series: &TrialSeries) {
+        self.1.push(lifted_error(self.0, series));
+    }
+}
+
 /// A gain whose nominal certificate says monotone (`‖T‖₂ < 1`) decreases the error of
-/// the law's output in every trial, on the real (nonlinear, simulated) plant with a
-/// small model error: the gradient law `Δu = β Gᵀ e_y` on `y = q + τ qd` with
+/// the law's output in every trial of a run on a plant with a small model error (links
+/// 3 % heavier): the gradient law `Δu = β Gᵀ e_y` on `y = q + τ qd` with
 /// `β = 1/σ_max(G)²`, for which `T = I − β G Gᵀ` is symmetric with eigenvalues in
 /// `[0, 1)`. The certified quantity is `‖e_y^k‖₂`, the lifted error of the law's output
 /// over samples `1..N`: on the linear model `‖e^{k+1}‖₂ ≤ ‖T‖₂ ‖e^k‖₂`; on the plant
 /// the bound is `‖T_plant‖₂`, which the plant certificate gives.
-///
-/// The trials are run here with the runtime's simulator and the law's operator
-/// (`law::lifted_operator`), each trial's feed-forward the last one's plus `L e_y`:
-/// the runner applies the heuristic laws only so far.
 #[test]
 fn a_gain_certified_monotone_decreases_the_error_of_the_laws_output_in_every_trial() {
     let e = paper(&[
@@ -386,7 +386,6 @@ fn a_gain_certified_monotone_decreases_the_error_of_the_laws_output_in_every_tri
         "cases=[{name: gradient, schedule: constant, gains: 1}]",
     ]);
     let nominal = PaperArm::nominal_params();
-    let plant = true_params(&nominal, &PaperArm::LINK_NAMES, &e.uncertainty).unwrap();
     let settings = trial_settings::<3>(&e);
     let trajectory = desired_trajectory::<3>(&e);
     let spec: &LearningSpec = &e.cases[0].learning;
@@ -414,38 +413,30 @@ fn a_gain_certified_monotone_decreases_the_error_of_the_laws_output_in_every_tri
         let n = l2(&w);
         v = w.iter().map(|x| x / n).collect();
     }
-    let gains = [1.0 / sigma2; 3];
-    let certifier = Certifier::<PaperArm, 3>::new(nominal, plant, &settings, &trajectory, None, 1);
-    let c = certifier.certify_case(spec, &gains, CONSTANT_GAINS);
+    let beta = 1.0 / sigma2;
+    let gains = format!("cases=[{{name: gradient, schedule: constant, gains: {beta}}}]");
+    let e = paper(&[
+        "learning={law: gradient, weights: {output: 1}}",
+        "uncertainty={mass_scale: 1.03}",
+        &gains,
+        "trials=12",
+    ]);
+    let spec: &LearningSpec = &e.cases[0].learning;
+    let mut errors = OutputErrors(spec, Vec::new());
+    let result = run_experiment(&e, &mut errors).unwrap();
+    let c = result.cases[0].certificates.as_ref().unwrap();
     let (nominal_norm, plant_norm) = (value(&c.nominal.norm), value(&c.plant.norm));
     eprintln!(
-        "beta {}: nominal rho {} norm {nominal_norm}, plant rho {} norm {plant_norm}",
-        gains[0],
+        "beta {beta}: nominal rho {} norm {nominal_norm}, plant rho {} norm {plant_norm}",
         value(&c.nominal.spectral_radius),
         value(&c.plant.spectral_radius)
     );
     assert!(c.surrogate.is_none());
+    assert_eq!(c.gains, vec![beta; 3]);
     assert!(nominal_norm < 1.0, "{nominal_norm}");
-    let law = lifted_operator(spec, &system, &gains, settings.dt()).unwrap();
-    let simulator =
-        BatchSimulator::<PaperArm, BatchScalar, 3>::new(&nominal, &plant, settings.clone());
-    let mut inputs = TrialInputs::first_trial(&trajectory, e.intervals);
-    let mut series = empty_series(3, e.intervals + 1);
-    let mut norms = Vec::new();
-    for _trial in 0..=12 {
-        let outcome = simulator.simulate(&inputs, &[[1.0; 3]], &mut series)[0];
-        assert!(!outcome.diverged);
-        let error = lifted_error(spec, &series);
-        norms.push(l2(&error));
-        let direction = direction_from_update(&law.operator.update(&error).unwrap(), 3);
-        for (j, sample) in inputs.samples.iter_mut().enumerate() {
-            for i in 0..3 {
-                sample.uff_base[i] = series.u_ff[j * 3 + i];
-                sample.direction[i] = direction[j * 3 + i];
-                sample.u_previous[i] = series.u[j * 3 + i];
-            }
-        }
-    }
+    assert!(result.cases[0].trials.iter().all(|t| !t.diverged));
+    let norms: Vec<f64> = errors.1.iter().map(|e| l2(e)).collect();
+    assert_eq!(norms.len(), 13);
     let ratios: Vec<f64> = norms.windows(2).map(|w| w[1] / w[0]).collect();
     eprintln!("||e_y||: {norms:?}\nratios: {ratios:?}");
     assert!(ratios.iter().all(|&r| r < 1.0), "{ratios:?}");
