@@ -251,7 +251,7 @@ fn the_robust_certificate_is_the_worst_case_over_the_set() {
             sample.mass_scale
         );
         assert!(
-            ((1.0 - rho) / (1.0 - reference) - 1.0).abs() < 0.05,
+            ((1.0 - rho) / (1.0 - reference) - 1.0).abs() < 1e-6,
             "{rho} vs {reference}"
         );
     }
