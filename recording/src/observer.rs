@@ -15,6 +15,7 @@ use rerun::{
     AsComponents, RecordingStream, RecordingStreamBuilder, TimeColumn, TimePoint, Timeline,
 };
 use robot::diagnostic::io_reason;
+use runtime::certification::CaseCertificates;
 use runtime::experiment::ScheduleKind;
 use runtime::observer::{CaseInfo, Observer, SwarmSnapshot, TrialRecord, TrialSeries};
 use std::collections::HashSet;
@@ -455,6 +456,48 @@ impl RerunObserver {
                 }))
                 .with_colors((first..first + dims).map(|d| color(style::joint_color(0, d)))),
         )?;
+        Ok(())
+    }
+
+    /// A case's certificates (docs/method.md §3.15) at trial 0: the table's lines as a
+    /// text log, and each number as a scalar under `/<case>/certificates/`.
+    fn log_certificates(
+        &self,
+        case: &CaseInfo,
+        certificates: &CaseCertificates,
+    ) -> Result<(), RecordingError> {
+        let point = self.trial_point(0);
+        let text = certificates.table(case.dof);
+        self.send_row(
+            paths::EVENTS,
+            point.clone(),
+            &rerun::TextLog::new(format!("{}: {}", case.name, text.trim_end())),
+        )?;
+        let robust = certificates.robust.as_ref();
+        let worst = |w: Option<&runtime::certification::Worst>| w.map(|w| w.value);
+        let values = [
+            ("nominal_rho", certificates.nominal.spectral_radius.value()),
+            ("nominal_norm", certificates.nominal.norm.value()),
+            ("plant_rho", certificates.plant.spectral_radius.value()),
+            ("plant_norm", certificates.plant.norm.value()),
+            (
+                "robust_rho",
+                worst(robust.and_then(|r| r.worst_spectral_radius.as_ref())),
+            ),
+            (
+                "robust_norm",
+                worst(robust.and_then(|r| r.worst_norm.as_ref())),
+            ),
+        ];
+        for (name, value) in values {
+            if let Some(v) = value {
+                self.send_row(
+                    &paths::certificate(&case.name, name),
+                    point.clone(),
+                    &rerun::Scalars::new([v]),
+                )?;
+            }
+        }
         Ok(())
     }
 
@@ -1026,6 +1069,11 @@ impl Observer for RerunObserver {
 
     fn trial_finished(&mut self, case: &CaseInfo, record: &TrialRecord, series: &TrialSeries) {
         let result = self.log_trial(case, record, series);
+        self.record_error(result);
+    }
+
+    fn case_certified(&mut self, case: &CaseInfo, certificates: &CaseCertificates) {
+        let result = self.log_certificates(case, certificates);
         self.record_error(result);
     }
 

@@ -99,6 +99,14 @@ fn check_accepted(e: &Experiment) {
             assert!(gains.iter().all(|x| x.is_finite()), "{gains:?}");
         }
     }
+    // the robust certificate's plants: bounded in number, positive and finite
+    if let Some(set) = &e.uncertainty_set {
+        assert!(set.plant_count() <= sizes::MAX_SET_PLANTS);
+        let plants = set.plants(n, e.seed);
+        assert_eq!(plants.len() as u64, set.plant_count());
+        let valid = |x: &f64| x.is_finite() && *x > 0.0;
+        assert!(plants.iter().all(|p| p.len() == n && p.iter().all(valid)));
+    }
     for case in &e.cases {
         check_learning(&case.learning, n, e);
     }

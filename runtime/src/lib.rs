@@ -11,11 +11,14 @@
 //! numbers), [`linearise`] (the exact Jacobians of a trial's sample steps) and
 //! [`lifted`] (the lifted trial system, model-based learning laws and their
 //! convergence certificates); [`law`] (a case's learning law in a run, heuristic or
-//! model-based, and its lifted operator); [`machine`] names the machine beside every timing. With the `fuzzing` feature, `fuzzing` holds
+//! model-based, and its lifted operator), [`certification`] (the certificates of a
+//! run's cases: nominal, robust over the uncertainty set, and the simulated plant's);
+//! [`machine`] names the machine beside every timing. With the `fuzzing` feature, `fuzzing` holds
 //! the body of the fuzz target `experiment`.
 
 #![warn(missing_docs)]
 
+pub mod certification;
 pub mod control;
 pub mod dual;
 pub mod experiment;

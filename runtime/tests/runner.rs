@@ -327,7 +327,9 @@ fn result_files_hold_the_records() {
             .starts_with("trial   max|e1| rad   max|e2| rad"),
         "{table}"
     );
-    assert_eq!(table.lines().count(), 2 + 5 + 1);
+    // the case line and the header, 5 trials, the certificates (their heading, the
+    // nominal and the plant's numbers), the outcome
+    assert_eq!(table.lines().count(), 2 + 5 + 3 + 1);
 }
 
 #[test]

@@ -49,6 +49,10 @@ pub(super) const TOP_FIELDS: &[FieldSpec] = &[
         "the swarm and its cost `{ particles, iterations, ..., w_u, w_e }`",
     ),
     field("cases", "a list of `{ name, schedule: pso | constant }`"),
+    field(
+        "certificates",
+        "`auto` (each case's convergence certificates before its trial 1) or `off`",
+    ),
 ];
 pub(super) const INTEGRATOR_FIELDS: &[FieldSpec] = &[
     field("method", "`rk4` or `dopri5`"),
@@ -71,6 +75,24 @@ pub(super) const UNCERTAINTY_FIELDS: &[FieldSpec] = &[
     field(
         "payload",
         "a point mass `{ mass, position: [x, y, z] }` on the last link",
+    ),
+    field(
+        "set",
+        "the plants of the robust certificate, `{ mass_scale: [low, high], samples: 64 }`",
+    ),
+];
+pub(super) const SET_FIELDS: &[FieldSpec] = &[
+    field(
+        "mass_scale",
+        "a range `[low, high]` of mass factors for all links, or one range per link",
+    ),
+    field(
+        "samples",
+        "the number of plants drawn from the ranges (seeded), a whole number >= 1",
+    ),
+    field(
+        "grid",
+        "the points per range of a gridded set (without `samples`), a whole number >= 2 (default 5)",
     ),
 ];
 pub(super) const PAYLOAD_FIELDS: &[FieldSpec] = &[
@@ -201,6 +223,7 @@ const NESTED: &[(&str, &[FieldSpec])] = &[
     ("integrator", INTEGRATOR_FIELDS),
     ("uncertainty", UNCERTAINTY_FIELDS),
     ("uncertainty.payload", PAYLOAD_FIELDS),
+    ("uncertainty.set", SET_FIELDS),
     ("trajectory", TRAJECTORY_FIELDS),
     ("feedback", FEEDBACK_FIELDS),
     ("learning", LEARNING_FIELDS),

@@ -708,3 +708,106 @@ fn the_run_folder_named_in_the_readme_is_the_one_a_run_uses() {
     assert_eq!(folder, PathBuf::from("results/paper+7753313e"));
     assert!(readme.contains("results go to results/paper+7753313e: "));
 }
+
+/// `uncertainty.set` and `certificates`: read, resolved and read back, and every bad
+/// input a clear error naming the field.
+#[test]
+fn the_uncertainty_set_is_read_and_checked() {
+    use crate::certification::{CertificateMode, MassScaleRanges, ScaleRange, SetSampling};
+    let e = parse(
+        PAPER,
+        &["uncertainty.set={mass_scale: [1.0, 1.3], samples: 64}"],
+    )
+    .unwrap();
+    let set = e.uncertainty_set.clone().unwrap();
+    let range = |low, high| ScaleRange { low, high };
+    assert_eq!(set.mass_scale, MassScaleRanges::Shared(range(1.0, 1.3)));
+    assert_eq!(set.sampling, SetSampling::Random { samples: 64 });
+    assert_eq!(e.uncertainty.mass_scale, vec![1.15; 3]);
+    assert_eq!(e.certificates, CertificateMode::Auto);
+    let e = parse(
+        PAPER,
+        &[
+            "uncertainty.set={mass_scale: [[1, 1.2], [0.9, 1], [1.1, 1.1]], grid: 3}",
+            "certificates=off",
+        ],
+    )
+    .unwrap();
+    let set = e.uncertainty_set.clone().unwrap();
+    assert_eq!(
+        set.mass_scale,
+        MassScaleRanges::PerLink(vec![range(1.0, 1.2), range(0.9, 1.0), range(1.1, 1.1)])
+    );
+    assert_eq!(set.sampling, SetSampling::Grid { points: 3 });
+    assert_eq!(set.plant_count(), 9);
+    assert_eq!(set.plants(3, 1)[1], vec![1.0, 0.95, 1.1]);
+    assert_eq!(e.certificates, CertificateMode::Off);
+    // the resolved experiment holds both and reads back to the same experiment
+    let text = serde_json::to_string(&e.resolved()).unwrap();
+    let back = Experiment::parse(&text, Path::new("exp.yaml"), "other", &[], &robots()).unwrap();
+    assert_eq!(back.uncertainty_set, e.uncertainty_set);
+    assert_eq!(back.certificates, CertificateMode::Off);
+    assert_eq!(back.resolved_sha256(), e.resolved_sha256());
+    assert_ne!(
+        e.resolved_sha256(),
+        parse(PAPER, &[]).unwrap().resolved_sha256()
+    );
+    // a grid by default: 5 points per range
+    let e = parse(PAPER, &["uncertainty.set={mass_scale: [1, 2]}"]).unwrap();
+    assert_eq!(
+        e.uncertainty_set.unwrap().plants(3, 1),
+        [1.0, 1.25, 1.5, 1.75, 2.0].map(|s| vec![s; 3])
+    );
+    let rendered = |set: &str| -> Vec<String> {
+        let errors = parse(PAPER, &[set]).unwrap_err().0;
+        errors.iter().map(ToString::to_string).collect()
+    };
+    let cases: [(&str, &[&str]); 7] = [
+        (
+            "uncertainty.set={mass_scale: [1.3, 1.0], samples: 0}",
+            &[
+                "uncertainty.set.mass_scale: the range is inverted: low 1.3 is above high 1\n  help: write the range as [low, high]: [1, 1.3]",
+                "uncertainty.set.samples: expected a whole number >= 1, found the number `0`\n  help: `uncertainty.set.samples` is the number of plants drawn from the ranges (seeded), a whole number >= 1",
+            ],
+        ),
+        (
+            "uncertainty.set={mass_scale: []}",
+            &["uncertainty.set.mass_scale: expected a range [low, high] of two mass factors, found a list of 0 items\n  help: `uncertainty.set.mass_scale` is a range `[low, high]` of mass factors for all links, or one range per link"],
+        ),
+        (
+            "uncertainty.set={mass_scale: [[1, 1.2], [1, 1.2]]}",
+            &["uncertainty.set.mass_scale: expected 3 ranges (one per link), found 2\n  help: the robot has 3 links: give 3 ranges [low, high], or one range for all links"],
+        ),
+        (
+            "uncertainty.set={mass_scale: [[1, 2], [1, 2], [1, 2]], grid: 11}",
+            &["uncertainty.set: the grid has 1331 plants, above the limit 1024\n  help: give fewer `grid` points, a shared range instead of one per link, or draw `samples` plants"],
+        ),
+        (
+            "uncertainty.set={mass_scale: [0, 1], samples: 2000, grid: 3}",
+            &[
+                "uncertainty.set.mass_scale.0: expected a positive mass factor, found 0\n  help: `uncertainty.set.mass_scale` is a range `[low, high]` of mass factors for all links, or one range per link",
+                "uncertainty.set.grid: `grid` applies to a gridded set; with `samples` the plants are drawn\n  help: `uncertainty.set.grid` is the points per range of a gridded set (without `samples`), a whole number >= 2 (default 5)",
+                "uncertainty.set.samples: 2000 is above the limit 1024 of this field\n  help: give a whole number from 1 to 1024",
+            ],
+        ),
+        (
+            "uncertainty.set={samples: 4}",
+            &["uncertainty.set: missing field `mass_scale`"],
+        ),
+        (
+            "certificates=maybe",
+            &["certificates: unknown value `maybe`, expected one of `auto`, `off`\n  help: give one of `auto`, `off`"],
+        ),
+    ];
+    for (set, expected) in cases {
+        let found = rendered(set);
+        eprintln!("{set}:\n{}", found.join("\n"));
+        for e in expected {
+            let e = format!("error: --set {set}: {e}");
+            assert!(
+                found.iter().any(|f| f.starts_with(&e)),
+                "missing {e:?} in {found:#?}"
+            );
+        }
+    }
+}
