@@ -53,38 +53,65 @@ fn package_name(manifest: &Path) -> String {
         .to_string()
 }
 
+/// The packages that `roots` (package names) depend on, themselves included,
+/// transitively, as `Cargo.lock` lists them (every kind of dependency).
+fn lock_closure(repo: &Path, roots: &[String]) -> std::collections::HashSet<String> {
+    let lock = std::fs::read_to_string(repo.join("Cargo.lock")).unwrap();
+    let mut dependencies: std::collections::HashMap<String, Vec<String>> = Default::default();
+    for entry in lock.split("[[package]]").skip(1) {
+        let name = entry
+            .lines()
+            .find_map(|l| l.strip_prefix("name = \""))
+            .and_then(|rest| rest.split('"').next())
+            .expect("a name in every Cargo.lock entry")
+            .to_string();
+        let list = entry
+            .split_once("dependencies = [")
+            .map_or("", |(_, rest)| rest.split(']').next().unwrap_or(""));
+        let names = list
+            .split(',')
+            .filter_map(|d| d.trim().trim_matches('"').split(' ').next())
+            .filter(|d| !d.is_empty())
+            .map(str::to_string);
+        dependencies.entry(name).or_default().extend(names);
+    }
+    let mut closure = std::collections::HashSet::new();
+    let mut pending: Vec<String> = roots.to_vec();
+    while let Some(name) = pending.pop() {
+        if closure.insert(name.clone()) {
+            pending.extend(dependencies.get(&name).into_iter().flatten().cloned());
+        }
+    }
+    closure
+}
+
 /// The real root manifest with `members = ["robot", "model-gen", "generated"]`, without
-/// `default-members`, and without the profile overrides of the members left out
-/// (cargo would warn about them); everything else verbatim.
+/// `default-members`, and without the profile overrides of packages outside those
+/// members' dependencies (the members left out, and what only they use: cargo would
+/// warn about them); everything else verbatim.
 fn minimal_manifest(repo: &Path, real: &str) -> String {
     let kept = ["robot", "model-gen", "generated"];
+    let kept_packages: Vec<String> = kept
+        .iter()
+        .map(|m| package_name(&repo.join(m).join("Cargo.toml")))
+        .collect();
+    let needed = lock_closure(repo, &kept_packages);
     let mut out = String::new();
     let mut table = String::new();
-    let mut dropped_members: Vec<String> = Vec::new();
     let mut skipping = false;
     for line in real.lines() {
         let trimmed = line.trim();
         if trimmed.starts_with('[') {
             table = trimmed.to_string();
-            skipping = dropped_members
-                .iter()
-                .any(|m| table.ends_with(&format!(".package.{m}]")));
+            let overridden = table
+                .split_once(".package.")
+                .map(|(_, rest)| rest.trim_end_matches(']').trim_matches('"'));
+            skipping = overridden.is_some_and(|p| p != "*" && !needed.contains(p));
         }
         if skipping {
             continue;
         }
         if table == "[workspace]" && trimmed.starts_with("members") {
-            let list = trimmed
-                .split_once('[')
-                .and_then(|(_, rest)| rest.split_once(']'))
-                .map(|(list, _)| list)
-                .expect("`members = [...]` on one line in the root Cargo.toml");
-            dropped_members = list
-                .split(',')
-                .map(|m| m.trim().trim_matches('"').to_string())
-                .filter(|m| !m.is_empty() && !kept.contains(&m.as_str()))
-                .map(|m| package_name(&repo.join(m).join("Cargo.toml")))
-                .collect();
             out.push_str("members = [\"robot\", \"model-gen\", \"generated\"]\n");
             continue;
         }
