@@ -173,6 +173,7 @@ struct SwarmBuffer {
     trial: usize,
     /// Every evaluated particle's gains, `dims` values each.
     positions: Vec<Vec<f64>>,
+    /// Their exact costs (`NaN` for a pruned particle, whose cost is unknown).
     costs: Vec<f64>,
     /// The global best after each iteration.
     global_best: Vec<Vec<f64>>,
@@ -1019,7 +1020,11 @@ impl Observer for RerunObserver {
         buffer
             .positions
             .extend(swarm.positions.iter().map(|p| p.to_vec()));
-        buffer.costs.extend_from_slice(swarm.costs);
+        // a pruned particle has no exact cost: drawn grey, like a diverged one
+        let exact = |(&cost, &pruned): (&f64, &bool)| if pruned { f64::NAN } else { cost };
+        buffer
+            .costs
+            .extend(swarm.costs.iter().zip(swarm.pruned).map(exact));
         buffer.global_best.push(swarm.global_best.to_vec());
         buffer.global_best_cost = swarm.global_best_cost;
     }

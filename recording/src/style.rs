@@ -39,7 +39,7 @@ pub fn converged_color(case: usize) -> [u8; 3] {
 pub const DESIRED_PATH_COLOR: [u8; 3] = [240, 240, 240];
 /// Actual end-effector path.
 pub const ACTUAL_PATH_COLOR: [u8; 3] = [255, 140, 0];
-/// Particles whose simulation diverged (infinite cost).
+/// Particles whose simulation diverged (infinite cost) or was pruned (cost unknown).
 pub const DIVERGED_COLOR: [u8; 3] = [110, 110, 110];
 /// The global best's path through the iterations.
 pub const GBEST_COLOR: [u8; 3] = [255, 60, 60];

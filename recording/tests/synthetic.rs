@@ -191,6 +191,7 @@ fn run(observer: &mut dyn Observer, fake: &FakeRun) -> Vec<(CaseInfo, Vec<TrialR
                             iteration: it,
                             positions: &positions,
                             costs: &costs,
+                            pruned: &vec![false; costs.len()],
                             global_best: &positions[0],
                             global_best_cost: 1.0,
                         },

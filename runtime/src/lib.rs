@@ -30,6 +30,7 @@ pub mod observer;
 pub mod output;
 pub mod plant;
 pub mod progress;
+pub mod pruning;
 pub mod pso;
 pub mod run;
 pub mod study;

@@ -89,8 +89,12 @@ pub struct SwarmSnapshot<'a> {
     pub iteration: usize,
     /// Particle positions, `particles` rows of `dof` values.
     pub positions: &'a [Vec<f64>],
-    /// Each particle's cost `J` at this iteration (`+inf` when it diverged).
+    /// Each particle's cost `J` at this iteration (`+inf` when it diverged), or
+    /// for a pruned particle the lower bound it was stopped at.
     pub costs: &'a [f64],
+    /// Per particle: whether it was pruned (docs/method.md §4.11), its cost only a
+    /// lower bound.
+    pub pruned: &'a [bool],
     /// The best gains found so far.
     pub global_best: &'a [f64],
     /// Their cost.

@@ -191,15 +191,17 @@ pub fn final_trial_csv(case: &CaseResult) -> String {
 
 /// `<case>_swarm_history.csv` as text: one row per PSO iteration of every tuned trial
 /// (`trial`, `iteration`, the swarm's `best_cost` and `best_gain_i` so far, the
-/// iteration's `min_cost` and `mean_cost`).
+/// iteration's `min_cost` and `mean_cost` over its exactly costed particles, and how
+/// many were `pruned`, docs/method.md §4.11).
 pub fn swarm_history_csv(case: &CaseResult) -> String {
     let mut out = String::from("trial,iteration,best_cost");
     columns(&mut out, "best_gain", case.info.dof);
-    out.push_str(",min_cost,mean_cost\n");
+    out.push_str(",min_cost,mean_cost,pruned\n");
     for it in &case.swarm_history {
         let _ = write!(out, "{},{},{}", it.trial, it.iteration, it.best_cost);
         values(&mut out, &it.best_gains);
-        let _ = writeln!(out, ",{},{}", it.iteration_min_cost, it.iteration_mean_cost);
+        let (min, mean) = (it.iteration_min_cost, it.iteration_mean_cost);
+        let _ = writeln!(out, ",{min},{mean},{}", it.pruned);
     }
     out
 }

@@ -18,6 +18,7 @@ use crate::experiment::{Experiment, GainSchedule};
 use crate::lanes::MAX_LANES;
 use crate::observer::{CaseInfo, Observer, SwarmSnapshot, TrialRecord, TrialSeries};
 use crate::plant::{true_params, PlantError};
+use crate::pruning::PrunedEvaluation;
 use crate::pso::{Bounds, ParticleSwarm, SwarmError};
 use crate::trajectory::{BoundaryState, JointTrajectory};
 use crate::trial::{
@@ -65,11 +66,15 @@ pub struct SwarmIteration {
     pub best_cost: f64,
     /// The gains of `best_cost`.
     pub best_gains: Vec<f64>,
-    /// The lowest and the mean cost of this iteration's particles (diverged ones,
-    /// of infinite cost, left out of the mean; `NaN` when all diverged).
+    /// The lowest and the mean cost of this iteration's particles costed exactly
+    /// (pruned ones, whose cost is only a lower bound, left out of both; diverged
+    /// ones, of infinite cost, left out of the mean; `NaN` when none is left).
     pub iteration_min_cost: f64,
-    /// The mean over the finite costs.
+    /// The mean over the finite exact costs.
     pub iteration_mean_cost: f64,
+    /// How many particles were pruned (docs/method.md §4.11): stopped once their
+    /// partial cost reached their personal best, so their cost is not known.
+    pub pruned: usize,
 }
 
 #[derive(Clone, Debug)]
@@ -350,32 +355,73 @@ impl<R: RobotModel<N>, const N: usize> CaseRunner<'_, R, N> {
         let bounds = Bounds::new(pso.lower.clone(), pso.upper.clone()).map_err(swarm_error)?;
         let mut swarm = ParticleSwarm::new(pso.swarm, bounds, rng).map_err(swarm_error)?;
         let info = &self.info;
-        swarm.minimise(
-            |positions, costs| evaluate_swarm(self.simulator, &self.inputs, positions, costs),
-            |swarm, costs| {
-                let finite: Vec<f64> = costs.iter().copied().filter(|c| c.is_finite()).collect();
-                history.push(SwarmIteration {
+        let prune = pso.prune && crate::pruning::applies(self.simulator.settings());
+        loop {
+            let evaluation = if prune {
+                crate::pruning::evaluate_pruned(
+                    self.simulator,
+                    &self.inputs,
+                    swarm.positions(),
+                    swarm.personal_best_costs(),
+                )
+            } else {
+                let mut costs = vec![f64::INFINITY; swarm.positions().len()];
+                evaluate_swarm(self.simulator, &self.inputs, swarm.positions(), &mut costs);
+                PrunedEvaluation {
+                    pruned: vec![false; costs.len()],
+                    costs,
+                    batch_samples: 0,
+                }
+            };
+            // a pruned candidate's lower bound is at least its personal best, so it
+            // moves no best, exactly as its full cost would not (§4.11)
+            swarm.tell(&evaluation.costs);
+            history.push(swarm_iteration(trial, &swarm, &evaluation));
+            observer.swarm_iteration(
+                info,
+                &SwarmSnapshot {
                     trial,
                     iteration: swarm.iteration() - 1,
-                    best_cost: swarm.global_best_cost(),
-                    best_gains: swarm.global_best().to_vec(),
-                    iteration_min_cost: costs.iter().copied().fold(f64::INFINITY, f64::min),
-                    iteration_mean_cost: finite.iter().sum::<f64>() / finite.len() as f64,
-                });
-                observer.swarm_iteration(
-                    info,
-                    &SwarmSnapshot {
-                        trial,
-                        iteration: swarm.iteration() - 1,
-                        positions: swarm.positions(),
-                        costs,
-                        global_best: swarm.global_best(),
-                        global_best_cost: swarm.global_best_cost(),
-                    },
-                )
-            },
-        );
+                    positions: swarm.positions(),
+                    costs: &evaluation.costs,
+                    pruned: &evaluation.pruned,
+                    global_best: swarm.global_best(),
+                    global_best_cost: swarm.global_best_cost(),
+                },
+            );
+            if swarm.finished() {
+                break;
+            }
+            swarm.advance();
+        }
         Ok(array(swarm.global_best()))
+    }
+}
+
+/// The history row of the iteration just told to `swarm`: min and mean over the
+/// exactly costed particles only.
+fn swarm_iteration<G: rand::Rng>(
+    trial: usize,
+    swarm: &ParticleSwarm<G>,
+    evaluation: &PrunedEvaluation,
+) -> SwarmIteration {
+    let exact = || {
+        evaluation
+            .costs
+            .iter()
+            .zip(&evaluation.pruned)
+            .filter(|(_, &pruned)| !pruned)
+            .map(|(&c, _)| c)
+    };
+    let finite: Vec<f64> = exact().filter(|c| c.is_finite()).collect();
+    SwarmIteration {
+        trial,
+        iteration: swarm.iteration() - 1,
+        best_cost: swarm.global_best_cost(),
+        best_gains: swarm.global_best().to_vec(),
+        iteration_min_cost: exact().fold(f64::INFINITY, f64::min),
+        iteration_mean_cost: finite.iter().sum::<f64>() / finite.len() as f64,
+        pruned: evaluation.pruned.iter().filter(|&&p| p).count(),
     }
 }
 

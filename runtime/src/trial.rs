@@ -312,23 +312,134 @@ impl<R: RobotModel<N>, S: Lanes, const N: usize> BatchSimulator<R, S, N> {
             self.settings.samples(),
             "inputs have the wrong number of samples"
         );
-        let settings = &self.settings;
-        let controller = LaneController::<S, N>::new(gains, settings);
-        let mut q = inputs.initial_q.map(S::from_f64);
-        let mut qd = inputs.initial_qd.map(S::from_f64);
-        let mut integrator = ZeroOrderHoldIntegrator::new(settings.method, settings.dt());
-        let mut divergence = LaneDivergence::new(used);
-        let mut cost = CostSums::<S, N>::new();
+        let mut batch = BatchRun::<S, N> {
+            controller: LaneController::new(gains, &self.settings),
+            q: inputs.initial_q.map(S::from_f64),
+            qd: inputs.initial_qd.map(S::from_f64),
+            divergence: LaneDivergence::new(used),
+            cost: CostSums::new(),
+        };
+        let mut integrator = ZeroOrderHoldIntegrator::new(self.settings.method, self.settings.dt());
+        let all = 0..self.settings.samples();
+        self.run_samples(
+            inputs,
+            &mut batch,
+            &mut integrator,
+            all,
+            recorder,
+            &gains[0],
+        );
+        batch
+            .cost
+            .outcomes(batch.divergence.diverged_at(), &self.settings)
+    }
 
-        for (j, input) in inputs.samples.iter().enumerate() {
-            divergence.freeze_diverged_lanes(&mut q, &mut qd, input);
+    /// Simulates samples `span` (a range within `0..=intervals`) of the trial of
+    /// each of `lanes` (at most `S::LANES`, none diverged), continuing from and
+    /// updating each lane's [`LaneState`]. Splitting a trial into consecutive
+    /// spans, with the lanes regrouped in any batches in between, gives bit for
+    /// bit what one [`simulate`](Self::simulate) gives (docs/method.md §4.11): a
+    /// lane's arithmetic never depends on its neighbours. Fixed-step integration
+    /// only (the adaptive step is shared by a batch's lanes).
+    pub fn simulate_span(
+        &self,
+        inputs: &TrialInputs<N>,
+        lanes: &mut [LaneState<N>],
+        span: std::ops::Range<usize>,
+    ) {
+        let (width, used) = (S::LANES, lanes.len());
+        assert!(
+            used >= 1 && used <= width,
+            "batch of {used} lanes for {width} lanes"
+        );
+        assert!(
+            matches!(self.settings.method, IntegrationMethod::Rk4 { .. }),
+            "spans need a fixed-step integrator"
+        );
+        assert!(lanes.iter().all(|l| l.diverged_at.is_none()));
+        let gather = |value: &dyn Fn(&LaneState<N>) -> [f64; N]| -> [S; N] {
+            std::array::from_fn(|i| {
+                let mut values = [0.0; MAX_LANES];
+                for (lane, v) in values.iter_mut().enumerate().take(width) {
+                    *v = value(&lanes[if lane < used { lane } else { 0 }])[i];
+                }
+                S::from_lanes(&values)
+            })
+        };
+        let mut gains = [[0.0; N]; MAX_LANES];
+        for (gain, lane) in gains.iter_mut().zip(lanes.iter()) {
+            *gain = lane.gain;
+        }
+        let gains = &gains[..used];
+        let mut batch = BatchRun::<S, N> {
+            controller: LaneController::new(gains, &self.settings),
+            q: gather(&|l| l.q),
+            qd: gather(&|l| l.qd),
+            divergence: LaneDivergence::new(used),
+            cost: CostSums {
+                input_change: gather(&|l| l.input_change),
+                squared_error: gather(&|l| l.squared_error),
+                max_abs_error: gather(&|l| l.max_abs_error),
+            },
+        };
+        let mut integrator = ZeroOrderHoldIntegrator::new(self.settings.method, self.settings.dt());
+        self.run_samples(
+            inputs,
+            &mut batch,
+            &mut integrator,
+            span,
+            &mut NoRecording,
+            &gains[0],
+        );
+        let scatter = |x: &[S; N]| x.map(S::to_lanes);
+        let (q, qd) = (scatter(&batch.q), scatter(&batch.qd));
+        let (du2, e2, emax) = (
+            scatter(&batch.cost.input_change),
+            scatter(&batch.cost.squared_error),
+            scatter(&batch.cost.max_abs_error),
+        );
+        for (lane, state) in lanes.iter_mut().enumerate() {
+            let take = |x: &[[f64; MAX_LANES]; N]| std::array::from_fn(|i| x[i][lane]);
+            state.q = take(&q);
+            state.qd = take(&qd);
+            state.input_change = take(&du2);
+            state.squared_error = take(&e2);
+            state.max_abs_error = take(&emax);
+            state.diverged_at = batch.divergence.diverged_at()[lane];
+        }
+    }
+
+    /// The per-sample loop over samples `span` of `batch`'s trial: control,
+    /// cost, recording of lane 0, integration to the next sample and divergence.
+    /// Stops early when every lane has diverged.
+    #[inline(always)]
+    fn run_samples<Rec: Recorder<N>>(
+        &self,
+        inputs: &TrialInputs<N>,
+        batch: &mut BatchRun<S, N>,
+        integrator: &mut ZeroOrderHoldIntegrator,
+        span: std::ops::Range<usize>,
+        recorder: &mut Rec,
+        first_gain: &[f64; N],
+    ) {
+        let settings = &self.settings;
+        let BatchRun {
+            controller,
+            q,
+            qd,
+            divergence,
+            cost,
+        } = batch;
+        for j in span {
+            let input = &inputs.samples[j];
+            divergence.freeze_diverged_lanes(q, qd, input);
             // sin/cos of q_j, shared by the controller and the plant's first stage
-            let trig = R::joint_trig(&q);
-            let control = controller.command::<R>(&self.nominal, &trig, input, &q, &qd);
+            let trig = R::joint_trig(q);
+            let control = controller.command::<R>(&self.nominal, &trig, input, q, qd);
             cost.add_sample(&control.u, &input.u_previous, &control.e);
             if Rec::ACTIVE {
                 let lane0_diverged = divergence.has_diverged(0);
-                let sample = control.lane0_sample(settings.time(j), input, &q, &qd, lane0_diverged);
+                let sample = control.lane0_sample(settings.time(j), input, q, qd, lane0_diverged);
                 recorder.record(j, &sample);
             }
             if j == settings.intervals {
@@ -336,19 +447,97 @@ impl<R: RobotModel<N>, S: Lanes, const N: usize> BatchSimulator<R, S, N> {
             }
             let (torque, active) = (&control.torque, divergence.active());
             let failed = integrator
-                .advance_with_trig::<R, S, N>(&self.plant, &trig, &mut q, &mut qd, torque, active)
+                .advance_with_trig::<R, S, N>(&self.plant, &trig, q, qd, torque, active)
                 .is_err();
-            divergence.mark(&out_of_bounds(&q, &qd, &settings.limits, failed), j + 1);
+            divergence.mark(&out_of_bounds(q, qd, &settings.limits, failed), j + 1);
             if divergence.all_diverged() {
                 if Rec::ACTIVE {
-                    record_diverged_tail(recorder, settings, &inputs.samples, j + 1, &gains[0]);
+                    record_diverged_tail(recorder, settings, &inputs.samples, j + 1, first_gain);
                 }
                 break;
             }
         }
-
-        cost.outcomes(divergence.diverged_at(), settings)
     }
+}
+
+/// A batch's trial in progress: the controller, the state of every lane, which
+/// lanes diverged and the cost sums so far.
+struct BatchRun<S, const N: usize> {
+    controller: LaneController<S, N>,
+    q: [S; N],
+    qd: [S; N],
+    divergence: LaneDivergence,
+    cost: CostSums<S, N>,
+}
+
+/// One candidate's trial between two spans of samples
+/// ([`BatchSimulator::simulate_span`]): its gain, the plant state at the next
+/// sample and the cost sums of the samples so far.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LaneState<const N: usize> {
+    /// The candidate's learning gain `diag(M)`.
+    pub gain: [f64; N],
+    /// `q` at the next sample to simulate.
+    pub q: [f64; N],
+    /// `qd` at the next sample to simulate.
+    pub qd: [f64; N],
+    /// `sum_j (u_ij - u_ij^{k-1})^2` per joint so far.
+    pub input_change: [f64; N],
+    /// `sum_j e_ij^2` per joint so far.
+    pub squared_error: [f64; N],
+    /// `max_j |e_ij|` per joint so far.
+    pub max_abs_error: [f64; N],
+    /// The sample at which the state left the divergence limits, if it did.
+    pub diverged_at: Option<usize>,
+}
+
+impl<const N: usize> LaneState<N> {
+    /// The state before sample 0 of a trial with `inputs` and gain `gain`.
+    pub fn start(inputs: &TrialInputs<N>, gain: [f64; N]) -> Self {
+        LaneState {
+            gain,
+            q: inputs.initial_q,
+            qd: inputs.initial_qd,
+            input_change: [0.0; N],
+            squared_error: [0.0; N],
+            max_abs_error: [0.0; N],
+            diverged_at: None,
+        }
+    }
+
+    /// `J` over the samples simulated so far (docs/method.md eq. 4.10), `+inf`
+    /// once diverged. With non-negative weights it never decreases as samples
+    /// are added, and after the last sample it is bit for bit the trial's
+    /// [`LaneOutcome::cost`].
+    pub fn cost_so_far(&self, settings: &TrialSettings<N>) -> f64 {
+        if self.diverged_at.is_some() {
+            return f64::INFINITY;
+        }
+        cost_from_sums(
+            settings,
+            &self.input_change,
+            &self.squared_error,
+            &self.max_abs_error,
+        )
+    }
+}
+
+/// `J = dt (w_u sum_i du2_i + w_e sum_i e2_i) + w_max max_i emax_i` (the sums
+/// over joints in index order; one source for every cost).
+fn cost_from_sums<const N: usize>(
+    settings: &TrialSettings<N>,
+    input_change: &[f64; N],
+    squared_error: &[f64; N],
+    max_abs_error: &[f64; N],
+) -> f64 {
+    let (mut sum_u, mut sum_e, mut worst) = (0.0, 0.0, 0.0f64);
+    for i in 0..N {
+        sum_u += input_change[i];
+        sum_e += squared_error[i];
+        worst = worst.max(max_abs_error[i]);
+    }
+    let w = &settings.weights;
+    settings.dt() * (w.input_change * sum_u + w.error * sum_e) + w.max_error * worst
 }
 
 /// The controller of one trial in every lane: each lane's learning gain `M`
@@ -505,24 +694,21 @@ impl<S: Lanes, const N: usize> CostSums<S, N> {
         let du2 = self.input_change.map(S::to_lanes);
         let e2 = self.squared_error.map(S::to_lanes);
         let emax = self.max_abs_error.map(S::to_lanes);
-        let w = &settings.weights;
         let mut out = [LaneOutcome::default(); MAX_LANES];
         for (lane, (o, &diverged_at)) in out.iter_mut().zip(diverged_at).enumerate() {
             let counted = diverged_at.unwrap_or(settings.samples());
-            let (mut sum_u, mut sum_e, mut worst) = (0.0, 0.0, 0.0f64);
+            let take = |x: &[[f64; MAX_LANES]; N]| std::array::from_fn(|i| x[i][lane]);
+            let (lane_du2, lane_e2, lane_emax) = (take(&du2), take(&e2), take(&emax));
             for i in 0..N {
-                sum_u += du2[i][lane];
-                sum_e += e2[i][lane];
-                worst = worst.max(emax[i][lane]);
-                o.max_abs_error[i] = emax[i][lane];
-                o.rms_error[i] = (e2[i][lane] / counted as f64).sqrt();
+                o.max_abs_error[i] = lane_emax[i];
+                o.rms_error[i] = (lane_e2[i] / counted as f64).sqrt();
             }
             o.diverged = diverged_at.is_some();
             o.diverged_at = diverged_at;
             o.cost = if o.diverged {
                 f64::INFINITY
             } else {
-                settings.dt() * (w.input_change * sum_u + w.error * sum_e) + w.max_error * worst
+                cost_from_sums(settings, &lane_du2, &lane_e2, &lane_emax)
             };
         }
         out

@@ -258,7 +258,7 @@ fn result_files_hold_the_records() {
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(
         lines[0],
-        "trial,iteration,best_cost,best_gain_1,best_gain_2,min_cost,mean_cost"
+        "trial,iteration,best_cost,best_gain_1,best_gain_2,min_cost,mean_cost,pruned"
     );
     assert_eq!(lines.len(), 1 + 16);
     let row: Vec<f64> = lines[16].split(',').map(|x| x.parse().unwrap()).collect();

@@ -141,6 +141,10 @@ pub(super) const PSO_FIELDS: &[FieldSpec] = &[
     field("w_u", "the weight of the input change in the cost"),
     field("w_e", "the weight of the error in the cost"),
     field("w_max", "the weight of the max-norm error in the cost"),
+    field(
+        "prune",
+        "`true` or `false`: stop simulating candidates that cannot win",
+    ),
 ];
 pub(super) const CASE_FIELDS: &[FieldSpec] = &[
     field("name", "a name for the case, e.g. `pso`"),

@@ -164,6 +164,10 @@ pub struct PsoSpec {
     pub upper: Vec<f64>,
     /// The weights of the cost `J` (docs/method.md §3.6).
     pub weights: CostWeights,
+    /// Stop simulating a candidate once its partial cost reaches its personal best
+    /// (docs/method.md §4.11; default `true`). The chosen gains and every exact
+    /// cost are the same either way.
+    pub prune: bool,
 }
 
 /// Boundary conditions of the desired motion, one value per joint each.

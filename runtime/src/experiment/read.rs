@@ -862,6 +862,7 @@ impl<'s> Reader<'s> {
         let w_u = self.number(&mut fields, "w_u", 0.001, "a weight >= 0", weight);
         let w_e = self.number(&mut fields, "w_e", 1.0, "a weight >= 0", weight);
         let w_max = self.number(&mut fields, "w_max", 0.0, "a weight >= 0", weight);
+        let prune = self.choice(&mut fields, "prune", "true", &["true", "false"]);
         self.finish(fields);
         Some(PsoSpec {
             swarm: swarm?,
@@ -872,6 +873,7 @@ impl<'s> Reader<'s> {
                 error: w_e?,
                 max_error: w_max?,
             },
+            prune: prune? == "true",
         })
     }
 

@@ -85,6 +85,7 @@ impl Experiment {
                 "w_u": p.weights.input_change,
                 "w_e": p.weights.error,
                 "w_max": p.weights.max_error,
+                "prune": p.prune,
             }),
         );
         let cases: Vec<Value> = self

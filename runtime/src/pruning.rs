@@ -1,0 +1,118 @@
+//! Pruning hopeless candidates (docs/method.md §4.11, eqs. 4.10–4.11).
+//!
+//! The cost `J` of a trial is a sum of non-negative terms plus a running
+//! maximum, so the cost of the samples simulated so far, `J_{<=j}` (eq. 4.10),
+//! never decreases with `j` and ends at `J`; in floating point too, since
+//! adding a non-negative number and multiplying by a non-negative weight are
+//! monotone under rounding. The swarm moves a particle's personal best only on
+//! `J < pbest_n`, and the swarm's best only on `J < gbest <= pbest_n` (§3.9,
+//! [`crate::pso::ParticleSwarm::tell`]). A candidate with
+//! `J_{<=j} >= pbest_n` (eq. 4.11) therefore changes neither, whatever its
+//! remaining samples: it is stopped, and its lower bound `J_{<=j}` is told to
+//! the swarm in place of `J`, which leaves every best, and so every later
+//! position, bit for bit as the full simulation would. In the initial
+//! iteration every `pbest_n` is `+inf` and nothing is pruned.
+//!
+//! The trial is simulated in spans of [`span_length`] samples. After each
+//! span the survivors are packed, in particle order, into as few SIMD batches
+//! as they fill; the batches of a span run in parallel. Packing depends on the
+//! survivors only, never on the thread count, and a lane's arithmetic does not
+//! depend on its neighbours with a fixed-step integrator, so every exact cost
+//! is bit for bit the unpruned one. The adaptive integrator shares its step
+//! across a batch: there the swarm is evaluated unpruned.
+
+use crate::integrator::IntegrationMethod;
+use crate::run::BatchScalar;
+use crate::trial::{BatchSimulator, LaneState, TrialInputs, TrialSettings};
+use generated::{RobotModel, Scalar};
+use rayon::prelude::*;
+
+/// How many times per trial the partial costs are checked (the trial is
+/// split into this many spans of equal length).
+pub const CHECKS_PER_TRIAL: usize = 20;
+
+/// Samples per span for a trial of `samples` samples.
+pub fn span_length(samples: usize) -> usize {
+    samples.div_ceil(CHECKS_PER_TRIAL).max(1)
+}
+
+/// Whether candidates of trials with `settings` may be pruned: a fixed-step
+/// integrator and non-negative weights (the experiment reader enforces them).
+pub fn applies<const N: usize>(settings: &TrialSettings<N>) -> bool {
+    let w = &settings.weights;
+    matches!(settings.method, IntegrationMethod::Rk4 { .. })
+        && [w.input_change, w.error, w.max_error]
+            .iter()
+            .all(|&x| x >= 0.0)
+}
+
+/// One evaluation of the swarm with pruning.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PrunedEvaluation {
+    /// Per particle: its exact cost `J` (`+inf` when diverged), or, when
+    /// pruned, the lower bound `J_{<=j}` at which it was stopped.
+    pub costs: Vec<f64>,
+    /// Per particle: whether it was pruned (its cost is a lower bound).
+    pub pruned: Vec<bool>,
+    /// Batch-samples simulated (one SIMD batch advanced by one sample), to set
+    /// against `ceil(particles / lanes) x samples` without pruning.
+    pub batch_samples: usize,
+}
+
+/// Evaluates every particle at `positions` by simulating trial `inputs`,
+/// pruning a particle `n` once its partial cost reaches `personal_best[n]`
+/// (eq. 4.11). `simulator`'s settings must satisfy [`applies`].
+pub fn evaluate_pruned<R: RobotModel<N>, const N: usize>(
+    simulator: &BatchSimulator<R, BatchScalar, N>,
+    inputs: &TrialInputs<N>,
+    positions: &[Vec<f64>],
+    personal_best: &[f64],
+) -> PrunedEvaluation {
+    let settings = simulator.settings();
+    assert!(applies(settings), "pruning needs a fixed-step integrator");
+    assert_eq!(positions.len(), personal_best.len());
+    let samples = settings.samples();
+    let mut out = PrunedEvaluation {
+        costs: vec![f64::INFINITY; positions.len()],
+        pruned: vec![false; positions.len()],
+        batch_samples: 0,
+    };
+    // nothing can be pruned while every personal best is +inf: one span
+    let step = if personal_best.iter().all(|b| *b == f64::INFINITY) {
+        samples
+    } else {
+        span_length(samples)
+    };
+    let mut particles: Vec<usize> = (0..positions.len()).collect();
+    let mut lanes: Vec<LaneState<N>> = positions
+        .iter()
+        .map(|p| LaneState::start(inputs, std::array::from_fn(|i| p[i])))
+        .collect();
+    let mut start = 0;
+    while start < samples && !lanes.is_empty() {
+        let end = (start + step).min(samples);
+        lanes
+            .par_chunks_mut(BatchScalar::LANES)
+            .for_each(|batch| simulator.simulate_span(inputs, batch, start..end));
+        out.batch_samples += lanes.len().div_ceil(BatchScalar::LANES) * (end - start);
+        let last = end == samples;
+        let mut kept = 0;
+        for k in 0..lanes.len() {
+            let (n, lane) = (particles[k], lanes[k]);
+            let cost = lane.cost_so_far(settings);
+            let finished = last || lane.diverged_at.is_some();
+            if finished || cost >= personal_best[n] {
+                out.costs[n] = cost;
+                out.pruned[n] = !finished;
+            } else {
+                particles[kept] = n;
+                lanes[kept] = lane;
+                kept += 1;
+            }
+        }
+        particles.truncate(kept);
+        lanes.truncate(kept);
+        start = end;
+    }
+    out
+}
