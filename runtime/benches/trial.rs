@@ -1,9 +1,10 @@
 //! One 5 s trial at 1 ms of the paper's robot (docs/method.md §4), simulated for one
 //! candidate gain (`f64`), for four at once (`wide::f64x4`, one per lane) and
 //! for eight (`F64x8`, how the swarm is evaluated). Trials per second =
-//! lanes / time.
+//! lanes / time; criterion's throughput is in lane-steps (one candidate advanced
+//! by one control interval), so `1 / throughput` is the time per lane-step.
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use generated::{RobotModel, RobotVisitor};
 use runtime::experiment::{registered_robots, Experiment};
 use runtime::lanes::Lanes;
@@ -34,9 +35,14 @@ fn bench_scalar<R: RobotModel<N>, S: Lanes, const N: usize>(
     sim.simulate(&inputs, &[[0.0; N]], &mut series);
     inputs.learn_from(&e.learning, &series);
     let gains: Vec<[f64; N]> = (0..S::LANES).map(|l| [0.02 * (l + 1) as f64; N]).collect();
-    c.bench_function(name, |b| {
+    // throughput in lane-steps: one candidate advanced by one control interval
+    let (group, function) = name.split_once('/').expect("group/function");
+    let mut group = c.benchmark_group(group);
+    group.throughput(Throughput::Elements((S::LANES * e.intervals) as u64));
+    group.bench_function(function, |b| {
         b.iter(|| black_box(sim.simulate(black_box(&inputs), &gains, &mut NoRecording)))
     });
+    group.finish();
 }
 
 impl RobotVisitor for Bench<'_> {

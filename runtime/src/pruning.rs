@@ -13,8 +13,10 @@
 //! position, bit for bit as the full simulation would. In the initial
 //! iteration every `pbest_n` is `+inf` and nothing is pruned.
 //!
-//! The trial is simulated in spans of [`span_length`] samples. After each
-//! span the survivors are packed, in particle order, into as few SIMD batches
+//! The trial is simulated in spans that end at [`span_ends`]: each check
+//! halves the samples left, since a candidate's partial cost reaches its
+//! personal best late if at all (the costs of a swarm differ by a few per cent
+//! and accumulate over the whole trial). After each span the survivors are packed, in particle order, into as few SIMD batches
 //! as they fill; the batches of a span run in parallel. Packing depends on the
 //! survivors only, never on the thread count, and a lane's arithmetic does not
 //! depend on its neighbours with a fixed-step integrator, so every exact cost
@@ -27,13 +29,20 @@ use crate::trial::{BatchSimulator, LaneState, TrialInputs, TrialSettings};
 use generated::{RobotModel, Scalar};
 use rayon::prelude::*;
 
-/// How many times per trial the partial costs are checked (the trial is
-/// split into this many spans of equal length).
-pub const CHECKS_PER_TRIAL: usize = 20;
+/// How many times per trial the partial costs are checked.
+pub const CHECKS_PER_TRIAL: usize = 5;
 
-/// Samples per span for a trial of `samples` samples.
-pub fn span_length(samples: usize) -> usize {
-    samples.div_ceil(CHECKS_PER_TRIAL).max(1)
+/// The sample after the last of each span of a trial of `samples` samples:
+/// `samples - samples / 2^k` for `k = 1..=CHECKS_PER_TRIAL` (the ones that
+/// differ), then `samples`.
+pub fn span_ends(samples: usize) -> Vec<usize> {
+    let mut ends: Vec<usize> = (1..=CHECKS_PER_TRIAL)
+        .map(|k| samples - (samples >> k))
+        .filter(|&end| end > 0 && end < samples)
+        .collect();
+    ends.push(samples);
+    ends.dedup();
+    ends
 }
 
 /// Whether candidates of trials with `settings` may be pruned: a fixed-step
@@ -78,10 +87,10 @@ pub fn evaluate_pruned<R: RobotModel<N>, const N: usize>(
         batch_samples: 0,
     };
     // nothing can be pruned while every personal best is +inf: one span
-    let step = if personal_best.iter().all(|b| *b == f64::INFINITY) {
-        samples
+    let ends = if personal_best.iter().all(|b| *b == f64::INFINITY) {
+        vec![samples]
     } else {
-        span_length(samples)
+        span_ends(samples)
     };
     let mut particles: Vec<usize> = (0..positions.len()).collect();
     let mut lanes: Vec<LaneState<N>> = positions
@@ -89,8 +98,10 @@ pub fn evaluate_pruned<R: RobotModel<N>, const N: usize>(
         .map(|p| LaneState::start(inputs, std::array::from_fn(|i| p[i])))
         .collect();
     let mut start = 0;
-    while start < samples && !lanes.is_empty() {
-        let end = (start + step).min(samples);
+    for end in ends {
+        if lanes.is_empty() {
+            break;
+        }
         lanes
             .par_chunks_mut(BatchScalar::LANES)
             .for_each(|batch| simulator.simulate_span(inputs, batch, start..end));

@@ -354,47 +354,71 @@ impl<R: RobotModel<N>, const N: usize> CaseRunner<'_, R, N> {
         };
         let bounds = Bounds::new(pso.lower.clone(), pso.upper.clone()).map_err(swarm_error)?;
         let mut swarm = ParticleSwarm::new(pso.swarm, bounds, rng).map_err(swarm_error)?;
-        let info = &self.info;
         let prune = pso.prune && crate::pruning::applies(self.simulator.settings());
-        loop {
-            let evaluation = if prune {
-                crate::pruning::evaluate_pruned(
-                    self.simulator,
-                    &self.inputs,
-                    swarm.positions(),
-                    swarm.personal_best_costs(),
-                )
-            } else {
-                let mut costs = vec![f64::INFINITY; swarm.positions().len()];
-                evaluate_swarm(self.simulator, &self.inputs, swarm.positions(), &mut costs);
-                PrunedEvaluation {
-                    pruned: vec![false; costs.len()],
-                    costs,
-                    batch_samples: 0,
+        let (simulator, inputs) = (self.simulator, &self.inputs);
+        // The whole search runs on a worker of the thread pool, so each evaluation's
+        // batches start there instead of being handed over from this thread (and it
+        // waiting) 21 times per trial; the observers hear of the iterations after it.
+        let evaluated = rayon::scope(|_| {
+            let mut evaluated = Vec::with_capacity(pso.swarm.iterations + 1);
+            loop {
+                let evaluation = evaluate_candidates(simulator, inputs, &swarm, prune);
+                // a pruned candidate's lower bound is at least its personal best, so
+                // it moves no best, exactly as its full cost would not (§4.11)
+                swarm.tell(&evaluation.costs);
+                evaluated.push((
+                    swarm_iteration(trial, &swarm, &evaluation),
+                    swarm.positions().to_vec(),
+                    evaluation,
+                ));
+                if swarm.finished() {
+                    break;
                 }
-            };
-            // a pruned candidate's lower bound is at least its personal best, so it
-            // moves no best, exactly as its full cost would not (§4.11)
-            swarm.tell(&evaluation.costs);
-            history.push(swarm_iteration(trial, &swarm, &evaluation));
+                swarm.advance();
+            }
+            evaluated
+        });
+        for (iteration, positions, evaluation) in evaluated {
             observer.swarm_iteration(
-                info,
+                &self.info,
                 &SwarmSnapshot {
                     trial,
-                    iteration: swarm.iteration() - 1,
-                    positions: swarm.positions(),
+                    iteration: iteration.iteration,
+                    positions: &positions,
                     costs: &evaluation.costs,
                     pruned: &evaluation.pruned,
-                    global_best: swarm.global_best(),
-                    global_best_cost: swarm.global_best_cost(),
+                    global_best: &iteration.best_gains,
+                    global_best_cost: iteration.best_cost,
                 },
             );
-            if swarm.finished() {
-                break;
-            }
-            swarm.advance();
+            history.push(iteration);
         }
         Ok(array(swarm.global_best()))
+    }
+}
+
+/// The costs of `swarm`'s current positions, pruned (§4.11) or not.
+fn evaluate_candidates<R: RobotModel<N>, G: rand::Rng, const N: usize>(
+    simulator: &BatchSimulator<R, BatchScalar, N>,
+    inputs: &TrialInputs<N>,
+    swarm: &ParticleSwarm<G>,
+    prune: bool,
+) -> PrunedEvaluation {
+    let positions = swarm.positions();
+    if prune {
+        return crate::pruning::evaluate_pruned(
+            simulator,
+            inputs,
+            positions,
+            swarm.personal_best_costs(),
+        );
+    }
+    let mut costs = vec![f64::INFINITY; positions.len()];
+    evaluate_swarm(simulator, inputs, positions, &mut costs);
+    PrunedEvaluation {
+        pruned: vec![false; costs.len()],
+        costs,
+        batch_samples: 0,
     }
 }
 

@@ -651,7 +651,12 @@ cases:
 fn the_resolved_experiment_reads_back_to_the_same_experiment() {
     for overrides in [
         &[][..],
-        &["pso.w_u=0.01", "trials=80", "pso.topology=lbest"],
+        &[
+            "pso.w_u=0.01",
+            "trials=80",
+            "pso.topology=lbest",
+            "pso.prune=false",
+        ],
         &[
             "integrator={method: dopri5, relative_tolerance: 1e-10}",
             "uncertainty.payload={mass: 0.5, position: [0.3, 0, 0]}",
@@ -703,6 +708,6 @@ fn the_resolved_experiment_reads_back_to_the_same_experiment() {
 fn the_run_folder_named_in_the_readme_is_the_one_a_run_uses() {
     let readme = include_str!("../../../experiments/README.md");
     let folder = parse(PAPER, &["trials=80"]).unwrap().overridden_output();
-    assert_eq!(folder, PathBuf::from("results/paper+7753313e"));
-    assert!(readme.contains("results go to results/paper+7753313e: "));
+    assert_eq!(folder, PathBuf::from("results/paper+cc887c40"));
+    assert!(readme.contains("results go to results/paper+cc887c40: "));
 }
