@@ -26,6 +26,7 @@ use crate::law::{
 use crate::lifted::{LiftedError, LtvSystem};
 use crate::observer::{CaseInfo, Observer, SwarmSnapshot, TrialRecord, TrialSeries};
 use crate::plant::{true_params, PlantError};
+use crate::pruning::PrunedEvaluation;
 use crate::pso::{Bounds, ParticleSwarm, SwarmError};
 use crate::trajectory::{BoundaryState, JointTrajectory};
 use crate::trial::{
@@ -77,11 +78,15 @@ pub struct SwarmIteration {
     pub best_cost: f64,
     /// The gains of `best_cost`.
     pub best_gains: Vec<f64>,
-    /// The lowest and the mean cost of this iteration's particles (diverged ones,
-    /// of infinite cost, left out of the mean; `NaN` when all diverged).
+    /// The lowest and the mean cost of this iteration's particles costed exactly
+    /// (pruned ones, whose cost is only a lower bound, left out of both; diverged
+    /// ones, of infinite cost, left out of the mean; `NaN` when none is left).
     pub iteration_min_cost: f64,
-    /// The mean over the finite costs.
+    /// The mean over the finite exact costs.
     pub iteration_mean_cost: f64,
+    /// How many particles were pruned (docs/method.md §4.11): stopped once their
+    /// partial cost reached their personal best, so their cost is not known.
+    pub pruned: usize,
 }
 
 #[derive(Clone, Debug)]
@@ -430,32 +435,45 @@ impl<R: RobotModel<N>, const N: usize> CaseRunner<'_, R, N> {
         };
         let bounds = Bounds::new(pso.lower.clone(), pso.upper.clone()).map_err(swarm_error)?;
         let mut swarm = ParticleSwarm::new(pso.swarm, bounds, rng).map_err(swarm_error)?;
-        let info = &self.info;
-        swarm.minimise(
-            |positions, costs| evaluate_swarm(self.simulator, &self.inputs, positions, costs),
-            |swarm, costs| {
-                let finite: Vec<f64> = costs.iter().copied().filter(|c| c.is_finite()).collect();
-                history.push(SwarmIteration {
+        let prune = pso.prune && crate::pruning::applies(self.simulator.settings());
+        let (simulator, inputs) = (self.simulator, &self.inputs);
+        // The whole search runs on a worker of the thread pool, so each evaluation's
+        // batches start there instead of being handed over from this thread (and it
+        // waiting) 21 times per trial; the observers hear of the iterations after it.
+        let evaluated = rayon::scope(|_| {
+            let mut evaluated = Vec::with_capacity(pso.swarm.iterations + 1);
+            loop {
+                let evaluation = evaluate_candidates(simulator, inputs, &swarm, prune);
+                // a pruned candidate's lower bound is at least its personal best, so
+                // it moves no best, exactly as its full cost would not (§4.11)
+                swarm.tell(&evaluation.costs);
+                evaluated.push((
+                    swarm_iteration(trial, &swarm, &evaluation),
+                    swarm.positions().to_vec(),
+                    evaluation,
+                ));
+                if swarm.finished() {
+                    break;
+                }
+                swarm.advance();
+            }
+            evaluated
+        });
+        for (iteration, positions, evaluation) in evaluated {
+            observer.swarm_iteration(
+                &self.info,
+                &SwarmSnapshot {
                     trial,
-                    iteration: swarm.iteration() - 1,
-                    best_cost: swarm.global_best_cost(),
-                    best_gains: swarm.global_best().to_vec(),
-                    iteration_min_cost: costs.iter().copied().fold(f64::INFINITY, f64::min),
-                    iteration_mean_cost: finite.iter().sum::<f64>() / finite.len() as f64,
-                });
-                observer.swarm_iteration(
-                    info,
-                    &SwarmSnapshot {
-                        trial,
-                        iteration: swarm.iteration() - 1,
-                        positions: swarm.positions(),
-                        costs,
-                        global_best: swarm.global_best(),
-                        global_best_cost: swarm.global_best_cost(),
-                    },
-                )
-            },
-        );
+                    iteration: iteration.iteration,
+                    positions: &positions,
+                    costs: &evaluation.costs,
+                    pruned: &evaluation.pruned,
+                    global_best: &iteration.best_gains,
+                    global_best_cost: iteration.best_cost,
+                },
+            );
+            history.push(iteration);
+        }
         Ok(array(swarm.global_best()))
     }
 }
@@ -496,6 +514,58 @@ fn check_laws<R: RobotModel<N>, const N: usize>(
         Ok(models)
     } else {
         Err(RunError::Model(ConfigErrors(diagnostics)))
+    }
+}
+
+/// The costs of `swarm`'s current positions, pruned (§4.11) or not.
+fn evaluate_candidates<R: RobotModel<N>, G: rand::Rng, const N: usize>(
+    simulator: &BatchSimulator<R, BatchScalar, N>,
+    inputs: &TrialInputs<N>,
+    swarm: &ParticleSwarm<G>,
+    prune: bool,
+) -> PrunedEvaluation {
+    let positions = swarm.positions();
+    if prune {
+        return crate::pruning::evaluate_pruned(
+            simulator,
+            inputs,
+            positions,
+            swarm.personal_best_costs(),
+        );
+    }
+    let mut costs = vec![f64::INFINITY; positions.len()];
+    evaluate_swarm(simulator, inputs, positions, &mut costs);
+    PrunedEvaluation {
+        pruned: vec![false; costs.len()],
+        costs,
+        batch_samples: 0,
+    }
+}
+
+/// The history row of the iteration just told to `swarm`: min and mean over the
+/// exactly costed particles only.
+fn swarm_iteration<G: rand::Rng>(
+    trial: usize,
+    swarm: &ParticleSwarm<G>,
+    evaluation: &PrunedEvaluation,
+) -> SwarmIteration {
+    let exact = || {
+        evaluation
+            .costs
+            .iter()
+            .zip(&evaluation.pruned)
+            .filter(|(_, &pruned)| !pruned)
+            .map(|(&c, _)| c)
+    };
+    let finite: Vec<f64> = exact().filter(|c| c.is_finite()).collect();
+    SwarmIteration {
+        trial,
+        iteration: swarm.iteration() - 1,
+        best_cost: swarm.global_best_cost(),
+        best_gains: swarm.global_best().to_vec(),
+        iteration_min_cost: exact().fold(f64::INFINITY, f64::min),
+        iteration_mean_cost: finite.iter().sum::<f64>() / finite.len() as f64,
+        pruned: evaluation.pruned.iter().filter(|&&p| p).count(),
     }
 }
 
