@@ -593,12 +593,27 @@ fn causal_certificates_come_exactly_from_the_diagonal_blocks() {
     );
 }
 
+/// An iterative estimate brackets the dense value: `value ≤ dense ≤ upper_bound` (up to
+/// rounding), and the bracket is as narrow as asked unless the value exceeds 1.
+fn assert_brackets(name: &str, iterative: &Estimate, dense: f64, accuracy: f64) {
+    let (lower, upper) = (iterative.value, iterative.upper_bound);
+    assert!(
+        lower <= dense + 1e-10 && dense <= upper + 1e-10,
+        "{name}: dense {dense} outside [{lower}, {upper}]"
+    );
+    assert!(
+        upper - lower <= accuracy || lower > 1.0,
+        "{name}: [{lower}, {upper}] wider than {accuracy}"
+    );
+}
+
 #[test]
 fn dense_and_iterative_certificates_agree() {
     let sys = conditioned_system(3, 100, 23);
     let sigma_max = largest_singular_value(&sys);
     let r = 1e-3 * sigma_max * sigma_max;
-    let weights = Weights::new(&sys, &[1.0, 1.0, 1.0], &[r, r, r]).unwrap();
+    // unequal output weights: T is symmetric only in the Q inner product
+    let weights = Weights::new(&sys, &[1.0, 2.0, 0.5], &[r, r, r]).unwrap();
     let norm_optimal = NormOptimalRiccati::new(&sys, &weights).unwrap();
     let gradient = Gradient::new(&sys, &[1.0; 3], 1.0 / (sigma_max * sigma_max)).unwrap();
     let filtered = Shaped::new(
@@ -608,27 +623,119 @@ fn dense_and_iterative_certificates_agree() {
         Lead::new(2),
     )
     .unwrap();
-    let laws: [(&str, &dyn LearningOperator); 3] = [
-        ("norm-optimal", &norm_optimal),
-        ("gradient", &gradient),
-        ("filtered D-type with lead", &filtered),
+    let laws: [(&str, &dyn LearningOperator, Method); 3] = [
+        (
+            "norm-optimal",
+            &norm_optimal,
+            Method::LanczosBidiagonalisation,
+        ),
+        ("gradient", &gradient, Method::LanczosBidiagonalisation),
+        ("filtered D-type with lead", &filtered, Method::KrylovSchur),
     ];
-    for (name, law) in laws {
+    for (name, law, radius_method) in laws {
         let dense = certify(&sys, law, &dense_options()).unwrap();
         let iterative =
             certify(&sys, law, &matrix_free_options()).unwrap_or_else(|e| panic!("{name}: {e}"));
-        assert_eq!(iterative.spectral_radius.method, Method::KrylovSchur);
+        assert_eq!(iterative.spectral_radius.method, radius_method, "{name}");
         assert_eq!(iterative.norm.method, Method::LanczosBidiagonalisation);
-        let (rho_d, rho_i) = (dense.spectral_radius.value, iterative.spectral_radius.value);
-        let (norm_d, norm_i) = (dense.norm.value, iterative.norm.value);
-        assert!(
-            (rho_d - rho_i).abs() < 1e-8,
-            "{name}: ρ dense {rho_d}, iterative {rho_i}"
+        let (rho_d, norm_d) = (dense.spectral_radius.value, dense.norm.value);
+        let accuracy = matrix_free_options().accuracy;
+        if radius_method == Method::KrylovSchur {
+            let rho_i = iterative.spectral_radius.value;
+            assert!(
+                (rho_d - rho_i).abs() < 1e-8,
+                "{name}: ρ dense {rho_d}, iterative {rho_i}"
+            );
+        } else {
+            assert_brackets(name, &iterative.spectral_radius, rho_d, accuracy);
+        }
+        assert_brackets(name, &iterative.norm, norm_d, accuracy);
+        // asked for more, Lanczos gives the dense values to rounding, except that a
+        // value above 1 is decided (and returned) as soon as the lower bound passes 1
+        let tight = CertificateOptions {
+            accuracy: 1e-10,
+            ..matrix_free_options()
+        };
+        let (rho_t, norm_t) = (
+            spectral_radius(&sys, law, &tight).unwrap().value,
+            induced_norm(&sys, law, &tight).unwrap().value,
         );
-        assert!(
-            (norm_d - norm_i).abs() < 1e-8,
-            "{name}: norm dense {norm_d}, iterative {norm_i}"
-        );
+        for (what, tight, dense) in [("norm", norm_t, norm_d), ("ρ", rho_t, rho_d)] {
+            if dense > 1.0 + 1e-6 {
+                assert!(
+                    tight > 1.0 && tight <= dense + 1e-10,
+                    "{name}: {what} {tight}"
+                );
+            } else {
+                assert!(
+                    (tight - dense).abs() < 1e-8,
+                    "{name}: {what} {tight} vs {dense}"
+                );
+            }
+        }
+    }
+}
+
+/// The paper's trial (paper_arm, experiments/paper.yaml) cut to `duration`, exactly
+/// linearised along the desired motion on the nominal model, observed through
+/// `y = q + τ qd`.
+fn paper_arm_system(duration: f64, tau: f64) -> LtvSystem {
+    use generated::{PaperArm, RobotModel};
+    use runtime::experiment::{registered_robots, Experiment};
+    use runtime::linearise::{linearise, OperatingPoint};
+    use runtime::run::{desired_trajectory, trial_settings};
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../experiments/paper.yaml");
+    let mut e = Experiment::load(&path, &[], &registered_robots()).unwrap();
+    e.duration = duration;
+    e.intervals = (duration / e.dt).round() as usize;
+    let nominal = PaperArm::nominal_params();
+    let settings = trial_settings::<3>(&e);
+    let trajectory = desired_trajectory::<3>(&e);
+    let points = OperatingPoint::along_desired::<PaperArm>(
+        &trajectory,
+        e.intervals,
+        settings.control,
+        &nominal,
+    );
+    let lin =
+        linearise::<PaperArm, 3>(&nominal, &nominal, &settings, &trajectory, &points).unwrap();
+    let s = lin.states();
+    let c: Vec<f64> = (0..3 * s)
+        .map(|i| match (i / s, i % s) {
+            (row, col) if row == col => 1.0,
+            (row, col) if col == row + 3 => tau,
+            _ => 0.0,
+        })
+        .collect();
+    LtvSystem::from_row_major(s, 3, 3, &lin.a, &lin.b, &c).unwrap()
+}
+
+#[test]
+fn iterative_certificates_bracket_the_dense_ones_on_the_paper_arm() {
+    let sys = paper_arm_system(0.4, 0.05);
+    let position_output = paper_arm_system(0.4, 0.0);
+    assert_eq!(sys.output_len(), 1200);
+    let norm_optimal =
+        NormOptimalRiccati::new(&sys, &Weights::new(&sys, &[1.0; 3], &[1e-9; 3]).unwrap()).unwrap();
+    let gradient = Gradient::new(&sys, &[1.0; 3], 100.0).unwrap();
+    let d_type = DType::new(&position_output, &[0.05, 0.095, 0.06], 1e-3).unwrap();
+    let options = matrix_free_options();
+    for (name, system, law) in [
+        ("norm-optimal", &sys, &norm_optimal as &dyn LearningOperator),
+        ("gradient", &sys, &gradient),
+        ("D-type on y = q", &position_output, &d_type),
+    ] {
+        let dense = certify(system, law, &dense_options()).unwrap();
+        let iterative = certify(system, law, &options).unwrap_or_else(|e| panic!("{name}: {e}"));
+        eprintln!("{name}: dense {dense:?}\n   iterative {iterative:?}");
+        assert_brackets(name, &iterative.norm, dense.norm.value, options.accuracy);
+        if iterative.spectral_radius.method == Method::DiagonalBlocks {
+            // exact; the dense eigenvalues of a block-triangular T are not (§3.13.6)
+            assert!(iterative.spectral_radius.value < 1.0);
+        } else {
+            let rho = dense.spectral_radius.value;
+            assert_brackets(name, &iterative.spectral_radius, rho, options.accuracy);
+        }
     }
 }
 

@@ -3,20 +3,22 @@
 //! (asymptotic convergence, eq. (3.34)) and its induced 2-norm (monotone convergence,
 //! eq. (3.35)). Exact from the diagonal blocks when `L` is causal (eq. (3.36)),
 //! dense by faer's eigenvalue and singular value decompositions for moderate sizes, and
-//! matrix-free beyond by faer's Krylov–Schur (eigenvalues) and restarted Lanczos
-//! bidiagonalisation (largest singular value) on `T` and `Tᵀ`.
+//! matrix-free beyond: the norm by Lanczos bidiagonalisation on `T` and `Tᵀ` with a
+//! gap-independent probabilistic upper bound ([`super::lanczos`], eq. (3.47)); the
+//! spectral radius of a law that makes `G L` self-adjoint in a weighted inner product
+//! (gradient, norm-optimal) as the norm of the symmetrised `T` (eq. (3.46)), and of any
+//! other law by faer's Krylov–Schur iteration.
 
+use super::lanczos::{
+    norm_bounds, uniform_on_sphere, LanczosFailure, NormBound, Products, Stopping,
+};
 use super::laws::LearningOperator;
 use super::system::check_dense_size;
 use super::{LiftedError, LtvSystem};
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
-use faer::matrix_free::eigen::{
-    partial_eigen, partial_eigen_scratch, partial_svd, partial_svd_scratch, PartialEigenParams,
-};
+use faer::matrix_free::eigen::{partial_eigen, partial_eigen_scratch, PartialEigenParams};
 use faer::matrix_free::{BiLinOp, LinOp};
 use faer::{c64, Col, Mat, MatMut, MatRef, Par};
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 
 /// How a certificate is computed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -27,7 +29,9 @@ pub enum Strategy {
     Auto,
     /// Dense decompositions of `T` (refused above the memory limit).
     Dense,
-    /// Krylov iterations on `T` and `Tᵀ` (needs `T` larger than 64×64).
+    /// Iterations on `T` and `Tᵀ` (Lanczos; Krylov–Schur for the spectral radius of a law
+    /// that is not self-adjoint in a weighted inner product, which needs `T` larger than
+    /// 64×64).
     MatrixFree,
 }
 
@@ -40,15 +44,24 @@ pub struct CertificateOptions {
     pub dense_max: usize,
     /// Largest dense matrix, in bytes.
     pub limit_bytes: usize,
-    /// Absolute residual tolerance of the Krylov iterations (each returned eigenpair is
-    /// checked again against it).
+    /// Absolute residual tolerance of the Krylov–Schur iteration (each returned eigenpair
+    /// is checked again against it).
     pub tolerance: f64,
-    /// Largest Krylov subspace.
+    /// Largest Krylov subspace of the Krylov–Schur iteration.
     pub krylov_dim: usize,
-    /// Most restarts of a Krylov iteration.
+    /// Most restarts of the Krylov–Schur iteration.
     pub max_restarts: usize,
-    /// Seed of the Krylov start vector.
+    /// Seed of the start vectors.
     pub seed: u64,
+    /// The Lanczos certificates stop when their upper bound is within `accuracy` of
+    /// their lower bound (or the lower bound exceeds 1: `≥ 1` is then decided).
+    pub accuracy: f64,
+    /// The probability, over the random start, that a Lanczos upper bound is wrong
+    /// (`δ` of eq. (3.47)).
+    pub failure_probability: f64,
+    /// Most steps of a Lanczos certificate (each one product with the operator and one
+    /// with its transpose); not meeting the accuracy by then is an error.
+    pub max_steps: usize,
 }
 
 impl Default for CertificateOptions {
@@ -61,6 +74,9 @@ impl Default for CertificateOptions {
             krylov_dim: 160,
             max_restarts: 100,
             seed: 0x5eed,
+            accuracy: 2e-3,
+            failure_probability: 1e-6,
+            max_steps: 400,
         }
     }
 }
@@ -76,17 +92,36 @@ pub enum Method {
     DenseSingularValues,
     /// faer's Krylov–Schur iteration for the eigenvalue of largest magnitude.
     KrylovSchur,
-    /// faer's restarted Lanczos bidiagonalisation for the largest singular value.
+    /// Lanczos bidiagonalisation from a random start for the largest singular value of
+    /// `T` (the norm), or of the symmetrised `Q^{1/2} T Q^{−1/2}` (the spectral radius of
+    /// a law that is self-adjoint in the `Q` inner product, eq. (3.46)), with the
+    /// probabilistic upper bound of eq. (3.47).
     LanczosBidiagonalisation,
 }
 
 /// One certified quantity.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Estimate {
-    /// The value: `ρ(T)` or `‖T‖₂`.
+    /// The value: `ρ(T)` or `‖T‖₂` (for the Lanczos method a lower bound, checked as
+    /// `‖X y‖/‖y‖` for its Ritz vector `y`).
     pub value: f64,
     /// How it was obtained.
     pub method: Method,
+    /// An upper bound on the quantity: `value` itself for the exact and dense methods
+    /// (their error is rounding); for Lanczos the bound of eq. (3.47), which holds with
+    /// probability at least `1 − failure_probability`; for Krylov–Schur `value` plus the
+    /// checked eigenpair's residual.
+    pub upper_bound: f64,
+}
+
+impl Estimate {
+    fn exact(value: f64, method: Method) -> Self {
+        Estimate {
+            value,
+            method,
+            upper_bound: value,
+        }
+    }
 }
 
 /// Both certificates of a law.
@@ -99,13 +134,13 @@ pub struct Certificate {
 }
 
 impl Certificate {
-    /// `ρ < 1`: asymptotic convergence of the error on the linear model.
+    /// `ρ < 1` (its upper bound): asymptotic convergence of the error on the linear model.
     pub fn converges(&self) -> bool {
-        self.spectral_radius.value < 1.0
+        self.spectral_radius.upper_bound < 1.0
     }
-    /// `‖T‖₂ < 1`: monotone convergence of `‖e‖₂` on the linear model.
+    /// `‖T‖₂ < 1` (its upper bound): monotone convergence of `‖e‖₂` on the linear model.
     pub fn monotone(&self) -> bool {
-        self.norm.value < 1.0
+        self.norm.upper_bound < 1.0
     }
 }
 
@@ -261,11 +296,8 @@ fn use_dense(size: usize, options: &CertificateOptions) -> bool {
 }
 
 fn start_vector(size: usize, seed: u64) -> Col<f64> {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut v = Col::from_fn(size, |_| rng.random_range(-1.0..1.0));
-    let norm = v.norm_l2();
-    v /= norm;
-    v
+    let v = uniform_on_sphere(size, seed);
+    Col::from_fn(size, |i| v[i])
 }
 
 fn krylov_params(
@@ -287,6 +319,165 @@ fn krylov_params(
     })
 }
 
+impl Products for ErrorMap<'_> {
+    fn len(&self) -> usize {
+        self.system.output_len()
+    }
+    fn apply(&self, x: &[f64], out: &mut [f64]) {
+        self.apply_vec(x, out);
+    }
+    fn apply_transpose(&self, x: &[f64], out: &mut [f64]) {
+        self.apply_transpose_vec(x, out);
+    }
+}
+
+/// `X = Q^{1/2} T Q^{−1/2}` for a law with `G L` self-adjoint in the `Q` inner product:
+/// symmetric, with the eigenvalues of `T` (eq. (3.46)).
+struct Symmetrised<'a> {
+    map: &'a ErrorMap<'a>,
+    /// `√q` per output.
+    root: Vec<f64>,
+}
+
+impl Symmetrised<'_> {
+    fn scaled(&self, x: &[f64], power: f64) -> Vec<f64> {
+        let p = self.root.len();
+        x.iter()
+            .enumerate()
+            .map(|(i, v)| v * self.root[i % p].powf(power))
+            .collect()
+    }
+}
+
+impl Products for Symmetrised<'_> {
+    fn len(&self) -> usize {
+        self.map.len()
+    }
+    fn apply(&self, x: &[f64], out: &mut [f64]) {
+        self.map.apply_vec(&self.scaled(x, -1.0), out);
+        let p = self.root.len();
+        out.iter_mut()
+            .enumerate()
+            .for_each(|(i, v)| *v *= self.root[i % p]);
+    }
+    fn apply_transpose(&self, x: &[f64], out: &mut [f64]) {
+        // X is symmetric (checked before use)
+        self.apply(x, out);
+    }
+}
+
+/// `|⟨X a, b⟩ − ⟨a, X b⟩|` relative to `‖X a‖ ‖b‖ + ‖a‖ ‖X b‖` for two random vectors.
+fn asymmetry(x: &dyn Products, seed: u64) -> f64 {
+    let n = x.len();
+    let (a, b) = (
+        uniform_on_sphere(n, seed ^ 1),
+        uniform_on_sphere(n, seed ^ 2),
+    );
+    let (mut xa, mut xb) = (vec![0.0; n], vec![0.0; n]);
+    x.apply(&a, &mut xa);
+    x.apply(&b, &mut xb);
+    let dot = |p: &[f64], q: &[f64]| p.iter().zip(q).map(|(u, v)| u * v).sum::<f64>();
+    let norm = |p: &[f64]| dot(p, p).sqrt();
+    (dot(&xa, &b) - dot(&a, &xb)).abs() / (norm(&xa) + norm(&xb)).max(f64::MIN_POSITIVE)
+}
+
+/// The largest relative asymmetry of the symmetrised map accepted as rounding.
+const ASYMMETRY_LIMIT: f64 = 1e-10;
+
+fn stopping(options: &CertificateOptions) -> Stopping {
+    Stopping {
+        accuracy: options.accuracy,
+        failure_probability: options.failure_probability,
+        max_steps: options.max_steps,
+        seed: options.seed,
+    }
+}
+
+fn lanczos_estimate(
+    x: &dyn Products,
+    what: &str,
+    options: &CertificateOptions,
+) -> Result<Estimate, LiftedError> {
+    let check = |name: &'static str, value: f64, ok: bool, expected: &'static str| {
+        if value.is_finite() && ok {
+            Ok(())
+        } else {
+            Err(LiftedError::Parameter {
+                what: name,
+                value,
+                expected,
+            })
+        }
+    };
+    check(
+        "the certificate accuracy",
+        options.accuracy,
+        options.accuracy > 0.0,
+        "a finite number > 0",
+    )?;
+    check(
+        "the certificate failure probability",
+        options.failure_probability,
+        options.failure_probability > 0.0 && options.failure_probability < 1.0,
+        "a number in (0, 1)",
+    )?;
+    match norm_bounds(x, &stopping(options)) {
+        Ok(NormBound { lower, upper, .. }) => Ok(Estimate {
+            value: lower,
+            method: Method::LanczosBidiagonalisation,
+            upper_bound: upper,
+        }),
+        Err(LanczosFailure::NotConverged {
+            steps,
+            lower,
+            upper,
+        }) => Err(LiftedError::NotConverged {
+            what: format!(
+                "the Lanczos bidiagonalisation for {what} ({steps} steps: between {lower:.9} and \
+                 {upper:.9}, accuracy {})",
+                options.accuracy
+            ),
+            help: "raise max_steps or the accuracy, or use Strategy::Dense on a shorter trial",
+        }),
+        Err(LanczosFailure::Inconsistent { ritz, recomputed }) => Err(LiftedError::NotConverged {
+            what: format!(
+                "the Lanczos bidiagonalisation for {what} (its Ritz value {ritz:.12} is \
+                 {recomputed:.12} when recomputed: orthogonality lost)"
+            ),
+            help: "use Strategy::Dense on a shorter trial",
+        }),
+    }
+}
+
+/// The per-output weights `q > 0` that make `G L` self-adjoint, when the law has them.
+fn symmetrising_weights(system: &LtvSystem, law: &dyn LearningOperator) -> Option<Vec<f64>> {
+    law.self_adjoint_weights()
+        .filter(|q| q.len() == system.outputs() && q.iter().all(|&w| w > 0.0 && w.is_finite()))
+}
+
+/// `ρ(T) = ‖Q^{1/2} T Q^{−1/2}‖₂` by Lanczos (eq. (3.46)), after checking the symmetry.
+fn symmetrised_radius(
+    map: &ErrorMap<'_>,
+    weights: &[f64],
+    options: &CertificateOptions,
+) -> Result<Estimate, LiftedError> {
+    let x = Symmetrised {
+        map,
+        root: weights.iter().map(|q| q.sqrt()).collect(),
+    };
+    let asymmetry = asymmetry(&x, options.seed);
+    if asymmetry > ASYMMETRY_LIMIT {
+        return Err(LiftedError::NotConverged {
+            what: format!(
+                "the symmetrised error map Q^(1/2) (I − G L) Q^(−1/2) is not symmetric \
+                 (relative asymmetry {asymmetry:.1e}), so the spectral radius by Lanczos"
+            ),
+            help: "the law's self_adjoint_weights do not fit its operator; return None there",
+        });
+    }
+    lanczos_estimate(&x, "ρ(I − G L) = ‖Q^(1/2) (I − G L) Q^(−1/2)‖₂", options)
+}
+
 /// `ρ(I − G L)`, the spectral radius of the error map (eq. (3.34)).
 pub fn spectral_radius(
     system: &LtvSystem,
@@ -296,10 +487,10 @@ pub fn spectral_radius(
     let map = ErrorMap::new(system, law)?;
     if options.strategy != Strategy::Dense {
         if let Some(blocks) = law.causal_diagonal() {
-            return Ok(Estimate {
-                value: diagonal_block_radius(system, &blocks)?,
-                method: Method::DiagonalBlocks,
-            });
+            return Ok(Estimate::exact(
+                diagonal_block_radius(system, &blocks)?,
+                Method::DiagonalBlocks,
+            ));
         }
     }
     let size = system.output_len();
@@ -310,21 +501,30 @@ pub fn spectral_radius(
             help: "try Strategy::MatrixFree",
         })?;
         let value = eigenvalues.iter().map(|z| z.norm()).fold(0.0, f64::max);
-        return Ok(Estimate {
-            value,
-            method: Method::DenseEigenvalues,
-        });
+        return Ok(Estimate::exact(value, Method::DenseEigenvalues));
     }
+    if let Some(weights) = symmetrising_weights(system, law) {
+        return symmetrised_radius(&map, &weights, options);
+    }
+    krylov_schur_radius(&map, size, options)
+}
+
+/// `ρ(T)` by faer's Krylov–Schur iteration, for laws without a symmetrising weight.
+fn krylov_schur_radius(
+    map: &ErrorMap<'_>,
+    size: usize,
+    options: &CertificateOptions,
+) -> Result<Estimate, LiftedError> {
     let params = krylov_params(size, options)?;
     let wanted = 4;
-    let mut buffer = MemBuffer::new(partial_eigen_scratch(&map, wanted, Par::Seq, params));
+    let mut buffer = MemBuffer::new(partial_eigen_scratch(map, wanted, Par::Seq, params));
     let mut vectors = Mat::<c64>::zeros(size, wanted);
     let mut values = vec![c64::new(0.0, 0.0); wanted];
     let v0 = start_vector(size, options.seed);
     let info = partial_eigen(
         vectors.as_mut(),
         &mut values,
-        &map,
+        map,
         v0.as_ref(),
         options.tolerance,
         Par::Seq,
@@ -332,14 +532,16 @@ pub fn spectral_radius(
         params,
     );
     // faer reports converged pairs; each is checked again here, as a safeguard
-    let verified: Vec<f64> = (0..info.n_converged_eigen)
-        .filter(|&j| {
-            eigenpair_residual(&map, values[j], vectors.as_ref().col(j))
-                <= 10.0 * options.tolerance * values[j].norm().max(1.0)
+    let verified: Vec<(f64, f64)> = (0..info.n_converged_eigen)
+        .map(|j| {
+            (
+                values[j].norm(),
+                eigenpair_residual(map, values[j], vectors.as_ref().col(j)),
+            )
         })
-        .map(|j| values[j].norm())
+        .filter(|&(value, residual)| residual <= 10.0 * options.tolerance * value.max(1.0))
         .collect();
-    if verified.is_empty() {
+    let Some(&(value, residual)) = verified.iter().max_by(|a, b| a.0.total_cmp(&b.0)) else {
         return Err(LiftedError::NotConverged {
             what: format!(
                 "the Krylov–Schur iteration for ρ(I − G L) ({} restarts, subspace {})",
@@ -348,10 +550,11 @@ pub fn spectral_radius(
             help: "the eigenvalues of a non-normal error map are ill-conditioned; rely on the \
                    norm certificate, or raise krylov_dim / max_restarts",
         });
-    }
+    };
     Ok(Estimate {
-        value: verified.into_iter().fold(0.0, f64::max),
+        value,
         method: Method::KrylovSchur,
+        upper_bound: value + residual,
     })
 }
 
@@ -404,54 +607,31 @@ pub fn induced_norm(
             what: "the dense singular value decomposition of I − G L".to_string(),
             help: "try Strategy::MatrixFree",
         })?;
-        return Ok(Estimate {
-            value: singular.first().copied().unwrap_or(0.0),
-            method: Method::DenseSingularValues,
-        });
+        return Ok(Estimate::exact(
+            singular.first().copied().unwrap_or(0.0),
+            Method::DenseSingularValues,
+        ));
     }
-    let params = krylov_params(size, options)?;
-    let wanted = 2;
-    let mut buffer = MemBuffer::new(partial_svd_scratch(&map, wanted, Par::Seq, params));
-    let mut left = Mat::<f64>::zeros(size, wanted);
-    let mut right = Mat::<f64>::zeros(size, wanted);
-    let mut values = vec![0.0; wanted];
-    let v0 = start_vector(size, options.seed);
-    let info = partial_svd(
-        left.as_mut(),
-        right.as_mut(),
-        &mut values,
-        &map,
-        v0.as_ref(),
-        options.tolerance,
-        Par::Seq,
-        MemStack::new(&mut buffer),
-        params,
-    );
-    if info.n_converged_eigen == 0 {
-        return Err(LiftedError::NotConverged {
-            what: format!(
-                "the Lanczos bidiagonalisation for ‖I − G L‖₂ ({} restarts, subspace {})",
-                params.max_restarts, params.max_dim
-            ),
-            help: "raise krylov_dim / max_restarts, or use Strategy::Dense on a shorter trial",
-        });
-    }
-    Ok(Estimate {
-        value: values[..info.n_converged_eigen]
-            .iter()
-            .fold(0.0, |a: f64, b| a.max(b.abs())),
-        method: Method::LanczosBidiagonalisation,
-    })
+    lanczos_estimate(&map, "‖I − G L‖₂", options)
 }
 
-/// Both certificates of `law` on `system`.
+/// Both certificates of `law` on `system`. When the law makes `G L` self-adjoint with
+/// equal weights on every output, `T` is symmetric and its norm is its spectral radius:
+/// the iteration runs once.
 pub fn certify(
     system: &LtvSystem,
     law: &dyn LearningOperator,
     options: &CertificateOptions,
 ) -> Result<Certificate, LiftedError> {
+    let spectral_radius = spectral_radius(system, law, options)?;
+    let uniform = symmetrising_weights(system, law).is_some_and(|q| q.iter().all(|&w| w == q[0]));
+    let norm = if uniform && spectral_radius.method == Method::LanczosBidiagonalisation {
+        spectral_radius
+    } else {
+        induced_norm(system, law, options)?
+    };
     Ok(Certificate {
-        spectral_radius: spectral_radius(system, law, options)?,
-        norm: induced_norm(system, law, options)?,
+        spectral_radius,
+        norm,
     })
 }

@@ -24,16 +24,6 @@ pub(crate) fn mul_transpose_add(a: &[f64], x: &[f64], y: &mut [f64]) {
     }
 }
 
-/// `Out = A X` for `A` (`rows × inner`) and `X` (`inner × cols`), all column-major.
-#[inline]
-pub(crate) fn mat_mul(a: &[f64], rows: usize, x: &[f64], out: &mut [f64]) {
-    let inner = a.len() / rows;
-    out.fill(0.0);
-    for (x_col, out_col) in x.chunks_exact(inner).zip(out.chunks_exact_mut(rows)) {
-        mul_add(a, rows, x_col, out_col);
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -51,9 +41,9 @@ mod tests {
         let x = Mat::from_fn(4, 2, |i, j| (i * 3 + j) as f64 * 0.3 - 1.0);
         let w = Mat::from_fn(3, 1, |i, _| i as f64 - 0.7);
         let (a_s, x_s, w_s) = (column_major(&a), column_major(&x), column_major(&w));
-        let mut out = vec![0.0; 6];
-        mat_mul(&a_s, 3, &x_s, &mut out);
-        for (got, want) in out.iter().zip(&column_major(&(&a * &x))) {
+        let mut out = vec![0.0; 3];
+        mul_add(&a_s, 3, &x_s[..4], &mut out);
+        for (got, want) in out.iter().zip(&column_major(&(&a * &x))[..3]) {
             assert!((got - want).abs() < 1e-14, "{got} vs {want}");
         }
         let mut out_t = vec![0.0; 4];

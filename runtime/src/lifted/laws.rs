@@ -31,6 +31,14 @@ pub trait LearningOperator: Sync + std::fmt::Debug {
     fn causal_diagonal(&self) -> Option<Vec<Mat<f64>>> {
         None
     }
+    /// When `L = H Gᵀ Q` with `H` symmetric and `Q = diag(q)` per output (gradient,
+    /// norm-optimal), so that `G L` is self-adjoint in the `Q` inner product, the weights
+    /// `q` (`p` values); `None` otherwise. With them (all `q > 0`) `T` has real
+    /// eigenvalues and `ρ(I − G L) = ‖Q^{1/2} (I − G L) Q^{−1/2}‖₂` (eq. (3.46)), which
+    /// the certificates compute by Lanczos, checking the symmetry first.
+    fn self_adjoint_weights(&self) -> Option<Vec<f64>> {
+        None
+    }
     /// `L` as a dense `N·m × N·p` matrix (by default one application per column).
     fn dense(&self) -> Mat<f64> {
         let (rows, cols) = (self.update_len(), self.error_len());
@@ -167,6 +175,9 @@ impl LearningOperator for Gradient<'_> {
         self.system.apply(w, out);
         scale_per_joint(out, &self.output_weights);
         out.iter_mut().for_each(|x| *x *= self.beta);
+    }
+    fn self_adjoint_weights(&self) -> Option<Vec<f64>> {
+        Some(self.output_weights.clone())
     }
 }
 

@@ -21,6 +21,7 @@
 pub mod certificate;
 mod error;
 mod kernels;
+mod lanczos;
 pub mod laws;
 pub mod norm_optimal;
 pub mod shaping;

@@ -180,6 +180,9 @@ impl LearningOperator for NormOptimalDense<'_> {
         self.system.apply(&x, out);
         scale_per_joint(out, &self.weights.output);
     }
+    fn self_adjoint_weights(&self) -> Option<Vec<f64>> {
+        Some(self.weights.output.clone())
+    }
     fn dense(&self) -> Mat<f64> {
         // L = H⁻¹ GᵀQ, one solve with N·p right-hand sides
         let mut gtq = self
@@ -283,6 +286,7 @@ impl<'a> NormOptimalRiccati<'a> {
         add_output_term(n, &mut g, &mut weighted);
         let mut feedforward = vec![0.0; n * m];
         let mut previous = vec![0.0; s];
+        let mut correction = vec![0.0; s];
         let mut rhs = vec![0.0; m];
         for k in (0..n).rev() {
             // h_k = S_k⁻¹ (B_kᵀ g_{k+1} + b_k)
@@ -306,7 +310,7 @@ impl<'a> NormOptimalRiccati<'a> {
             previous.fill(0.0);
             mul_transpose_add(self.closed_loop(k), &g, &mut previous);
             if let Some(b) = b {
-                let mut correction = vec![0.0; s];
+                correction.fill(0.0);
                 mul_transpose_add(self.gain(k), &b[k * m..(k + 1) * m], &mut correction);
                 previous
                     .iter_mut()
@@ -368,5 +372,8 @@ impl LearningOperator for NormOptimalRiccati<'_> {
         let x = self.solve(None, Some(w));
         self.system.apply(&x, out);
         scale_per_joint(out, &self.weights.output);
+    }
+    fn self_adjoint_weights(&self) -> Option<Vec<f64>> {
+        Some(self.weights.output.clone())
     }
 }

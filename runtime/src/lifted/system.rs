@@ -2,9 +2,10 @@
 //! eqs. (3.16)–(3.19)): dense, and matrix-free by a forward pass (`G v`) and an
 //! adjoint pass (`Gᵀ w`), both O(N s²).
 
-use super::kernels::{mat_mul, mul_add, mul_transpose_add};
+use super::kernels::{mul_add, mul_transpose_add};
 use super::LiftedError;
-use faer::{Mat, MatRef};
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, MatRef, Par};
 
 /// The default cap on one dense matrix of this module: 1 GiB.
 pub const DEFAULT_DENSE_LIMIT_BYTES: usize = 1 << 30;
@@ -263,8 +264,10 @@ impl LtvSystem {
     }
 
     /// The dense lifted matrix `G` (`N·p × N·m`, block lower-triangular, eq. (3.18)),
-    /// built column block by column block in O(N² s² m); refused when it would need more
-    /// than `limit_bytes`.
+    /// built block row by block row in O(N² s² m): the responses `Φ(i+1, j+1) B_j` of
+    /// all earlier inputs are carried as one `s × (i+1)·m` matrix, advanced by `A_i` and
+    /// observed by `C` with two matrix products per sample; refused when it would need
+    /// more than `limit_bytes`.
     pub fn dense(&self, limit_bytes: usize) -> Result<Mat<f64>, LiftedError> {
         let (s, m, p, n) = (self.states, self.inputs, self.outputs, self.samples);
         check_dense_size(
@@ -275,22 +278,34 @@ impl LtvSystem {
             "LtvSystem::apply and apply_transpose",
         )?;
         let mut g = Mat::<f64>::zeros(n * p, n * m);
-        let mut v = vec![0.0; s * m];
-        let mut next = vec![0.0; s * m];
-        let mut block = vec![0.0; p * m];
-        for j in 0..n {
-            v.copy_from_slice(self.b_slice(j));
-            for i in j..n {
-                if i > j {
-                    mat_mul(self.a_slice(i), s, &v, &mut next);
-                    std::mem::swap(&mut v, &mut next);
-                }
-                mat_mul(&self.c, p, &v, &mut block);
-                for col in 0..m {
-                    let column = g.col_as_slice_mut(j * m + col);
-                    column[i * p..(i + 1) * p].copy_from_slice(&block[col * p..(col + 1) * p]);
-                }
+        // responses[:, j·m..(j+1)·m] = Φ(i+1, j+1) B_j after sample i
+        let mut responses = Mat::<f64>::zeros(s, n * m);
+        let mut advanced = Mat::<f64>::zeros(s, n * m);
+        for i in 0..n {
+            let earlier = i * m;
+            if earlier > 0 {
+                matmul(
+                    advanced.as_mut().subcols_mut(0, earlier),
+                    Accum::Replace,
+                    self.a(i),
+                    responses.as_ref().subcols(0, earlier),
+                    1.0,
+                    Par::Seq,
+                );
+                std::mem::swap(&mut responses, &mut advanced);
             }
+            responses
+                .as_mut()
+                .subcols_mut(earlier, m)
+                .copy_from(self.b(i));
+            matmul(
+                g.as_mut().submatrix_mut(i * p, 0, p, earlier + m),
+                Accum::Replace,
+                self.c(),
+                responses.as_ref().subcols(0, earlier + m),
+                1.0,
+                Par::Seq,
+            );
         }
         Ok(g)
     }
