@@ -93,7 +93,8 @@ fn long_horizon(c: &mut Criterion) {
     let mut group = c.benchmark_group("lifted_paper_arm_n5000");
     group
         .sample_size(20)
-        .measurement_time(Duration::from_secs(5));
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(3));
     group.bench_function("norm_optimal_riccati_factor", |b| {
         b.iter(|| black_box(NormOptimalRiccati::new(&sys, &weights).unwrap()))
     });
@@ -134,7 +135,7 @@ fn long_horizon(c: &mut Criterion) {
     });
     group
         .sample_size(10)
-        .measurement_time(Duration::from_secs(10));
+        .measurement_time(Duration::from_secs(5));
     for (name, law) in certificates {
         group.bench_function(name, |b| {
             b.iter(|| black_box(certify(&sys, law, &options).unwrap()))
@@ -153,7 +154,8 @@ fn dense_moderate(c: &mut Criterion) {
     let mut group = c.benchmark_group("lifted_paper_arm_n1000");
     group
         .sample_size(10)
-        .measurement_time(Duration::from_secs(10));
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(5));
     report("dense_g", || {
         let g = sys.dense(usize::MAX).unwrap();
         format!("{}×{}", g.nrows(), g.ncols())
