@@ -209,15 +209,16 @@ fn grid_axis(range: ScaleRange, points: usize) -> Vec<f64> {
 pub enum Quantity {
     /// The value and how it was obtained.
     Value {
-        /// `ρ(T)` or `‖T‖₂`.
+        /// `ρ(T)` or `‖T‖₂`: exact to rounding for the exact and dense methods; for the
+        /// Lanczos iteration a lower bound (docs/method.md §3.13.6).
         value: f64,
+        /// An upper bound on the true value: `value` itself for the exact and dense
+        /// methods, the bound (3.47) for the Lanczos iteration, the Ritz value plus its
+        /// residual for Krylov–Schur.
+        upper_bound: f64,
         /// `diagonal_blocks`, `dense_eigenvalues`, `dense_singular_values`,
         /// `krylov_schur` or `lanczos_bidiagonalisation`.
         method: &'static str,
-        /// How far from the true value it may be: the residual tolerance of a Krylov
-        /// iteration (whose value is a Ritz value, for `‖T‖₂` a lower bound); 0 for the
-        /// exact and dense methods, which are exact to rounding.
-        tolerance: f64,
     },
     /// The computation failed (a linearisation that failed, a law without a linear
     /// operator, an iteration that did not converge).
@@ -236,18 +237,12 @@ impl Quantity {
         }
     }
 
-    fn from_estimate(
-        estimate: Result<Estimate, LiftedError>,
-        options: &CertificateOptions,
-    ) -> Self {
+    fn from_estimate(estimate: Result<Estimate, LiftedError>) -> Self {
         match estimate {
             Ok(e) => Quantity::Value {
                 value: e.value,
+                upper_bound: e.upper_bound,
                 method: method_name(e.method),
-                tolerance: match e.method {
-                    Method::KrylovSchur | Method::LanczosBidiagonalisation => options.tolerance,
-                    _ => 0.0,
-                },
             },
             Err(e) => Quantity::Failed {
                 error: e.to_string(),
@@ -255,27 +250,30 @@ impl Quantity {
         }
     }
 
-    /// Whether the value is 1 to within its tolerance: it decides neither way.
+    /// Whether the bounds straddle 1: the number decides neither way.
     pub fn undecided(&self) -> bool {
-        matches!(self, Quantity::Value { value, tolerance, .. } if (value - 1.0).abs() <= *tolerance)
+        matches!(self, Quantity::Value { value, upper_bound, .. } if *value < 1.0 && *upper_bound >= 1.0)
     }
 
-    /// `0.999975 (diagonal blocks)`, `0.99999997 (lanczos bidiagonalisation ± 1e-6: 1
-    /// within the tolerance)`, or `not computed: REASON`.
+    /// `0.999975 (diagonal blocks)`, `0.61387 to 0.61585 (lanczos
+    /// bidiagonalisation)`, `0.99999996 to 1.002 (lanczos bidiagonalisation:
+    /// undecided, the bounds straddle 1)`, or `not computed: REASON`.
     pub fn describe(&self) -> String {
         match self {
             Quantity::Value {
                 value,
+                upper_bound,
                 method,
-                tolerance,
             } => {
                 let method = method.replace('_', " ");
-                if *tolerance == 0.0 {
+                if upper_bound == value {
                     format!("{value:.8} ({method})")
                 } else if self.undecided() {
-                    format!("{value:.8} ({method} ± {tolerance:e}: 1 within the tolerance)")
+                    format!(
+                        "{value:.8} to {upper_bound:.8} ({method}: undecided, the bounds straddle 1)"
+                    )
                 } else {
-                    format!("{value:.8} ({method} ± {tolerance:e})")
+                    format!("{value:.8} to {upper_bound:.8} ({method})")
                 }
             }
             Quantity::Failed { error } => format!("not computed: {error}"),
@@ -651,11 +649,8 @@ fn numbers(
 ) -> Numbers {
     match system {
         Ok(system) => Numbers {
-            spectral_radius: Quantity::from_estimate(
-                spectral_radius(system, law, options),
-                options,
-            ),
-            norm: Quantity::from_estimate(induced_norm(system, law, options), options),
+            spectral_radius: Quantity::from_estimate(spectral_radius(system, law, options)),
+            norm: Quantity::from_estimate(induced_norm(system, law, options)),
         },
         Err(error) => Numbers::failed(&error),
     }

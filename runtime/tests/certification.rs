@@ -36,6 +36,14 @@ fn value(q: &Quantity) -> f64 {
     q.value().unwrap_or_else(|| panic!("not computed: {q:?}"))
 }
 
+/// The certified upper bound of a computed quantity.
+fn upper(q: &Quantity) -> f64 {
+    match q {
+        Quantity::Value { upper_bound, .. } => *upper_bound,
+        Quantity::Failed { error } => panic!("not computed: {error}"),
+    }
+}
+
 fn method(q: &Quantity) -> &'static str {
     match q {
         Quantity::Value { method, .. } => method,
@@ -433,7 +441,7 @@ fn a_gain_certified_monotone_decreases_the_error_of_the_laws_output_in_every_tri
     );
     assert!(c.surrogate.is_none());
     assert_eq!(c.gains, vec![beta; 3]);
-    assert!(nominal_norm < 1.0, "{nominal_norm}");
+    assert!(upper(&c.nominal.norm) < 1.0, "{:?}", c.nominal.norm);
     assert!(result.cases[0].trials.iter().all(|t| !t.diverged));
     let norms: Vec<f64> = errors.1.iter().map(|e| l2(e)).collect();
     assert_eq!(norms.len(), 13);
@@ -448,8 +456,8 @@ fn a_gain_certified_monotone_decreases_the_error_of_the_laws_output_in_every_tri
 
 /// On the arm without armature (docs/method.md §5.5), the hard case, the paper's
 /// constant gains: the plant certificate (simulation only) of sign-D's D-type
-/// surrogate has `ρ < 1` but within `10⁻³` of 1, and `‖T‖₂` is 1 within the Lanczos
-/// tolerance (`N p = 15000`): it converges on the linear model, slowly and with no
+/// surrogate has `ρ < 1` but within `10⁻³` of 1, and the Lanczos bounds on `‖T‖₂`
+/// straddle 1 (`N p = 15000`): it converges on the linear model, slowly and with no
 /// monotone guarantee. The run shows just that: it
 /// gets below the bound and stays there, but only after far more than the paper's 50
 /// trials, and its largest error does not fall in every trial.
