@@ -12,17 +12,32 @@ use robot::model::{InertialParams, Robot};
 /// The state to evaluate at: `q` (one value per joint), `qd` (zeros when empty), and
 /// optionally `qdd` (then `inverse_dynamics` is reported) and `tau` (then
 /// `forward_dynamics`); with `derivatives`, their partial derivatives too.
-#[derive(Clone, Debug, Default)]
+///
+/// It is also the one declaration of the state flags `--q --qd --qdd --tau
+/// --derivatives` of both `model-gen eval` and `rodilc dynamics` (flattened into
+/// their arguments), so the two commands read a state alike.
+#[derive(Clone, Debug, Default, clap::Args)]
 pub struct State {
-    /// Joint positions, one per joint (rad or m).
+    /// Joint positions, comma separated (e.g. `--q 0.1,-0.2,0.3`)
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        required = true
+    )]
     pub q: Vec<f64>,
-    /// Joint velocities; empty means zeros.
+    /// Joint velocities (default zero)
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub qd: Vec<f64>,
-    /// Joint accelerations: given, the inverse dynamics is reported.
+    /// Joint accelerations: also print the inverse dynamics `Qu`
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub qdd: Option<Vec<f64>>,
-    /// Joint efforts: given, the forward dynamics is reported.
+    /// Joint torques / forces: also print the forward dynamics `qdd`
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub tau: Option<Vec<f64>>,
-    /// Report the partial derivatives of the inverse / forward dynamics too.
+    /// Also print the partial derivatives of the inverse dynamics (with `--qdd`) and
+    /// of the forward dynamics (with `--tau`), `[i][j] = ∂out_i/∂x_j`
+    #[arg(long)]
     pub derivatives: bool,
 }
 

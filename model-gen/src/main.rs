@@ -67,27 +67,8 @@ enum Command {
     /// keys and signs of `rodilc dynamics`)
     Eval {
         file: PathBuf,
-        /// Joint positions, comma separated (e.g. `--q 0.1,-0.2,0.3`)
-        #[arg(
-            long,
-            value_delimiter = ',',
-            allow_hyphen_values = true,
-            required = true
-        )]
-        q: Vec<f64>,
-        /// Joint velocities (default zero)
-        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
-        qd: Vec<f64>,
-        /// Joint accelerations: also print the inverse dynamics `Qu`
-        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
-        qdd: Option<Vec<f64>>,
-        /// Joint torques / forces: also print the forward dynamics `qdd`
-        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
-        tau: Option<Vec<f64>>,
-        /// Also print the partial derivatives of the inverse dynamics (with `--qdd`)
-        /// and of the forward dynamics (with `--tau`), `[i][j] = ∂out_i/∂x_j`
-        #[arg(long)]
-        derivatives: bool,
+        #[command(flatten)]
+        state: model_gen::evaluate::State,
     },
     /// Print per-function operation counts and generation time
     Stats {
@@ -135,22 +116,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 model_gen::emit::generate_single(&robot, &source, &text)
             );
         }
-        Command::Eval {
-            file,
-            q,
-            qd,
-            qdd,
-            tau,
-            derivatives,
-        } => {
+        Command::Eval { file, state } => {
             let (robot, _) = load(&file)?;
-            let state = model_gen::evaluate::State {
-                q,
-                qd,
-                qdd,
-                tau,
-                derivatives,
-            };
             let out = model_gen::evaluate::dynamics_json(&robot, &state)
                 .map_err(|e| anyhow::anyhow!("error: {e}"))?;
             outln!("{}", serde_json::to_string_pretty(&out)?);

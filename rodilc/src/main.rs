@@ -136,27 +136,9 @@ struct RunArgs {
 struct DynamicsArgs {
     /// Robot name (see `rodilc robots`)
     robot: String,
-    /// Joint positions, comma separated (e.g. `--q 0.1,-0.2,0.3`)
-    #[arg(
-        long,
-        value_delimiter = ',',
-        allow_hyphen_values = true,
-        required = true
-    )]
-    q: Vec<f64>,
-    /// Joint velocities (default zero)
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
-    qd: Vec<f64>,
-    /// Joint accelerations: also print the inverse dynamics `Qu`
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
-    qdd: Option<Vec<f64>>,
-    /// Joint torques / forces: also print the forward dynamics `qdd`
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
-    tau: Option<Vec<f64>>,
-    /// Also print the partial derivatives of the inverse dynamics (with `--qdd`) and
-    /// of the forward dynamics (with `--tau`), `[i][j] = ∂out_i/∂x_j`
-    #[arg(long)]
-    derivatives: bool,
+    // `--q --qd --qdd --tau --derivatives`: declared once, with `model-gen eval`
+    #[command(flatten)]
+    state: model_gen::evaluate::State,
 }
 
 fn main() -> std::process::ExitCode {
@@ -479,30 +461,31 @@ fn dynamics(args: &DynamicsArgs) -> Result<()> {
             }
         );
     };
-    if args.derivatives && args.qdd.is_none() && args.tau.is_none() {
+    let state = &args.state;
+    if state.derivatives && state.qdd.is_none() && state.tau.is_none() {
         bail!(
             "--derivatives: nothing to differentiate\n\
              help: give `--qdd` for the derivatives of the inverse dynamics, `--tau` for those of the forward dynamics"
         );
     }
     let d = robot.dynamics;
-    let qd = if args.qd.is_empty() {
+    let qd = if state.qd.is_empty() {
         vec![0.0; robot.dof]
     } else {
-        args.qd.clone()
+        state.qd.clone()
     };
     let arguments = [
-        ("--q", Some(&args.q)),
+        ("--q", Some(&state.q)),
         ("--qd", Some(&qd)),
-        ("--qdd", args.qdd.as_ref()),
-        ("--tau", args.tau.as_ref()),
+        ("--qdd", state.qdd.as_ref()),
+        ("--tau", state.tau.as_ref()),
     ];
     for (flag, values) in arguments {
         if let Some(bad) = values.and_then(|v| v.iter().find(|x| !x.is_finite())) {
             bail!("{flag}: {bad} is not a finite number; give finite values, e.g. `{flag} 0.1,0.2,0.3`");
         }
     }
-    let outputs = d.mass_matrix(&args.q).map_err(|e| anyhow::anyhow!("{e}"));
+    let outputs = d.mass_matrix(&state.q).map_err(|e| anyhow::anyhow!("{e}"));
     if outputs.is_ok_and(|a| a.iter().flatten().any(|x| !x.is_finite())) {
         bail!(
             "the dynamics of robot `{}` are not finite at this state; check the robot file's magnitudes",
@@ -512,25 +495,25 @@ fn dynamics(args: &DynamicsArgs) -> Result<()> {
     let err = |e: String| anyhow::anyhow!("{e} for robot `{}`", robot.name);
     let mut out = json!({
         "robot": robot.name,
-        "q": args.q,
+        "q": state.q,
         "qd": qd,
-        "mass_matrix": d.mass_matrix(&args.q).map_err(err)?,
-        "christoffel": d.christoffel(&args.q).map_err(err)?,
-        "coriolis_centrifugal": d.coriolis_centrifugal(&args.q, &qd).map_err(err)?,
-        "gravity": d.gravity(&args.q).map_err(err)?,
-        "kinetic_energy": d.kinetic_energy(&args.q, &qd).map_err(err)?,
-        "potential_energy": d.potential_energy(&args.q).map_err(err)?,
+        "mass_matrix": d.mass_matrix(&state.q).map_err(err)?,
+        "christoffel": d.christoffel(&state.q).map_err(err)?,
+        "coriolis_centrifugal": d.coriolis_centrifugal(&state.q, &qd).map_err(err)?,
+        "gravity": d.gravity(&state.q).map_err(err)?,
+        "kinetic_energy": d.kinetic_energy(&state.q, &qd).map_err(err)?,
+        "potential_energy": d.potential_energy(&state.q).map_err(err)?,
     });
-    if let Some(qdd) = &args.qdd {
+    if let Some(qdd) = &state.qdd {
         out["qdd"] = json!(qdd);
-        out["inverse_dynamics"] = json!(d.inverse_dynamics(&args.q, &qd, qdd).map_err(err)?);
+        out["inverse_dynamics"] = json!(d.inverse_dynamics(&state.q, &qd, qdd).map_err(err)?);
     }
-    if let Some(tau) = &args.tau {
+    if let Some(tau) = &state.tau {
         out["tau"] = json!(tau);
-        out["forward_dynamics"] = json!(d.forward_dynamics(&args.q, &qd, tau).map_err(err)?);
+        out["forward_dynamics"] = json!(d.forward_dynamics(&state.q, &qd, tau).map_err(err)?);
     }
-    if args.derivatives {
-        add_derivatives(&mut out, args, &qd, robot).map_err(err)?;
+    if state.derivatives {
+        add_derivatives(&mut out, state, &qd, robot).map_err(err)?;
     }
     outln!("{}", serde_json::to_string_pretty(&out)?);
     Ok(())
@@ -541,18 +524,18 @@ fn dynamics(args: &DynamicsArgs) -> Result<()> {
 /// `forward_dynamics_d_tau` with `--tau`; each `[i][j] = ∂out_i/∂x_j`.
 fn add_derivatives(
     out: &mut serde_json::Value,
-    args: &DynamicsArgs,
+    state: &model_gen::evaluate::State,
     qd: &[f64],
     robot: &generated::RobotInfo,
 ) -> Result<(), String> {
     let d = robot.dynamics;
-    if let Some(qdd) = &args.qdd {
-        let id = d.inverse_dynamics_derivatives(&args.q, qd, qdd)?;
+    if let Some(qdd) = &state.qdd {
+        let id = d.inverse_dynamics_derivatives(&state.q, qd, qdd)?;
         out["inverse_dynamics_d_q"] = json!(id.d_q);
         out["inverse_dynamics_d_qd"] = json!(id.d_qd);
     }
-    if let Some(tau) = &args.tau {
-        let fd = d.forward_dynamics_derivatives(&args.q, qd, tau)?;
+    if let Some(tau) = &state.tau {
+        let fd = d.forward_dynamics_derivatives(&state.q, qd, tau)?;
         out["forward_dynamics_d_q"] = json!(fd.d_q);
         out["forward_dynamics_d_qd"] = json!(fd.d_qd);
         out["forward_dynamics_d_tau"] = json!(fd.d_tau);
