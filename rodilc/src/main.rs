@@ -260,7 +260,7 @@ fn load_experiment(args: &RunArgs) -> Result<Experiment> {
     // Joint limits: refuse a desired trajectory that leaves them, warn about effort.
     let limits = runtime::experiment::limits::check_experiment_limits(&experiment);
     for warning in limits.warnings() {
-        errln!("warning: {warning}");
+        errln!("warning: {warning}\n  help: {}", warning.help());
     }
     if let Some(message) = limits.error_message(&experiment.robot) {
         bail!("{}: {message}", args.file.display());
@@ -283,6 +283,11 @@ fn load_experiment(args: &RunArgs) -> Result<Experiment> {
         configure_threads(threads)?;
     }
     Ok(experiment)
+}
+
+/// A run's error with its `help:` line, in the form of every other error.
+fn run_error(error: runtime::run::RunError) -> anyhow::Error {
+    anyhow::anyhow!("{error}\n  help: {}", error.help())
 }
 
 /// Starts the worker pool with `threads` threads (`--threads`).
@@ -314,7 +319,7 @@ fn run(args: RunArgs) -> Result<()> {
     runtime::interrupt::install_handler().map_err(anyhow::Error::msg)?;
     let started_at = start_time();
     let started = Instant::now();
-    let result = run_experiment(&experiment, &mut observers)?;
+    let result = run_experiment(&experiment, &mut observers).map_err(run_error)?;
     let elapsed = started.elapsed();
     let facts = run_facts(&args.overrides, started_at, elapsed);
     let (progress, recorder) = observers;

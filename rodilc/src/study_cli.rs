@@ -605,7 +605,8 @@ fn execute(
     };
     let started_at = crate::start_time();
     let started = Instant::now();
-    let result = runtime::run::run_experiment(&experiment, &mut recorder)?;
+    let result =
+        runtime::run::run_experiment(&experiment, &mut recorder).map_err(crate::run_error)?;
     if result.interrupted {
         return Ok(None);
     }

@@ -51,8 +51,9 @@ fn a_goal_beyond_the_position_limit_is_refused() {
     assert_eq!(
         message,
         "the desired trajectory exceeds the joint limits of robot `scara_rrp`:\n  \
-         joint 1 (`inner_arm`): the desired trajectory's position reaches 3 rad at t = 5 s, above the upper position limit 2.5 rad; change the experiment's start or goal\n  \
-         joint 3 (`quill`): the desired trajectory's position reaches -0.05 m at t = 5 s, below the lower position limit 0 m; change the experiment's start or goal"
+         joint 1 (`inner_arm`): the desired trajectory's position reaches 3 rad at t = 5 s, above the upper position limit 2.5 rad\n  \
+         joint 3 (`quill`): the desired trajectory's position reaches -0.05 m at t = 5 s, below the lower position limit 0 m\n  \
+         help: change the experiment's start or goal"
     );
 }
 
@@ -112,31 +113,67 @@ fn a_fast_motion_is_refused_for_speed_and_warned_for_effort() {
     }
 }
 
-#[test]
-fn the_cli_refuses_an_experiment_beyond_the_limits() {
+/// `rodilc run experiments/paper.yaml --quiet --set SET...`, which must fail with status
+/// 1: its stderr.
+fn refused_run(sets: &[&str]) -> String {
+    let mut args = vec!["run", "experiments/paper.yaml", "--quiet"];
+    for set in sets {
+        args.extend(["--set", set]);
+    }
     let out = Command::new(env!("CARGO_BIN_EXE_rodilc"))
-        .args([
-            "run",
-            "experiments/paper.yaml",
-            "--quiet",
-            "--set",
-            "robot=scara_rrp",
-            "--set",
-            "trajectory.goal=[3.0,0.5,0.1]",
-        ])
+        .args(args)
         .current_dir(workspace())
         .env("RUST_BACKTRACE", "0")
         .output()
         .unwrap();
-    assert!(!out.status.success());
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        err.contains("experiments/paper.yaml: the desired trajectory exceeds the joint limits of robot `scara_rrp`:"),
+    assert_eq!(out.status.code(), Some(1));
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+#[test]
+fn the_cli_refuses_an_experiment_beyond_the_limits() {
+    let err = refused_run(&["robot=scara_rrp", "trajectory.goal=[3.0,0.5,0.1]"]);
+    // the refusal in the `error: ... / help: ...` form, the violations between
+    assert_eq!(
+        err,
+        "error: experiments/paper.yaml: the desired trajectory exceeds the joint limits of robot `scara_rrp`:\n  \
+         joint 1 (`inner_arm`): the desired trajectory's position reaches 3 rad at t = 5 s, above the upper position limit 2.5 rad\n  \
+         help: change the experiment's start or goal\n"
+    );
+}
+
+/// A fast motion: refused for the speed, with the advice for it, and the effort warning
+/// (printed first, the run is refused anyway) with its own help line.
+#[test]
+fn the_cli_gives_each_limit_its_help_line() {
+    let err = refused_run(&[
+        "robot=scara_rrp",
+        "trajectory.goal=[2.0,2.0,0.15]",
+        "duration=0.3",
+    ]);
+    let lines: Vec<&str> = err.lines().collect();
+    let refusal = lines
+        .iter()
+        .position(|l| l.starts_with("error: "))
+        .unwrap_or_else(|| panic!("{err}"));
+    // warnings first, each followed by its help line
+    assert!(refusal >= 2 && refusal % 2 == 0, "{err}");
+    for pair in lines[..refusal].chunks(2) {
+        assert!(pair[0].starts_with("warning: joint "), "{err}");
+        assert!(pair[0].contains("above the effort limit"), "{err}");
+        assert_eq!(
+            pair[1], "  help: the motors may saturate, lengthen the duration",
+            "{err}"
+        );
+    }
+    assert_eq!(
+        lines[refusal],
+        "error: experiments/paper.yaml: the desired trajectory exceeds the joint limits of robot `scara_rrp`:"
+    );
+    assert_eq!(
+        lines.last(),
+        Some(&"  help: lengthen the experiment's duration"),
         "{err}"
     );
-    assert!(
-        err.contains("joint 1 (`inner_arm`): the desired trajectory's position reaches 3 rad"),
-        "{err}"
-    );
-    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(lines.len(), refusal + 4, "two joints too fast: {err}");
 }

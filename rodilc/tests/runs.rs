@@ -394,3 +394,31 @@ fn the_four_joint_example_of_the_experiments_readme_is_true() {
     assert_eq!(resolved["feedback"]["kv"], serde_json::json!(vec![6.3; 4]));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// An experiment the reader accepts but the run refuses (a payload off the last link's
+/// axis would change a parameter the generated code fixes at zero): the error in the
+/// `error: ... / help: ...` form of every other error, and no trial run.
+#[test]
+fn an_error_of_the_run_itself_has_a_help_line() {
+    let dir = scratch("rodilc-runs", "run-error");
+    let out = rodilc(&[
+        "run",
+        "experiments/paper.yaml",
+        "--set",
+        "uncertainty.payload={mass: 0.5, position: [0.3, 0.1, 0.0]}",
+        "--quiet",
+        "--no-table",
+        "--no-rrd",
+        "--output",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(
+        text(&out.stderr),
+        "error: experiments/paper.yaml: uncertainty.payload changes com.y of link `link3`, \
+         which is zero in the robot file and so fixed at zero in the generated code\n  \
+         help: place the payload so that it keeps that value zero (e.g. on the link's axis)\n"
+    );
+    assert!(!dir.join("summary.json").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -38,8 +38,7 @@ pub enum PlantError {
     },
     #[error(
         "uncertainty.payload changes {parameter} of link `{link}`, which is zero in the robot \
-         file and so fixed at zero in the generated code; place the payload so that it keeps \
-         that value zero (e.g. on the link's axis)"
+         file and so fixed at zero in the generated code"
     )]
     /// The payload would change a parameter the generated code fixes at zero.
     StructuralZero {

@@ -87,7 +87,7 @@ pub struct ExperimentResult {
 #[derive(Debug, Error)]
 /// Why an experiment cannot run.
 pub enum RunError {
-    #[error("robot `{0}` is not in the generated registry (see `rodilc robots`)")]
+    #[error("robot `{0}` is not in the generated registry")]
     /// The robot is not in the registry.
     UnknownRobot(String),
     #[error("experiment is for {expected} joints but robot `{robot}` has {found}")]
@@ -116,6 +116,39 @@ pub enum RunError {
         /// What is invalid.
         error: SwarmError,
     },
+}
+
+impl RunError {
+    /// What to do about it: the `help:` line printed under the error.
+    pub fn help(&self) -> String {
+        match self {
+            RunError::UnknownRobot(robot) => format!(
+                "`rodilc robots` lists the robots built in; a robot file `robots/{robot}.yaml` is built in by `cargo build`"
+            ),
+            RunError::Dof { expected, found, .. } => format!(
+                "give the experiment's per-joint fields {found} values each, or choose a robot with {expected} joints"
+            ),
+            RunError::Plant { error, .. } => match error {
+                PlantError::MassScaleLength { expected, .. } => format!(
+                    "give uncertainty.mass_scale one factor per link ({expected} values), or one for all"
+                ),
+                PlantError::StructuralZero { .. } => {
+                    "place the payload so that it keeps that value zero (e.g. on the link's axis)"
+                        .to_string()
+                }
+            },
+            RunError::Swarm { error, .. } => match error {
+                SwarmError::BoundsLength { .. } => {
+                    "give pso.lower and pso.upper one value per joint each".to_string()
+                }
+                SwarmError::BadBound { dimension, .. } => format!(
+                    "give joint {} finite bounds with pso.lower below pso.upper",
+                    dimension + 1
+                ),
+                SwarmError::NoParticles => "set pso.particles to 1 or more".to_string(),
+            },
+        }
+    }
 }
 
 /// Whether every joint's maximum absolute error in `trial` is below its bound

@@ -102,13 +102,17 @@ impl fmt::Display for LimitViolation {
             fmt_value(self.value),
             fmt_value(self.time),
             fmt_value(self.limit)
-        )?;
+        )
+    }
+}
+
+impl LimitViolation {
+    /// What to do about it (the `help:` line).
+    pub fn help(&self) -> &'static str {
         match self.kind {
-            LimitKind::Lower | LimitKind::Upper => {
-                write!(f, "; change the experiment's start or goal")
-            }
-            LimitKind::Velocity => write!(f, "; lengthen the experiment's duration"),
-            LimitKind::Effort => write!(f, "; the motors may saturate, lengthen the duration"),
+            LimitKind::Lower | LimitKind::Upper => "change the experiment's start or goal",
+            LimitKind::Velocity => "lengthen the experiment's duration",
+            LimitKind::Effort => "the motors may saturate, lengthen the duration",
         }
     }
 }
@@ -147,13 +151,21 @@ impl LimitReport {
     pub fn has_errors(&self) -> bool {
         self.errors().next().is_some()
     }
-    /// All errors as one message, one line each (`None` if there are none).
+    /// All errors as one message, one line each, then a `help:` line with what to
+    /// change (`None` if there are none).
     pub fn error_message(&self, robot: &str) -> Option<String> {
         let lines: Vec<String> = self.errors().map(|v| format!("  {v}")).collect();
+        let mut helps: Vec<&str> = Vec::new();
+        for help in self.errors().map(LimitViolation::help) {
+            if !helps.contains(&help) {
+                helps.push(help);
+            }
+        }
         (!lines.is_empty()).then(|| {
             format!(
-                "the desired trajectory exceeds the joint limits of robot `{robot}`:\n{}",
-                lines.join("\n")
+                "the desired trajectory exceeds the joint limits of robot `{robot}`:\n{}\n  help: {}",
+                lines.join("\n"),
+                helps.join("; ")
             )
         })
     }
@@ -442,17 +454,24 @@ mod tests {
         assert!((v.value - 15.0 / 8.0 * 0.5 / 5.0).abs() < 1e-15);
         assert_eq!(
             report.violations[0].to_string(),
-            "joint 1 (`a`): the desired trajectory's position reaches 1.6 rad at t = 5 s, above the upper position limit 1 rad; change the experiment's start or goal"
+            "joint 1 (`a`): the desired trajectory's position reaches 1.6 rad at t = 5 s, above the upper position limit 1 rad"
         );
         assert_eq!(
             report.violations[2].to_string(),
-            "joint 3 (`c`): the desired trajectory's position reaches -0.25 rad at t = 5 s, below the lower position limit 0 rad; change the experiment's start or goal"
+            "joint 3 (`c`): the desired trajectory's position reaches -0.25 rad at t = 5 s, below the lower position limit 0 rad"
         );
         let message = report.error_message("arm").unwrap();
         assert!(message.starts_with(
             "the desired trajectory exceeds the joint limits of robot `arm`:\n  joint 1"
         ));
-        assert_eq!(message.lines().count(), 4);
+        // three violations, then what to do about them, each advice once
+        assert_eq!(message.lines().count(), 5);
+        assert_eq!(
+            message.lines().last(),
+            Some(
+                "  help: change the experiment's start or goal; lengthen the experiment's duration"
+            )
+        );
     }
 
     #[test]
