@@ -121,6 +121,26 @@ pub struct CaseLayout {
     pub has_swarm: bool,
     /// Joints (and gain dimensions): the swarm is shown three dimensions per view.
     pub dof: usize,
+    /// The lowest and highest `log10 J` of the case's trials, once the case has finished
+    /// (the cost view's axis then spans them, see [`log10_cost_axis`]).
+    pub log10_cost_range: Option<[f64; 2]>,
+}
+
+/// The vertical axis of a `log10 J` view whose series span `lo ..= hi`: widened to whole
+/// steps of a power of ten (the plot's grid lines), one to six of them over a span of at
+/// least 0.1, so that at least two ticks show and they are far enough apart to be
+/// labelled (a cost that changes by a few percent would otherwise leave one labelled tick
+/// in view), with 5 % room above and below.
+pub fn log10_cost_axis(lo: f64, hi: f64) -> [f64; 2] {
+    let span = (hi - lo).max(0.1);
+    let mut step = 10f64.powf(span.log10().floor());
+    if span / step > 5.0 {
+        step *= 10.0;
+    }
+    let low = (lo / step).floor() * step;
+    let high = (hi / step).ceil() * step;
+    let pad = 0.05 * (high - low);
+    [low - pad, high + pad]
 }
 
 /// Blueprint paths of the time-series views made so far (their legends go to the
@@ -145,25 +165,32 @@ pub fn views_per_case(cases: &[CaseLayout]) -> bool {
     cases.iter().map(|c| c.dof).sum::<usize>() > LEGEND_ENTRIES
 }
 
-/// Time-series views of `leaf`'s entities: one for all cases, or one per case
-/// (`<case>: title`) when [`views_per_case`].
+/// The cases each time-series view shows: all in one, or one each when
+/// [`views_per_case`].
+fn view_groups(cases: &[CaseLayout]) -> Vec<Vec<&CaseLayout>> {
+    if views_per_case(cases) {
+        cases.iter().map(|c| vec![c]).collect()
+    } else {
+        vec![cases.iter().collect()]
+    }
+}
+
+/// Time-series views of `leaf`'s entities, one per [`view_groups`] group (titled
+/// `<case>: title` when each case has its own).
 fn series_views(
     title: &str,
     cases: &[CaseLayout],
     leaf: impl Fn(&CaseLayout) -> Vec<String>,
     legends: &LegendPaths,
 ) -> Vec<ContainerLike> {
-    let groups: Vec<(String, Vec<&CaseLayout>)> = if views_per_case(cases) {
-        cases
-            .iter()
-            .map(|c| (format!("{}: {title}", c.name), vec![c]))
-            .collect()
-    } else {
-        vec![(title.to_string(), cases.iter().collect())]
-    };
-    groups
+    let split = views_per_case(cases);
+    view_groups(cases)
         .into_iter()
-        .map(|(title, group)| {
+        .map(|group| {
+            let title = match group.first() {
+                Some(case) if split => format!("{}: {title}", case.name),
+                _ => title.to_string(),
+            };
             let contents: Vec<String> = group.into_iter().flat_map(&leaf).collect();
             with_legend(
                 TimeSeriesView::new(title).with_contents(contents).into(),
@@ -173,19 +200,59 @@ fn series_views(
         .collect()
 }
 
-/// [`series_views`] as one container: the view, or the cases' views as tabs.
+/// Views as one container: the view, or the views as tabs.
+fn one_container(mut views: Vec<ContainerLike>) -> ContainerLike {
+    if views.len() == 1 {
+        views.remove(0)
+    } else {
+        Tabs::new(views).into()
+    }
+}
+
+/// [`series_views`] as one container.
 fn series_view(
     title: &str,
     cases: &[CaseLayout],
     leaf: impl Fn(&CaseLayout) -> Vec<String>,
     legends: &LegendPaths,
 ) -> ContainerLike {
-    let mut views = series_views(title, cases, leaf, legends);
-    if views.len() == 1 {
-        views.remove(0)
-    } else {
-        Tabs::new(views).into()
+    one_container(series_views(title, cases, leaf, legends))
+}
+
+/// The `log10 J` views, each with its axis over its cases' costs ([`log10_cost_axis`])
+/// once every one of them has finished.
+fn cost_views(
+    cases: &[CaseLayout],
+    legends: &LegendPaths,
+    properties: &mut Vec<(String, Vec<rerun::SerializedComponentBatch>)>,
+) -> ContainerLike {
+    let views = series_views(
+        "log10 of the cost J",
+        cases,
+        |c| vec![paths::metric(&c.name, "log10_cost")],
+        legends,
+    );
+    for (view, group) in views.iter().zip(view_groups(cases)) {
+        let ranges: Option<Vec<[f64; 2]>> = group.iter().map(|c| c.log10_cost_range).collect();
+        let Some((path, ranges)) = view_path(view).zip(ranges) else {
+            continue;
+        };
+        let lo = ranges.iter().map(|r| r[0]).fold(f64::INFINITY, f64::min);
+        let hi = ranges
+            .iter()
+            .map(|r| r[1])
+            .fold(f64::NEG_INFINITY, f64::max);
+        if lo.is_finite() && hi.is_finite() {
+            let [low, high] = log10_cost_axis(lo, hi);
+            properties.push((
+                format!("{path}/ScalarAxis"),
+                ScalarAxis::new()
+                    .with_range(rerun::components::Range1D::new(low, high))
+                    .as_serialized_batches(),
+            ));
+        }
     }
+    one_container(views)
 }
 
 /// The layout for the given cases; the convergence plot's vertical axis shows
@@ -264,10 +331,7 @@ pub fn layout(cases: &[CaseLayout], error_bound: f64, arm_eye: Option<ArmEye>) -
         }
     }
     let convergence: ContainerLike = if convergence.len() == 1 {
-        convergence
-            .into_iter()
-            .next()
-            .unwrap_or_else(|| unreachable!())
+        one_container(convergence)
     } else {
         Horizontal::new(convergence).into()
     };
@@ -279,12 +343,7 @@ pub fn layout(cases: &[CaseLayout], error_bound: f64, arm_eye: Option<ArmEye>) -
             |c| vec![paths::metric(&c.name, "gains")],
             &legends,
         ),
-        series_view(
-            "log10 of the cost J",
-            cases,
-            |c| vec![paths::metric(&c.name, "log10_cost")],
-            &legends,
-        ),
+        cost_views(cases, &legends, &mut properties),
         series_view(
             "RMS error per joint",
             cases,
@@ -407,6 +466,7 @@ mod tests {
                 name: name.into(),
                 has_swarm: name == "pso",
                 dof,
+                log10_cost_range: None,
             })
             .to_vec()
     }
@@ -432,5 +492,32 @@ mod tests {
         let split = layout(&cases(6), 0.008, None);
         assert_eq!(count(&split, "/ScalarAxis"), 2);
         assert_eq!(count(&split, "/PlotLegend"), 8);
+    }
+
+    /// The cost axis: whole steps of a power of ten around the costs, two labelled
+    /// ticks at least (the PUMA's `log10 J` from -1.16 to -1.0 had one, at -1.1).
+    #[test]
+    fn the_cost_axis_spans_whole_ticks_around_the_costs() {
+        let close =
+            |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).abs() < 1e-12 && (a[1] - b[1]).abs() < 1e-12;
+        // step 0.1: -1.2 ..= -1.0, 5 % room
+        assert!(close(log10_cost_axis(-1.16, -1.0), [-1.21, -0.99]));
+        // step 1: -6 ..= -1
+        assert!(close(log10_cost_axis(-5.3, -1.2), [-6.25, -0.75]));
+        // eight decades: steps of 10, -10 ..= 0 (eight ticks of 1 would crowd the view)
+        assert!(close(log10_cost_axis(-9.0, -1.0), [-10.5, 0.5]));
+        // a cost that stays put: a span of 0.1 at least
+        let [lo, hi] = log10_cost_axis(-2.05, -2.05);
+        assert!(lo < -2.05 && hi > -2.05 && hi - lo >= 0.1, "{lo} {hi}");
+        // finished cases set the range of their view, an unfinished one leaves it free
+        let mut both = cases(3);
+        assert_eq!(count(&layout(&both, 0.008, None), "/ScalarAxis"), 1);
+        both[0].log10_cost_range = Some([-5.3, -1.2]);
+        assert_eq!(count(&layout(&both, 0.008, None), "/ScalarAxis"), 1);
+        both[1].log10_cost_range = Some([-4.0, -1.0]);
+        assert_eq!(count(&layout(&both, 0.008, None), "/ScalarAxis"), 2);
+        let mut split = cases(6);
+        split[0].log10_cost_range = Some([-1.16, -1.0]);
+        assert_eq!(count(&layout(&split, 0.008, None), "/ScalarAxis"), 3);
     }
 }

@@ -6,7 +6,7 @@
 use super::arm::{self, ArmKinematics, RobotDrawing};
 use super::observer::RecordingError;
 use super::style::{self, color, to_f32};
-use super::{paths, TRIAL_TIMELINE};
+use super::{paths, plot2d, TRIAL_TIMELINE};
 use generated::LinkShape;
 use rerun::{RecordingStream, TimeColumn};
 use runtime::observer::CaseInfo;
@@ -222,35 +222,46 @@ pub(crate) fn log_first_converged(
     Ok(())
 }
 
-/// The error bound, spanning the case's trial range.
+/// The case's distinct error bounds with their unit: `0.008 rad` when every joint has
+/// the same bound, else each with its joints, `0.002 m (e3)`.
+pub(crate) fn bound_labels(case: &CaseInfo) -> Vec<String> {
+    let groups = plot2d::bound_groups(&case.error_bounds, &case.joint_units);
+    let single = groups.len() == 1;
+    groups
+        .iter()
+        .map(|g| {
+            if single {
+                format!("{} {}", g.bound, g.unit)
+            } else {
+                format!("{} {} ({})", g.bound, g.unit, g.joint_names())
+            }
+        })
+        .collect()
+}
+
+/// The error bounds, spanning the case's trial range: one line per distinct bound of
+/// the joints (each in its joints' unit).
 pub(crate) fn log_error_bound(
     rec: &RecordingStream,
     case: &CaseInfo,
 ) -> Result<(), RecordingError> {
+    let groups = plot2d::bound_groups(&case.error_bounds, &case.joint_units);
     rec.log_static(
         paths::ERROR_BOUND,
         &rerun::SeriesLines::new()
-            .with_names([format!("bound {} {}", case.error_bound, {
-                // the joints' common unit, or both
-                let units = &case.joint_units;
-                if units.iter().all(|u| *u == "rad") {
-                    "rad"
-                } else if units.iter().all(|u| *u == "m") {
-                    "m"
-                } else {
-                    "rad | m"
-                }
-            })])
-            .with_colors([color(style::BOUND_COLOR)])
+            .with_names(bound_labels(case).iter().map(|l| format!("bound {l}")))
+            .with_colors((0..groups.len()).map(|g| color(style::bound_color(g))))
             .with_widths([1.5f32]),
     )?;
+    let values: Vec<f64> = groups.iter().map(|g| g.bound).collect();
     rec.send_columns(
         paths::ERROR_BOUND,
         [TimeColumn::new_sequence(
             TRIAL_TIMELINE,
             [0i64, case.trials as i64],
         )],
-        rerun::Scalars::new([case.error_bound, case.error_bound]).columns_of_unit_batches()?,
+        rerun::Scalars::new(values.iter().chain(&values).copied())
+            .columns([values.len(), values.len()])?,
     )?;
     Ok(())
 }
@@ -261,8 +272,14 @@ pub(crate) fn log_case_summary(
     case: &CaseInfo,
 ) -> Result<(), RecordingError> {
     let mut summary = format!(
-        "# case `{}`\n\n- schedule: {}\n- robot: {}\n- trials: {}\n- dt: {} s, {} samples per trial\n- error bound: {} rad\n",
-        case.name, case.schedule, case.robot, case.trials, case.dt, case.samples, case.error_bound
+        "# case `{}`\n\n- schedule: {}\n- robot: {}\n- trials: {}\n- dt: {} s, {} samples per trial\n- error bound: {}\n",
+        case.name,
+        case.schedule,
+        case.robot,
+        case.trials,
+        case.dt,
+        case.samples,
+        bound_labels(case).join(", ")
     );
     if !case.gain_lower.is_empty() {
         summary.push_str(&format!(

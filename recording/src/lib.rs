@@ -11,13 +11,13 @@
 //! | --- | --- | --- |
 //! | `/C/metrics/{max_abs_error,rms_error,gains,cost,log10_cost}` | per-trial metrics (one series per joint; `log10_cost` is `log10 J`) | `trial` |
 //! | `/C/metrics/first_converged` | a marker at the first trial from which every joint stays below the bound, at that trial's largest `max \|e_i\|` | `trial` |
-//! | `/error_bound` | the error bound, drawn over the trial range | `trial` |
+//! | `/error_bound` | the error bound over the trial range: one series per distinct bound of the joints | `trial` |
 //! | `/C/trials/kkk/{q,q_desired,e,ed,u,u_ff,torque}` | trial `k`'s signals, every `stride`-th sample | `time` |
 //! | `/C/last_trial/…` | the same and `qd`, `qd_desired`, of the case's last trial, every sample | `time` |
 //! | `/C/arm/<link>` | frustum mesh (static) and pose per frame | `trial`, `time` |
 //! | `/C/arm/<link>_sleeve`, `/C/arm/<link>/rod` | a prismatic link's sleeve (on the parent side) and rod (static meshes; the sleeve's pose per frame) | `trial`, `time` |
 //! | `/C/arm/desired_path`, `/C/arm/actual_path` | end-effector paths | static / `trial` |
-//! | `/C/swarm/{particles,global_best_path,global_best}` | every particle of every PSO iteration of trial `k`, coloured by cost | `trial` |
+//! | `/C/swarm/{particles,global_best_path,global_best,chosen_label,chosen_leader}` | every particle of every PSO iteration of trial `k`, coloured by cost; the chosen gains, their label above the search box and the line joining them (`swarm_M4-M6`, ...: the further gain dimensions) | `trial` |
 //! | `/experiment`, `/robots/<name>` | the experiment and robot files | static |
 //! | `/C/error_plot/…` | 2D chart of trial `k`'s errors, follows the `trial` cursor | `trial` |
 //! | `/C/summary` | case settings and outcome (markdown) | static |

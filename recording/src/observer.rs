@@ -179,6 +179,19 @@ struct SwarmBuffer {
     global_best_cost: f64,
 }
 
+/// Where the chosen gains' label of swarm view `group` stands: above the middle of the
+/// search box's top front edge (first dimension halfway, second at its lower bound,
+/// third a tenth of its range above its upper bound).
+fn chosen_label_anchor(case: &CaseInfo, group: usize) -> [f32; 3] {
+    let lower = gain_group(&case.gain_lower, group);
+    let upper = gain_group(&case.gain_upper, group);
+    [
+        0.5 * (lower[0] + upper[0]),
+        lower[1],
+        upper[2] + 0.1 * (upper[2] - lower[2]),
+    ]
+}
+
 /// The gain dimensions `3 group .. 3 group + 3` of `x`, zero where `x` has none.
 fn gain_group(x: &[f64], group: usize) -> [f32; 3] {
     let mut p = [0f32; 3];
@@ -200,6 +213,8 @@ struct CaseState {
     first_converged: Option<usize>,
     /// Per trial logged: its number and its largest `max |e_i|` over the joints.
     peaks: Vec<(usize, f64)>,
+    /// The lowest and highest `log10 J` logged (the cost view's axis).
+    log10_cost_range: Option<[f64; 2]>,
 }
 
 /// Records an experiment run to Rerun; see the module docs for the layout.
@@ -353,6 +368,7 @@ impl RerunObserver {
                 name: c.info.name.clone(),
                 has_swarm: c.info.schedule == ScheduleKind::Pso,
                 dof: c.info.dof,
+                log10_cost_range: c.finished.then_some(c.log10_cost_range).flatten(),
             })
             .collect();
         let bound = self
@@ -406,6 +422,7 @@ impl RerunObserver {
             finished: false,
             first_converged: None,
             peaks: Vec::new(),
+            log10_cost_range: None,
         });
         self.send_blueprint()
     }
@@ -564,7 +581,7 @@ impl RerunObserver {
             &series.e,
             dof,
             &idx,
-            case.error_bound,
+            &case.error_bounds,
             &case.joint_units,
         );
         let base = paths::error_chart(&case.name);
@@ -576,11 +593,12 @@ impl RerunObserver {
                 .with_colors([color([120, 120, 120])])
                 .with_radii([0.003f32]),
         )?;
+        let (lines, colors): (Vec<_>, Vec<_>) = chart.bound_lines.into_iter().unzip();
         self.send_row(
             &format!("{base}/bound"),
             point.clone(),
-            &rerun::LineStrips2D::new(chart.bound_lines)
-                .with_colors([color(style::BOUND_COLOR)])
+            &rerun::LineStrips2D::new(lines)
+                .with_colors(colors.into_iter().map(color))
                 .with_radii([0.003f32]),
         )?;
         self.send_row(
@@ -590,15 +608,21 @@ impl RerunObserver {
                 .with_colors((0..dof).map(|i| color(style::joint_color(0, i))))
                 .with_radii([0.004f32]),
         )?;
-        let (positions, texts): (Vec<[f32; 2]>, Vec<String>) = chart.legend.into_iter().unzip();
         self.send_row(
             &format!("{base}/legend"),
             point.clone(),
-            &rerun::Points2D::new(positions)
-                .with_labels(texts)
+            &rerun::Points2D::new(chart.legend.iter().map(|l| l.position))
+                .with_labels(chart.legend.iter().map(|l| l.text.clone()))
                 .with_radii([0.02f32])
                 .with_show_labels(true)
-                .with_colors((0..dof).map(|i| color(style::joint_color(0, i)))),
+                .with_colors(chart.legend.iter().map(|l| color(l.color))),
+        )?;
+        self.send_row(
+            &format!("{base}/extent"),
+            point.clone(),
+            &rerun::Points2D::new(chart.extent)
+                .with_radii([0.001f32])
+                .with_colors([rerun::Color::from_unmultiplied_rgba(0, 0, 0, 0)]),
         )?;
         let (positions, texts): (Vec<[f32; 2]>, Vec<String>) = chart.labels.into_iter().unzip();
         self.send_row(
@@ -774,24 +798,43 @@ impl RerunObserver {
                 .with_radii([radius * 0.4]),
         )?;
         let chosen = gain_group(&record.gains, group);
+        self.send_row(
+            &format!("{path}/global_best"),
+            point.clone(),
+            &rerun::Points3D::new([chosen])
+                .with_colors([color(style::GBEST_COLOR)])
+                .with_radii([radius * 2.5]),
+        )?;
+        // The chosen gains' label stands above the middle of the box's top front edge,
+        // not at the ball: a ball at a corner of the box (gains at a bound, often) is at
+        // the edge of the view, and a label centred on it was cut off there.
+        let anchor = chosen_label_anchor(case, group);
         let label = format!(
-            "trial {}: M = ({}), J = {:.4e}",
+            "chosen for trial {} (red ball): J = {:.4e}\nM = ({})",
             swarm.trial,
+            swarm.global_best_cost,
             record
                 .gains
                 .iter()
                 .map(|g| format!("{g:.4}"))
                 .collect::<Vec<_>>()
                 .join(", "),
-            swarm.global_best_cost
         );
         self.send_row(
-            &format!("{path}/global_best"),
-            point,
-            &rerun::Points3D::new([chosen])
+            &format!("{path}/chosen_label"),
+            point.clone(),
+            &rerun::Points3D::new([anchor])
                 .with_colors([color(style::GBEST_COLOR)])
-                .with_radii([radius * 2.5])
-                .with_labels([label]),
+                .with_radii([radius * 0.5])
+                .with_labels([label])
+                .with_show_labels(true),
+        )?;
+        self.send_row(
+            &format!("{path}/chosen_leader"),
+            point,
+            &rerun::LineStrips3D::new([[anchor, chosen]])
+                .with_colors([color(style::LEADER_COLOR)])
+                .with_radii([radius * 0.15]),
         )?;
         Ok(())
     }
@@ -835,6 +878,11 @@ impl RerunObserver {
             .copied()
             .fold(f64::NEG_INFINITY, f64::max);
         state.peaks.push((record.trial, peak));
+        if record.cost.is_finite() && record.cost > 0.0 {
+            let l = record.cost.log10();
+            let [lo, hi] = state.log10_cost_range.unwrap_or([l, l]);
+            state.log10_cost_range = Some([lo.min(l), hi.max(l)]);
+        }
         state.desired_path_logged = true;
         state.swarm = None;
         state.trials_logged += 1;
@@ -865,14 +913,14 @@ impl RerunObserver {
         )?;
         let state = &self.cases[ci];
         let mut summary = format!(
-            "# case `{}`\n\n- schedule: {}\n- robot: {}\n- trials recorded: {}\n- last trial: {} (max |e_i| = {:?})\n- error bound: {} rad\n",
+            "# case `{}`\n\n- schedule: {}\n- robot: {}\n- trials recorded: {}\n- last trial: {} (max |e_i| = {:?})\n- error bound: {}\n",
             case.name,
             case.schedule,
             case.robot,
             state.trials_logged,
             record.trial,
             record.max_abs_error,
-            case.error_bound
+            layout::bound_labels(&case).join(", ")
         );
         summary.push_str(&match (state.finished, state.first_converged) {
             (true, Some(k)) => format!("- every joint below the bound from trial {k} on\n"),
@@ -1041,6 +1089,9 @@ impl Observer for RerunObserver {
             .map(|(r, _)| r.trial)
             .unwrap_or(0);
         let result = self.log_last_trial(ci);
+        self.record_error(result);
+        // the cost view's axis now spans the case's costs
+        let result = self.send_blueprint();
         self.record_error(result);
         let peak = first_converged_trial.and_then(|k| {
             self.cases[ci]

@@ -8,8 +8,76 @@
 pub const WIDTH: f32 = 2.6;
 /// Half-height of a chart in view units.
 pub const HALF_HEIGHT: f32 = 0.5;
-/// Horizontal gap between the cases' charts.
-pub const GAP: f32 = 0.6;
+/// Room left of a chart for its axis labels (`+0.05 rad | m`), in view units.
+pub const AXIS_LABEL_ROOM: f32 = 0.5;
+/// Legend entries per column: a column spans the chart's height, more entries start
+/// another column to its right.
+pub const LEGEND_ROWS: usize = 7;
+/// Vertical distance between legend entries.
+pub const LEGEND_ROW_HEIGHT: f32 = 0.14;
+/// Estimated width of a label character in view units (labels keep their size in
+/// pixels; at the layout's 1600 x 900 a chart is about 125 pixels high).
+pub const LABEL_CHAR_WIDTH: f32 = 0.06;
+
+/// Joints that share an error bound (docs/method.md §4.8: one bound per joint, in the
+/// joint's unit).
+#[derive(Clone, Debug, PartialEq)]
+pub struct BoundGroup {
+    /// The bound.
+    pub bound: f64,
+    /// The joints (0-based) it bounds.
+    pub joints: Vec<usize>,
+    /// Their unit: `rad`, `m`, or `rad | m` when the group has both.
+    pub unit: String,
+}
+
+/// The joints' bounds grouped by value, in order of their first joint; a single
+/// group when every joint has the same bound.
+pub fn bound_groups(bounds: &[f64], units: &[&str]) -> Vec<BoundGroup> {
+    let mut groups: Vec<BoundGroup> = Vec::new();
+    for (joint, &bound) in bounds.iter().enumerate() {
+        match groups.iter_mut().find(|g| g.bound == bound) {
+            Some(group) => group.joints.push(joint),
+            None => groups.push(BoundGroup {
+                bound,
+                joints: vec![joint],
+                unit: String::new(),
+            }),
+        }
+    }
+    for group in &mut groups {
+        let unit = |j: &usize| units.get(*j).copied().unwrap_or("rad");
+        let first = group.joints.first().map(unit).unwrap_or("rad");
+        group.unit = if group.joints.iter().all(|j| unit(j) == first) {
+            first.to_string()
+        } else {
+            "rad | m".to_string()
+        };
+    }
+    groups
+}
+
+impl BoundGroup {
+    /// The joints it bounds, `e1, e2`.
+    pub fn joint_names(&self) -> String {
+        self.joints
+            .iter()
+            .map(|j| format!("e{}", j + 1))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+}
+
+/// One legend entry of a chart: its anchor, text and colour.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LegendEntry {
+    /// Where the text is centred.
+    pub position: [f32; 2],
+    /// `e1`, `e3 [m]`, `bound 0.008`, ...
+    pub text: String,
+    /// RGB.
+    pub color: [u8; 3],
+}
 
 /// The geometry of one chart, in 2D view coordinates (y grows downwards).
 #[derive(Clone, Debug, PartialEq)]
@@ -24,12 +92,19 @@ pub struct ErrorChart {
     pub zero_line: Vec<[f32; 2]>,
     /// One strip per joint.
     pub curves: Vec<Vec<[f32; 2]>>,
-    /// Lines at `+bound` and `-bound` (empty if the bound is off the chart).
-    pub bound_lines: Vec<Vec<[f32; 2]>>,
+    /// Lines at `+bound` and `-bound` of each [`BoundGroup`] on the chart, with the
+    /// group's colour.
+    pub bound_lines: Vec<(Vec<[f32; 2]>, [u8; 3])>,
     /// Label anchors and texts.
     pub labels: Vec<([f32; 2], String)>,
-    /// Legend entries, one per joint (`e1`, `e2`, …), right of the chart.
-    pub legend: Vec<([f32; 2], String)>,
+    /// Legend entries right of the chart: one per joint (`e1`, `e2`, …), then one per
+    /// bound group (`bound 0.008`, or `bound 0.002 (e3)` when the joints' bounds
+    /// differ), in columns of at most [`LEGEND_ROWS`] within the chart's height.
+    pub legend: Vec<LegendEntry>,
+    /// Two corners of the chart with its axis labels and legend: the 2D view fits its
+    /// data's points, not their labels' text, so these corners (drawn invisible) keep
+    /// the legend of the rightmost chart in view.
+    pub extent: [[f32; 2]; 2],
 }
 
 /// Rounds `x > 0` up to 1, 2 or 5 times a power of ten.
@@ -46,9 +121,58 @@ pub fn nice_ceiling(x: f64) -> f64 {
     10.0 * p
 }
 
+/// Texts and colours of a chart's legend: the joints (each one's unit when they
+/// differ), then the bound groups.
+fn legend_texts(dof: usize, units: &[&str], groups: &[BoundGroup]) -> Vec<(String, [u8; 3])> {
+    let mixed = units.iter().any(|u| *u != units[0]);
+    let joints = (0..dof).map(|i| {
+        let text = match units.get(i) {
+            Some(unit) if mixed => format!("e{} [{unit}]", i + 1),
+            _ => format!("e{}", i + 1),
+        };
+        (text, super::style::joint_color(0, i))
+    });
+    let bounds = groups.iter().enumerate().map(|(g, group)| {
+        let text = if groups.len() == 1 {
+            format!("bound {}", group.bound)
+        } else {
+            format!("bound {} ({})", group.bound, group.joint_names())
+        };
+        (text, super::style::bound_color(g))
+    });
+    joints.chain(bounds).collect()
+}
+
+/// Width of the legend of `texts`: its columns, each as wide as its longest
+/// text.
+fn legend_width(texts: &[(String, [u8; 3])]) -> f32 {
+    texts
+        .chunks(LEGEND_ROWS)
+        .map(|column| column_width(column))
+        .sum()
+}
+
+fn column_width(column: &[(String, [u8; 3])]) -> f32 {
+    let chars = column
+        .iter()
+        .map(|(t, _)| t.chars().count())
+        .max()
+        .unwrap_or(0);
+    LABEL_CHAR_WIDTH * chars as f32 + 0.15
+}
+
+/// Horizontal distance between the left edges of neighbouring charts of `dof` joints:
+/// the chart, its legend and the next chart's axis labels.
+pub fn slot_width(dof: usize, units: &[&str], bounds: &[f64]) -> f32 {
+    let texts = legend_texts(dof, units, &bound_groups(bounds, units));
+    WIDTH + 0.1 + legend_width(&texts) + AXIS_LABEL_ROOM
+}
+
 /// Builds the chart of `e` (row-major, `dof` per sample) over `t`, at chart
 /// slot `slot` (0, 1, … from the left); `units` are the joints' (`rad`, `m`): the axis
-/// shows the common one, and when they differ the legend shows each joint's.
+/// shows the common one, and when they differ the legend shows each joint's; `bounds`
+/// are the joints' error bounds, each drawn where it falls on the chart.
+#[allow(clippy::too_many_arguments)]
 pub fn error_chart(
     slot: usize,
     title: &str,
@@ -56,7 +180,7 @@ pub fn error_chart(
     e: &[f64],
     dof: usize,
     indices: &[usize],
-    bound: f64,
+    bounds: &[f64],
     units: &[&str],
 ) -> ErrorChart {
     let mixed = units.iter().any(|u| *u != units[0]);
@@ -64,7 +188,7 @@ pub fn error_chart(
         Some(unit) if !mixed => unit.to_string(),
         _ => "rad | m".to_string(),
     };
-    let x0 = slot as f32 * (WIDTH + GAP);
+    let x0 = slot as f32 * slot_width(dof, units, bounds);
     let peak = indices
         .iter()
         .flat_map(|&j| e[j * dof..(j + 1) * dof].iter())
@@ -72,7 +196,8 @@ pub fn error_chart(
             0.0f64,
             |m, v| if v.is_finite() { m.max(v.abs()) } else { m },
         );
-    let y_max = nice_ceiling(peak.max(bound * 1.25));
+    let largest_bound = bounds.iter().copied().fold(0.0f64, f64::max);
+    let y_max = nice_ceiling(peak.max(largest_bound * 1.25));
     let t_end = t.last().copied().unwrap_or(1.0).max(f64::MIN_POSITIVE);
     let x = |time: f64| x0 + (time / t_end) as f32 * WIDTH;
     let y = |value: f64| -(value / y_max) as f32 * HALF_HEIGHT;
@@ -92,15 +217,21 @@ pub fn error_chart(
                 .collect()
         })
         .collect();
-    let bound_lines = if bound > 0.0 && bound <= y_max {
-        [bound, -bound]
-            .iter()
-            .map(|&b| vec![[x0, y(b)], [x0 + WIDTH, y(b)]])
-            .collect()
-    } else {
-        Vec::new()
-    };
-    let mut labels = vec![
+    let groups = bound_groups(bounds, units);
+    let bound_lines = groups
+        .iter()
+        .enumerate()
+        .filter(|(_, g)| g.bound > 0.0 && g.bound <= y_max)
+        .flat_map(|(i, g)| {
+            [g.bound, -g.bound].map(|b| {
+                (
+                    vec![[x0, y(b)], [x0 + WIDTH, y(b)]],
+                    super::style::bound_color(i),
+                )
+            })
+        })
+        .collect();
+    let labels = vec![
         ([x0 + WIDTH / 2.0, -HALF_HEIGHT - 0.08], title.to_string()),
         ([x0 - 0.02, -HALF_HEIGHT], format!("+{y_max} {axis_unit}")),
         ([x0 - 0.02, HALF_HEIGHT], format!("-{y_max} {axis_unit}")),
@@ -108,21 +239,28 @@ pub fn error_chart(
         ([x0 + 0.08, HALF_HEIGHT + 0.07], "0 s".to_string()),
         ([x0 + WIDTH, HALF_HEIGHT + 0.07], format!("{t_end} s")),
     ];
-    if !bound_lines.is_empty() {
-        labels.push(([x0 + WIDTH + 0.02, y(bound)], format!("bound {bound}")));
+    let texts = legend_texts(dof, units, &groups);
+    let mut legend = Vec::with_capacity(texts.len());
+    let mut left = x0 + WIDTH + 0.1;
+    for column in texts.chunks(LEGEND_ROWS) {
+        let width = column_width(column);
+        for (row, (text, color)) in column.iter().enumerate() {
+            legend.push(LegendEntry {
+                position: [
+                    left + width / 2.0,
+                    -HALF_HEIGHT + 0.07 + LEGEND_ROW_HEIGHT * row as f32,
+                ],
+                text: text.clone(),
+                color: *color,
+            });
+        }
+        left += width;
     }
-    let legend = (0..dof)
-        .map(|i| {
-            (
-                [x0 + WIDTH + 0.08, 0.1 + 0.14 * i as f32],
-                match units.get(i) {
-                    Some(unit) if mixed => format!("e{} [{unit}]", i + 1),
-                    _ => format!("e{}", i + 1),
-                },
-            )
-        })
-        .collect();
     ErrorChart {
+        extent: [
+            [x0 - AXIS_LABEL_ROOM, -HALF_HEIGHT - 0.15],
+            [left, HALF_HEIGHT + 0.15],
+        ],
         legend,
         x0,
         y_max,
@@ -153,9 +291,19 @@ mod tests {
         let t = [0.0, 1.0, 2.0];
         // Two joints; joint 1 peaks at -0.015.
         let e = [0.0, 0.001, 0.01, -0.002, -0.015, 0.0];
-        let chart = error_chart(1, "pso, trial 3", &t, &e, 2, &[0, 1, 2], 0.008, &["rad"; 2]);
+        let bounds = [0.008; 2];
+        let chart = error_chart(
+            1,
+            "pso, trial 3",
+            &t,
+            &e,
+            2,
+            &[0, 1, 2],
+            &bounds,
+            &["rad"; 2],
+        );
         assert_eq!(chart.y_max, 0.02);
-        assert_eq!(chart.x0, WIDTH + GAP);
+        assert_eq!(chart.x0, slot_width(2, &["rad"; 2], &bounds));
         // Joint 1 at t = 2 s: right edge; -0.015 rad is 3/4 of the half-height downwards
         // in value, so +3/8 in y (y grows downwards).
         let end = chart.curves[0][2];
@@ -163,15 +311,92 @@ mod tests {
         assert!((end[1] - 0.75 * HALF_HEIGHT).abs() < 1e-6, "{end:?}");
         // The bound lines sit at -+0.008 / 0.02 of the half-height.
         assert_eq!(chart.bound_lines.len(), 2);
-        assert!((chart.bound_lines[0][0][1] + 0.4 * HALF_HEIGHT).abs() < 1e-6);
+        assert!((chart.bound_lines[0].0[0][1] + 0.4 * HALF_HEIGHT).abs() < 1e-6);
         assert!(chart.labels.iter().any(|(_, s)| s == "+0.02 rad"));
         assert!(chart.labels.iter().any(|(_, s)| s == "2 s"));
-        let legend: Vec<&str> = chart.legend.iter().map(|(_, s)| s.as_str()).collect();
-        assert_eq!(legend, ["e1", "e2"]);
+        let legend: Vec<&str> = chart.legend.iter().map(|l| l.text.as_str()).collect();
+        assert_eq!(legend, ["e1", "e2", "bound 0.008"]);
         // a revolute and a prismatic joint: both units on the axis, each in the legend
-        let chart = error_chart(0, "scara", &t, &e, 2, &[0, 1, 2], 0.008, &["rad", "m"]);
+        let chart = error_chart(0, "scara", &t, &e, 2, &[0, 1, 2], &bounds, &["rad", "m"]);
         assert!(chart.labels.iter().any(|(_, s)| s == "+0.02 rad | m"));
-        let legend: Vec<&str> = chart.legend.iter().map(|(_, s)| s.as_str()).collect();
-        assert_eq!(legend, ["e1 [rad]", "e2 [m]"]);
+        let legend: Vec<&str> = chart.legend.iter().map(|l| l.text.as_str()).collect();
+        assert_eq!(legend, ["e1 [rad]", "e2 [m]", "bound 0.008"]);
+    }
+
+    /// Joints with different bounds: a pair of lines and a legend entry per bound, each
+    /// naming its joints; the group's unit is its joints' own.
+    #[test]
+    fn each_bound_is_drawn_where_the_joints_bounds_differ() {
+        let groups = bound_groups(&[0.008, 0.008, 0.002], &["rad", "rad", "m"]);
+        assert_eq!(groups.len(), 2);
+        assert_eq!(
+            (groups[0].bound, groups[0].joint_names()),
+            (0.008, "e1, e2".into())
+        );
+        assert_eq!((groups[1].bound, groups[1].unit.as_str()), (0.002, "m"));
+        let same = bound_groups(&[0.008; 3], &["rad", "rad", "m"]);
+        assert_eq!((same.len(), same[0].unit.as_str()), (1, "rad | m"));
+
+        let t = [0.0, 1.0];
+        let e = [0.0; 6];
+        let chart = error_chart(
+            0,
+            "",
+            &t,
+            &e,
+            3,
+            &[0, 1],
+            &[0.008, 0.008, 0.002],
+            &["rad", "rad", "m"],
+        );
+        // y_max = nice(1.25 * 0.008) = 0.01: lines at 0.8 and 0.2 of the half-height
+        let heights: Vec<f32> = chart.bound_lines.iter().map(|(l, _)| l[0][1]).collect();
+        let want = [-0.4, 0.4, -0.1, 0.1];
+        for (h, w) in heights.iter().zip(want) {
+            assert!((h - w).abs() < 1e-6, "{heights:?}");
+        }
+        assert_ne!(chart.bound_lines[0].1, chart.bound_lines[2].1);
+        let legend: Vec<&str> = chart.legend.iter().map(|l| l.text.as_str()).collect();
+        assert_eq!(
+            legend,
+            [
+                "e1 [rad]",
+                "e2 [rad]",
+                "e3 [m]",
+                "bound 0.008 (e1, e2)",
+                "bound 0.002 (e3)"
+            ]
+        );
+    }
+
+    /// However many joints, the legend stays within the chart's height (more than
+    /// LEGEND_ROWS entries start a second column) and left of the next chart's axis labels.
+    #[test]
+    fn the_legend_fits_beside_its_chart_for_any_number_of_joints() {
+        for dof in [1, 3, 6, 7, 12, 20] {
+            let units = vec!["rad"; dof];
+            let bounds = vec![0.008; dof];
+            let t = [0.0, 1.0];
+            let e = vec![0.0; 2 * dof];
+            let chart = error_chart(0, "", &t, &e, dof, &[0, 1], &bounds, &units);
+            assert_eq!(chart.legend.len(), dof + 1);
+            let next = error_chart(1, "", &t, &e, dof, &[0, 1], &bounds, &units);
+            for entry in &chart.legend {
+                let [x, y] = entry.position;
+                assert!(
+                    (-HALF_HEIGHT..=HALF_HEIGHT).contains(&y),
+                    "{dof}: {entry:?}"
+                );
+                let half = LABEL_CHAR_WIDTH * entry.text.len() as f32 / 2.0;
+                assert!(x - half > WIDTH, "{dof}: {entry:?} on the chart");
+                assert!(x + half < next.x0 - AXIS_LABEL_ROOM, "{dof}: {entry:?}");
+                // inside the extent that keeps it in view
+                assert!(x + half <= chart.extent[1][0], "{dof}: {entry:?}");
+            }
+            let columns = (dof + 1).div_ceil(LEGEND_ROWS);
+            let mut xs: Vec<f32> = chart.legend.iter().map(|l| l.position[0]).collect();
+            xs.dedup();
+            assert_eq!(xs.len(), columns, "{dof}");
+        }
     }
 }

@@ -148,6 +148,46 @@ impl Recording {
             .collect()
     }
 
+    /// Each `ScalarAxis` range of the blueprint(s) with the name of its view, in
+    /// logging order (the recorder sends the blueprint again as cases start and end;
+    /// the last of a name is the view as the recording opens).
+    pub fn blueprint_view_axis_ranges(&self) -> Vec<(String, [f64; 2])> {
+        let (Some(range), Some(name)) = (
+            component("ScalarAxis:range"),
+            component("ViewBlueprint:display_name"),
+        ) else {
+            return Vec::new();
+        };
+        let view_name = |view: &str| {
+            self.blueprint
+                .iter()
+                .filter(|c| c.entity_path().to_string() == view)
+                .flat_map(|c| {
+                    c.iter_slices::<String>(name)
+                        .flat_map(|s| s.iter().map(|n| n.to_string()).collect::<Vec<_>>())
+                        .collect::<Vec<_>>()
+                })
+                .next_back()
+                .unwrap_or_default()
+        };
+        self.blueprint
+            .iter()
+            .filter_map(|c| {
+                let path = c.entity_path().to_string();
+                let view = path.strip_suffix("/ScalarAxis")?.to_string();
+                let ranges: Vec<[f64; 2]> = c
+                    .iter_slices::<[f64; 2]>(range)
+                    .flat_map(|s| s.to_vec())
+                    .collect();
+                Some((view, ranges))
+            })
+            .flat_map(|(view, ranges)| {
+                let name = view_name(&view);
+                ranges.into_iter().map(move |r| (name.clone(), r))
+            })
+            .collect()
+    }
+
     /// Every entity path with data.
     pub fn entity_paths(&self) -> BTreeSet<String> {
         self.chunks
@@ -182,6 +222,12 @@ impl Recording {
         /// like [`Self::f64_rows`].
         vec3_rows,
         [f32; 3]
+    );
+    typed_rows!(
+        /// The `[f32; 2]` rows of `field` (e.g. `Points2D:positions`), ordered like
+        /// [`Self::f64_rows`].
+        vec2_rows,
+        [f32; 2]
     );
     typed_rows!(
         /// The `[f32; 4]` rows of `field` (e.g. `Boxes3D:quaternions`, `[x, y, z, w]`),

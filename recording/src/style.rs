@@ -27,6 +27,15 @@ pub fn joint_color(case: usize, joint: usize) -> [u8; 3] {
 
 /// Red of the error-bound line.
 pub const BOUND_COLOR: [u8; 3] = [230, 30, 30];
+
+/// Reds of the bound lines when the joints' bounds differ (cycled): the first is
+/// [`BOUND_COLOR`].
+const BOUND_COLORS: [[u8; 3]; 3] = [BOUND_COLOR, [255, 150, 150], [160, 0, 40]];
+
+/// Colour of bound group `group` (0: [`BOUND_COLOR`]).
+pub fn bound_color(group: usize) -> [u8; 3] {
+    BOUND_COLORS[group % BOUND_COLORS.len()]
+}
 /// The first-converged-trial marker of case number `case` (0: the first case, brighter).
 pub fn converged_color(case: usize) -> [u8; 3] {
     if case == 0 {
@@ -41,6 +50,8 @@ pub const DESIRED_PATH_COLOR: [u8; 3] = [240, 240, 240];
 pub const ACTUAL_PATH_COLOR: [u8; 3] = [255, 140, 0];
 /// Particles whose simulation diverged (infinite cost).
 pub const DIVERGED_COLOR: [u8; 3] = [110, 110, 110];
+/// The line from the chosen gains' label to their ball.
+pub const LEADER_COLOR: [u8; 3] = [200, 200, 200];
 /// The global best's path through the iterations.
 pub const GBEST_COLOR: [u8; 3] = [255, 60, 60];
 

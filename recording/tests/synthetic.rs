@@ -277,10 +277,36 @@ fn metrics_signals_and_documents_read_back_equal_to_what_was_run() {
     assert!(!rec.blueprint.is_empty(), "no blueprint in the recording");
     assert!(rec.blueprint_activations >= 1);
     // The convergence plot's axis range, added to the blueprint by hand.
+    let ranges = rec.blueprint_view_axis_ranges();
+    let convergence = ranges
+        .iter()
+        .rev()
+        .find(|(view, _)| view.starts_with("max |e_i| per trial"));
     assert_eq!(
-        rec.blueprint_axis_ranges().last(),
-        Some(&[0.0, 4.0 * 0.008])
+        convergence.map(|(_, r)| *r),
+        Some([0.0, 4.0 * 0.008]),
+        "{ranges:?}"
     );
+    assert_eq!(rec.blueprint_axis_ranges().len(), ranges.len());
+    // Once both cases have finished, the cost view (shared) spans every trial's log10 J.
+    let [lo, hi] = ranges
+        .iter()
+        .rev()
+        .find(|(view, _)| view == "log10 of the cost J")
+        .unwrap_or_else(|| panic!("no cost axis: {ranges:?}"))
+        .1;
+    for (_, records) in &cases {
+        for r in records
+            .iter()
+            .filter(|r| r.cost.is_finite() && r.cost > 0.0)
+        {
+            assert!(
+                (lo..=hi).contains(&r.cost.log10()),
+                "{lo}..{hi}: {}",
+                r.cost
+            );
+        }
+    }
 
     for (info, records) in &cases {
         // Per-trial metrics: one row per trial, values bit-identical.

@@ -11,7 +11,12 @@ use std::path::Path;
 
 /// A short run of the SCARA (two body-only links, a frustum quill) into `dir`.
 fn scara_run(dir: &Path) -> Recording {
-    let out = rodilc_command(&[
+    scara_run_with(dir, &[])
+}
+
+/// [`scara_run`] with further `--set` overrides.
+fn scara_run_with(dir: &Path, sets: &[&str]) -> Recording {
+    let mut args = vec![
         "run",
         "experiments/paper.yaml",
         "--set",
@@ -30,9 +35,11 @@ fn scara_run(dir: &Path) -> Recording {
         "--no-table",
         "--output",
         dir.to_str().unwrap(),
-    ])
-    .output()
-    .unwrap();
+    ];
+    for set in sets {
+        args.extend(["--set", set]);
+    }
+    let out = rodilc_command(&args).output().unwrap();
     assert!(out.status.success(), "{}", text(&out.stderr));
     Recording::read(&dir.join("recording.rrd")).unwrap()
 }
@@ -107,10 +114,9 @@ fn links_without_a_shape_are_drawn_as_their_inertia_box() {
             "Points2D:labels",
             "trial",
         );
-        assert!(
-            legend.ends_with(&["e1 [rad]", "e2 [rad]", "e3 [m]"].map(String::from)),
-            "{legend:?}"
-        );
+        // trials 0 and 1, each: the joints, then the (one) bound
+        let want = ["e1 [rad]", "e2 [rad]", "e3 [m]", "bound 0.008"].map(String::from);
+        assert_eq!(legend, [want.clone(), want].concat(), "{legend:?}");
         let labels = rec.strings(
             &format!("{}/labels", paths::error_chart(case)),
             "Points2D:labels",
@@ -218,6 +224,9 @@ fn a_six_joint_robot_shows_every_gain_dimension_and_its_body_links() {
             .collect();
         assert_eq!(labels, want, "{path}");
     }
+    chosen_gains_are_labelled_inside_the_view(&rec, trials, &upper);
+    the_error_legend_of_six_joints_stays_beside_its_chart(&rec);
+    the_cost_axis_shows_ticks(&rec, &summary);
     assert_eq!(paths::swarm_group("pso", 1), "/pso/swarm_M4-M6");
     assert!(rec
         .entity_paths()
@@ -407,6 +416,182 @@ fn a_prismatic_link_slides_in_a_sleeve_joined_to_its_parent() {
         assert!(
             (last - q3_end).abs() < 1e-5 && q3_end > 0.05,
             "{last} vs q3 {q3_end}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The chosen gains' label of each swarm view stands above the middle of the search
+/// box's top front edge (its first dimension halfway, its third 10 % above the box),
+/// away from the view's edges where the ball at a corner of the box is, joined to the
+/// ball by a line; it names the trial's cost and all six gains, as summary.json has them.
+fn chosen_gains_are_labelled_inside_the_view(
+    rec: &Recording,
+    trials: &[serde_json::Value],
+    upper: &[f64; 6],
+) {
+    for group in 0..2 {
+        let path = paths::swarm_group("pso", group);
+        let anchors = rec.vec3_rows(
+            &format!("{path}/chosen_label"),
+            "Points3D:positions",
+            "trial",
+        );
+        let want = [
+            (upper[3 * group] / 2.0) as f32,
+            0.0,
+            (1.1 * upper[3 * group + 2]) as f32,
+        ];
+        assert_eq!(anchors.len(), 2, "{path}");
+        for row in &anchors {
+            assert_eq!(row.values.len(), 1);
+            for (a, w) in row.values[0].iter().zip(want) {
+                assert!(
+                    (a - w).abs() < 1e-6,
+                    "{path}: {:?} vs {want:?}",
+                    row.values[0]
+                );
+            }
+        }
+        let labels = rec.strings(&format!("{path}/chosen_label"), "Points3D:labels", "trial");
+        let expected: Vec<String> = [1, 2]
+            .map(|k: usize| {
+                let t = &trials[k];
+                let gains: Vec<String> = t["gains"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|g| format!("{:.4}", g.as_f64().unwrap()))
+                    .collect();
+                format!(
+                    "chosen for trial {k} (red ball): J = {:.4e}\nM = ({})",
+                    t["cost"].as_f64().unwrap(),
+                    gains.join(", ")
+                )
+            })
+            .to_vec();
+        assert_eq!(labels, expected, "{path}");
+        assert_eq!(
+            rec.row_count(&format!("{path}/global_best"), "Points3D:labels"),
+            0,
+            "{path}: the ball itself carries no label"
+        );
+        let leader = rec.row_count(&format!("{path}/chosen_leader"), "LineStrips3D:strips");
+        assert_eq!(leader, 2, "{path}");
+    }
+}
+
+/// Six joints and the bound: seven legend entries, all within the chart's height (the
+/// last two used to run below it, over the `5 s` label) and between the chart's right
+/// edge and the next chart's axis labels.
+fn the_error_legend_of_six_joints_stays_beside_its_chart(rec: &Recording) {
+    use recording::plot2d::{slot_width, AXIS_LABEL_ROOM, HALF_HEIGHT, WIDTH};
+    let slot = slot_width(6, &["rad"; 6], &[0.008; 6]);
+    for (index, case) in ["pso", "constant"].iter().enumerate() {
+        let legend = format!("{}/legend", paths::error_chart(case));
+        let texts = rec.strings(&legend, "Points2D:labels", "trial");
+        let want: Vec<String> = (1..=6)
+            .map(|i| format!("e{i}"))
+            .chain(["bound 0.008".to_string()])
+            .collect();
+        assert_eq!(texts, [want.clone(), want.clone(), want].concat(), "{case}");
+        let x0 = index as f32 * slot;
+        for row in rec.vec2_rows(&legend, "Points2D:positions", "trial") {
+            assert_eq!(row.values.len(), 7);
+            for [x, y] in row.values {
+                assert!((-HALF_HEIGHT..=HALF_HEIGHT).contains(&y), "{case}: y {y}");
+                assert!(
+                    x > x0 + WIDTH && x < x0 + slot - AXIS_LABEL_ROOM,
+                    "{case}: x {x}"
+                );
+            }
+        }
+    }
+}
+
+/// Each case's `log10 J` view (a view each: twelve joints do not share a legend) opens
+/// on an axis holding every trial's `log10 J` of summary.json, widened to at least two
+/// multiples of the power of ten that fits its span (labelled ticks of the plot's grid).
+fn the_cost_axis_shows_ticks(rec: &Recording, summary: &serde_json::Value) {
+    let ranges = rec.blueprint_view_axis_ranges();
+    for case in summary["cases"].as_array().unwrap() {
+        let name = case["name"].as_str().unwrap();
+        let logs: Vec<f64> = case["trials"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|t| t["cost"].as_f64().unwrap().log10())
+            .collect();
+        let view = format!("{name}: log10 of the cost J");
+        let [lo, hi] = ranges
+            .iter()
+            .rev()
+            .find(|(v, _)| *v == view)
+            .unwrap_or_else(|| panic!("no axis range for {view}: {ranges:?}"))
+            .1;
+        assert!(
+            logs.iter().all(|l| (lo..=hi).contains(l)),
+            "{view}: {lo}..{hi} vs {logs:?}"
+        );
+        // two to seven grid lines of some power of ten: at least two labelled values
+        let labelled = (-6..=6).any(|j| {
+            let step = 10f64.powi(j);
+            let ticks = ((lo / step).ceil() as i64..=(hi / step).floor() as i64).count();
+            (2..=7).contains(&ticks)
+        });
+        assert!(labelled, "{view}: {lo}..{hi}");
+    }
+}
+
+/// A SCARA whose quill has a bound of its own (0.002 m, the arms 0.008 rad): the
+/// convergence view draws each bound, named with its unit and joints, at its value over
+/// the trials; the error chart draws both (two lines each) and lists them in its legend;
+/// the case summary gives both.
+#[test]
+fn joints_with_different_bounds_get_a_bound_line_each() {
+    let dir = scratch("rodilc-views", "bounds");
+    let rec = scara_run_with(&dir, &["error_bound=[0.008,0.008,0.002]"]);
+    let names = rec.strings(paths::ERROR_BOUND, "SeriesLines:names", "trial");
+    let want = ["bound 0.008 rad (e1, e2)", "bound 0.002 m (e3)"].map(String::from);
+    // logged with each case's styles
+    assert_eq!(names, [want.clone(), want].concat());
+    let values = rec.scalars(paths::ERROR_BOUND, "trial");
+    assert_eq!(
+        values.iter().map(|r| r.time).collect::<Vec<_>>(),
+        [Some(0), Some(0), Some(1), Some(1)],
+        "{values:?}"
+    );
+    assert!(
+        values.iter().all(|r| r.values == [0.008, 0.002]),
+        "{values:?}"
+    );
+    for case in ["pso", "constant"] {
+        let chart = paths::error_chart(case);
+        let legend = rec.strings(&format!("{chart}/legend"), "Points2D:labels", "trial");
+        let want = [
+            "e1 [rad]",
+            "e2 [rad]",
+            "e3 [m]",
+            "bound 0.008 (e1, e2)",
+            "bound 0.002 (e3)",
+        ]
+        .map(String::from);
+        assert_eq!(legend, [want.clone(), want].concat(), "{case}");
+        // per trial, two lines (+-bound) of each bound, in its colour: both bounds fall on
+        // the chart, whose range is at least 1.25 × 0.008
+        let colors = rec.u32_rows(&format!("{chart}/bound"), "LineStrips2D:colors", "trial");
+        assert_eq!(colors.len(), 2, "{case}: {colors:?}");
+        for row in colors {
+            let c = row.values;
+            assert!(
+                c.len() == 4 && c[0] == c[1] && c[2] == c[3] && c[0] != c[2],
+                "{c:?}"
+            );
+        }
+        let summary = rec.text_document(&paths::summary(case)).unwrap();
+        assert!(
+            summary.contains("- error bound: 0.008 rad (e1, e2), 0.002 m (e3)\n"),
+            "{summary}"
         );
     }
     std::fs::remove_dir_all(&dir).unwrap();
