@@ -10,11 +10,13 @@ pub const WIDTH: f32 = 2.6;
 pub const HALF_HEIGHT: f32 = 0.5;
 /// Room left of a chart for its axis labels (`+0.05 rad | m`), in view units.
 pub const AXIS_LABEL_ROOM: f32 = 0.5;
-/// Legend entries per column: a column spans the chart's height, more entries start
-/// another column to its right.
-pub const LEGEND_ROWS: usize = 7;
-/// Vertical distance between legend entries.
-pub const LEGEND_ROW_HEIGHT: f32 = 0.14;
+/// Height of the chart's time labels below it (`0 s`, `5 s`); the legend's rows start
+/// below them.
+pub const LEGEND_TOP: f32 = HALF_HEIGHT + 0.22;
+/// Vertical distance between the legend's rows.
+pub const LEGEND_ROW_HEIGHT: f32 = 0.15;
+/// Room to the right of a chart before the next chart's axis labels.
+pub const RIGHT_ROOM: f32 = 0.2;
 /// Estimated width of a label character in view units (labels keep their size in
 /// pixels; at the layout's 1600 x 900 a chart is about 125 pixels high).
 pub const LABEL_CHAR_WIDTH: f32 = 0.06;
@@ -97,13 +99,16 @@ pub struct ErrorChart {
     pub bound_lines: Vec<(Vec<[f32; 2]>, [u8; 3])>,
     /// Label anchors and texts.
     pub labels: Vec<([f32; 2], String)>,
-    /// Legend entries right of the chart: one per joint (`e1`, `e2`, …), then one per
+    /// Legend entries below the chart: one per joint (`e1`, `e2`, …), then one per
     /// bound group (`bound 0.008`, or `bound 0.002 (e3)` when the joints' bounds
-    /// differ), in columns of at most [`LEGEND_ROWS`] within the chart's height.
+    /// differ), in rows as wide as the chart (below its time labels), as many rows as
+    /// they need. Labels keep their size in pixels while the view zooms to fit the
+    /// charts, side by side in a wide view: more width for a legend beside each chart
+    /// would shrink the zoom and crowd the entries, rows below cost only height.
     pub legend: Vec<LegendEntry>,
     /// Two corners of the chart with its axis labels and legend: the 2D view fits its
     /// data's points, not their labels' text, so these corners (drawn invisible) keep
-    /// the legend of the rightmost chart in view.
+    /// every label in view.
     pub extent: [[f32; 2]; 2],
 }
 
@@ -143,29 +148,15 @@ fn legend_texts(dof: usize, units: &[&str], groups: &[BoundGroup]) -> Vec<(Strin
     joints.chain(bounds).collect()
 }
 
-/// Width of the legend of `texts`: its columns, each as wide as its longest
-/// text.
-fn legend_width(texts: &[(String, [u8; 3])]) -> f32 {
-    texts
-        .chunks(LEGEND_ROWS)
-        .map(|column| column_width(column))
-        .sum()
+/// Width of a legend entry with text `text`.
+fn entry_width(text: &str) -> f32 {
+    LABEL_CHAR_WIDTH * text.chars().count() as f32 + 0.12
 }
 
-fn column_width(column: &[(String, [u8; 3])]) -> f32 {
-    let chars = column
-        .iter()
-        .map(|(t, _)| t.chars().count())
-        .max()
-        .unwrap_or(0);
-    LABEL_CHAR_WIDTH * chars as f32 + 0.15
-}
-
-/// Horizontal distance between the left edges of neighbouring charts of `dof` joints:
-/// the chart, its legend and the next chart's axis labels.
-pub fn slot_width(dof: usize, units: &[&str], bounds: &[f64]) -> f32 {
-    let texts = legend_texts(dof, units, &bound_groups(bounds, units));
-    WIDTH + 0.1 + legend_width(&texts) + AXIS_LABEL_ROOM
+/// Horizontal distance between the left edges of neighbouring charts: the chart and the
+/// next chart's axis labels.
+pub fn slot_width() -> f32 {
+    WIDTH + RIGHT_ROOM + AXIS_LABEL_ROOM
 }
 
 /// Builds the chart of `e` (row-major, `dof` per sample) over `t`, at chart
@@ -188,7 +179,7 @@ pub fn error_chart(
         Some(unit) if !mixed => unit.to_string(),
         _ => "rad | m".to_string(),
     };
-    let x0 = slot as f32 * slot_width(dof, units, bounds);
+    let x0 = slot as f32 * slot_width();
     let peak = indices
         .iter()
         .flat_map(|&j| e[j * dof..(j + 1) * dof].iter())
@@ -241,25 +232,24 @@ pub fn error_chart(
     ];
     let texts = legend_texts(dof, units, &groups);
     let mut legend = Vec::with_capacity(texts.len());
-    let mut left = x0 + WIDTH + 0.1;
-    for column in texts.chunks(LEGEND_ROWS) {
-        let width = column_width(column);
-        for (row, (text, color)) in column.iter().enumerate() {
-            legend.push(LegendEntry {
-                position: [
-                    left + width / 2.0,
-                    -HALF_HEIGHT + 0.07 + LEGEND_ROW_HEIGHT * row as f32,
-                ],
-                text: text.clone(),
-                color: *color,
-            });
+    let (mut left, mut y) = (x0, LEGEND_TOP);
+    for (text, color) in texts {
+        let width = entry_width(&text);
+        if left > x0 && left + width > x0 + WIDTH {
+            left = x0;
+            y += LEGEND_ROW_HEIGHT;
         }
+        legend.push(LegendEntry {
+            position: [left + width / 2.0, y],
+            text,
+            color,
+        });
         left += width;
     }
     ErrorChart {
         extent: [
             [x0 - AXIS_LABEL_ROOM, -HALF_HEIGHT - 0.15],
-            [left, HALF_HEIGHT + 0.15],
+            [x0 + WIDTH + RIGHT_ROOM, y + 0.1],
         ],
         legend,
         x0,
@@ -303,7 +293,7 @@ mod tests {
             &["rad"; 2],
         );
         assert_eq!(chart.y_max, 0.02);
-        assert_eq!(chart.x0, slot_width(2, &["rad"; 2], &bounds));
+        assert_eq!(chart.x0, slot_width());
         // Joint 1 at t = 2 s: right edge; -0.015 rad is 3/4 of the half-height downwards
         // in value, so +3/8 in y (y grows downwards).
         let end = chart.curves[0][2];
@@ -369,34 +359,51 @@ mod tests {
         );
     }
 
-    /// However many joints, the legend stays within the chart's height (more than
-    /// LEGEND_ROWS entries start a second column) and left of the next chart's axis labels.
+    /// However many joints, the legend stays below the chart's time labels and within
+    /// its width (more entries than fit one row start another row), inside the extent
+    /// that keeps it in view.
     #[test]
-    fn the_legend_fits_beside_its_chart_for_any_number_of_joints() {
+    fn the_legend_fits_below_its_chart_for_any_number_of_joints() {
         for dof in [1, 3, 6, 7, 12, 20] {
             let units = vec!["rad"; dof];
             let bounds = vec![0.008; dof];
             let t = [0.0, 1.0];
             let e = vec![0.0; 2 * dof];
-            let chart = error_chart(0, "", &t, &e, dof, &[0, 1], &bounds, &units);
+            let chart = error_chart(1, "", &t, &e, dof, &[0, 1], &bounds, &units);
             assert_eq!(chart.legend.len(), dof + 1);
-            let next = error_chart(1, "", &t, &e, dof, &[0, 1], &bounds, &units);
+            let x0 = chart.x0;
             for entry in &chart.legend {
                 let [x, y] = entry.position;
+                let half = LABEL_CHAR_WIDTH * entry.text.len() as f32 / 2.0;
                 assert!(
-                    (-HALF_HEIGHT..=HALF_HEIGHT).contains(&y),
+                    y >= LEGEND_TOP && y < chart.extent[1][1],
                     "{dof}: {entry:?}"
                 );
-                let half = LABEL_CHAR_WIDTH * entry.text.len() as f32 / 2.0;
-                assert!(x - half > WIDTH, "{dof}: {entry:?} on the chart");
-                assert!(x + half < next.x0 - AXIS_LABEL_ROOM, "{dof}: {entry:?}");
-                // inside the extent that keeps it in view
-                assert!(x + half <= chart.extent[1][0], "{dof}: {entry:?}");
+                assert!(x - half >= x0 && x + half <= x0 + WIDTH, "{dof}: {entry:?}");
             }
-            let columns = (dof + 1).div_ceil(LEGEND_ROWS);
-            let mut xs: Vec<f32> = chart.legend.iter().map(|l| l.position[0]).collect();
-            xs.dedup();
-            assert_eq!(xs.len(), columns, "{dof}");
+            // entries of one row do not overlap
+            for pair in chart.legend.windows(2) {
+                let (a, b) = (&pair[0], &pair[1]);
+                if a.position[1] == b.position[1] {
+                    let gap = b.position[0] - a.position[0];
+                    let need = LABEL_CHAR_WIDTH * (a.text.len() + b.text.len()) as f32 / 2.0;
+                    assert!(gap > need, "{dof}: {a:?} {b:?}");
+                }
+            }
+            let rows = {
+                let mut ys: Vec<f32> = chart.legend.iter().map(|l| l.position[1]).collect();
+                ys.dedup();
+                ys.len()
+            };
+            // six joints and the bound fit one row; twelve do not
+            assert!(
+                if dof <= 6 {
+                    rows == 1
+                } else {
+                    dof < 12 || rows > 1
+                },
+                "{dof}: {rows} rows"
+            );
         }
     }
 }

@@ -481,12 +481,11 @@ fn chosen_gains_are_labelled_inside_the_view(
     }
 }
 
-/// Six joints and the bound: seven legend entries, all within the chart's height (the
-/// last two used to run below it, over the `5 s` label) and between the chart's right
-/// edge and the next chart's axis labels.
+/// Six joints and the bound: seven legend entries in one row below the chart's time
+/// labels (the last two used to run below the chart's frame, over the `5 s` label), within
+/// the chart's width.
 fn the_error_legend_of_six_joints_stays_beside_its_chart(rec: &Recording) {
-    use recording::plot2d::{slot_width, AXIS_LABEL_ROOM, HALF_HEIGHT, WIDTH};
-    let slot = slot_width(6, &["rad"; 6], &[0.008; 6]);
+    use recording::plot2d::{slot_width, LEGEND_TOP, WIDTH};
     for (index, case) in ["pso", "constant"].iter().enumerate() {
         let legend = format!("{}/legend", paths::error_chart(case));
         let texts = rec.strings(&legend, "Points2D:labels", "trial");
@@ -495,16 +494,14 @@ fn the_error_legend_of_six_joints_stays_beside_its_chart(rec: &Recording) {
             .chain(["bound 0.008".to_string()])
             .collect();
         assert_eq!(texts, [want.clone(), want.clone(), want].concat(), "{case}");
-        let x0 = index as f32 * slot;
+        let x0 = index as f32 * slot_width();
         for row in rec.vec2_rows(&legend, "Points2D:positions", "trial") {
             assert_eq!(row.values.len(), 7);
-            for [x, y] in row.values {
-                assert!((-HALF_HEIGHT..=HALF_HEIGHT).contains(&y), "{case}: y {y}");
-                assert!(
-                    x > x0 + WIDTH && x < x0 + slot - AXIS_LABEL_ROOM,
-                    "{case}: x {x}"
-                );
+            for [x, y] in &row.values {
+                assert_eq!(*y, LEGEND_TOP, "{case}: one row");
+                assert!(*x > x0 && *x < x0 + WIDTH, "{case}: x {x}");
             }
+            assert!(row.values.windows(2).all(|p| p[0][0] < p[1][0]), "{case}");
         }
     }
 }
