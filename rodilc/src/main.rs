@@ -287,7 +287,10 @@ fn load_experiment(args: &RunArgs) -> Result<Experiment> {
 
 /// A run's error with its `help:` line, in the form of every other error.
 fn run_error(error: runtime::run::RunError) -> anyhow::Error {
-    anyhow::anyhow!("{error}\n  help: {}", error.help())
+    match error.help() {
+        help if help.is_empty() => anyhow::anyhow!("{error}"),
+        help => anyhow::anyhow!("{error}\n  help: {help}"),
+    }
 }
 
 /// Starts the worker pool with `threads` threads (`--threads`).

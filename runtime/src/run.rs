@@ -149,7 +149,8 @@ pub enum RunError {
 }
 
 impl RunError {
-    /// What to do about it: the `help:` line printed under the error.
+    /// What to do about it: the `help:` line printed under the error (empty when the
+    /// error's own diagnostics carry their help lines).
     pub fn help(&self) -> String {
         match self {
             RunError::UnknownRobot(robot) => format!(
@@ -177,6 +178,11 @@ impl RunError {
                 ),
                 SwarmError::NoParticles => "set pso.particles to 1 or more".to_string(),
             },
+            // each diagnostic carries its own help line
+            RunError::Model(_) => String::new(),
+            RunError::Law { case, .. } => format!(
+                "linearise case `{case}`'s law about the desired motion (`learning.linearise_about: desired`), or lower its step sizes"
+            ),
         }
     }
 }
