@@ -97,6 +97,11 @@ pub mod paths {
     pub fn metric(case: &str, name: &str) -> String {
         format!("/{case}/metrics/{name}")
     }
+    /// Certificate `name` of `case` (`nominal_rho`, `nominal_norm`, `plant_rho`,
+    /// `plant_norm`, `robust_rho`, `robust_norm`), logged at trial 0.
+    pub fn certificate(case: &str, name: &str) -> String {
+        format!("/{case}/certificates/{name}")
+    }
     /// Signal `signal` of trial `trial` of `case` (decimated).
     pub fn trial_signal(case: &str, trial: usize, signal: &str) -> String {
         format!("/{case}/trials/{trial:03}/{signal}")

@@ -9,6 +9,9 @@ use recording::{
     decimated_indices, paths, ExperimentDocument, RecordingConfig, RecordingError, RerunObserver,
     SIGNALS, TRIAL_SIGNALS,
 };
+use runtime::certification::{
+    position_output, CaseCertificates, Numbers, PlantNumbers, Quantity, RobustCertificate, Worst,
+};
 use runtime::experiment::ScheduleKind;
 use runtime::observer::{CaseInfo, Observer, SwarmSnapshot, TrialRecord, TrialSeries};
 
@@ -164,6 +167,46 @@ fn swarm_positions(trial: usize, iteration: usize, particles: usize) -> Vec<Vec<
         .collect()
 }
 
+/// A case's certificates as the runner reports them: `rho` and `norm` on the nominal
+/// model, `+ 0.01` on the plant, a robust worst case of `+ 0.02`.
+fn certificates(rho: f64, norm: f64) -> CaseCertificates {
+    let numbers = |rho: f64, norm: f64| Numbers {
+        spectral_radius: Quantity::Value {
+            value: rho,
+            method: "diagonal_blocks",
+            tolerance: 0.0,
+        },
+        norm: Quantity::Value {
+            value: norm,
+            method: "dense_singular_values",
+            tolerance: 0.0,
+        },
+    };
+    let worst = |value: f64| Worst {
+        value,
+        mass_scale: vec![1.3, 1.3],
+    };
+    CaseCertificates {
+        output: position_output(2),
+        surrogate: Some("D-type surrogate of sign-D"),
+        gains: vec![0.1, 0.2],
+        gains_source: "the case's gains",
+        nominal: numbers(rho, norm),
+        robust: Some(RobustCertificate {
+            sampling: "grid",
+            plants: 1,
+            worst_spectral_radius: Some(worst(rho + 0.02)),
+            worst_norm: Some(worst(norm + 0.02)),
+            failures: 0,
+            samples: vec![PlantNumbers {
+                mass_scale: vec![1.3, 1.3],
+                numbers: numbers(rho + 0.02, norm + 0.02),
+            }],
+        }),
+        plant: numbers(rho + 0.01, norm + 0.01),
+    }
+}
+
 fn run(observer: &mut dyn Observer, fake: &FakeRun) -> Vec<(CaseInfo, Vec<TrialRecord>)> {
     let mut out = Vec::new();
     for (name, schedule) in [("pso", "pso"), ("constant", "constant")] {
@@ -196,6 +239,9 @@ fn run(observer: &mut dyn Observer, fake: &FakeRun) -> Vec<(CaseInfo, Vec<TrialR
                         },
                     );
                 }
+            }
+            if k == 1 {
+                observer.case_certified(&info, &certificates(0.9, 1.5));
             }
             let s = series(k, fake.samples);
             let r = record(k, &s);
@@ -367,6 +413,28 @@ fn metrics_signals_and_documents_read_back_equal_to_what_was_run() {
         events.contains(&"pso: trial 2 diverged".to_string()),
         "{events:?}"
     );
+
+    // Each case's certificates at trial 0: every number, and their table as an event.
+    for case in ["pso", "constant"] {
+        for (name, value) in [
+            ("nominal_rho", 0.9),
+            ("nominal_norm", 1.5),
+            ("plant_rho", 0.9 + 0.01),
+            ("plant_norm", 1.5 + 0.01),
+            ("robust_rho", 0.9 + 0.02),
+            ("robust_norm", 1.5 + 0.02),
+        ] {
+            let rows = rec.scalars(&paths::certificate(case, name), "trial");
+            assert_eq!(rows.len(), 1, "{case} {name}");
+            assert_eq!(
+                (rows[0].time, rows[0].values.clone()),
+                (Some(0), vec![value])
+            );
+        }
+        let table = certificates(0.9, 1.5).table(2);
+        let text = format!("{case}: {}", table.trim_end());
+        assert!(events.contains(&text), "{events:?}");
+    }
 }
 
 #[test]

@@ -14,6 +14,9 @@
 //! any number of threads. The record is re-simulated in lane 0, which gives
 //! bit for bit what the swarm computed for that candidate.
 
+use crate::certification::{
+    CaseCertificates, CertificateMode, Certifier, CONSTANT_GAINS, TRIAL_ONE_GAINS,
+};
 use crate::experiment::{ConfigErrors, Experiment, GainSchedule};
 use crate::lanes::MAX_LANES;
 use crate::law::{
@@ -56,6 +59,10 @@ pub struct CaseResult {
     pub final_series: TrialSeries,
     /// Every PSO iteration of every tuned trial, in order (empty for constant gains).
     pub swarm_history: Vec<SwarmIteration>,
+    /// The convergence certificates at trial 1's gains (docs/method.md §3.15); `None`
+    /// with `certificates: off`, or when the case has no learning trial or was
+    /// interrupted before trial 1.
+    pub certificates: Option<CaseCertificates>,
 }
 
 /// One iteration of the swarm that tunes a trial's gains (docs/method.md §3.8): the
@@ -237,10 +244,18 @@ pub fn run_experiment_on<R: RobotModel<N>, const N: usize>(
                 error,
             }
         })?;
-    let simulator =
-        BatchSimulator::<R, BatchScalar, N>::new(&nominal, &plant, trial_settings(experiment));
+    let settings = trial_settings(experiment);
+    let simulator = BatchSimulator::<R, BatchScalar, N>::new(&nominal, &plant, settings.clone());
     let trajectory = desired_trajectory::<N>(experiment);
     let mut models = check_laws::<R, N>(experiment, simulator.settings(), &trajectory)?;
+    let certifier = Certifier::<R, N>::new(
+        nominal,
+        plant,
+        &settings,
+        &trajectory,
+        experiment.uncertainty_set.as_ref(),
+        experiment.seed,
+    );
     let mut cases = Vec::new();
     for (case, model) in experiment.cases.iter().zip(&mut models) {
         let (lower, upper) = match case.schedule {
@@ -267,6 +282,7 @@ pub fn run_experiment_on<R: RobotModel<N>, const N: usize>(
         };
         let mut runner = CaseRunner {
             simulator: &simulator,
+            certifier: &certifier,
             experiment,
             info,
             learning: &case.learning,
@@ -292,6 +308,7 @@ pub fn run_experiment_on<R: RobotModel<N>, const N: usize>(
 
 struct CaseRunner<'a, R, const N: usize> {
     simulator: &'a BatchSimulator<R, BatchScalar, N>,
+    certifier: &'a Certifier<'a, R, N>,
     experiment: &'a Experiment,
     info: CaseInfo,
     learning: &'a LearningSpec,
@@ -312,18 +329,25 @@ impl<R: RobotModel<N>, const N: usize> CaseRunner<'_, R, N> {
         observer.case_started(&self.info);
         let mut rng = ChaCha8Rng::seed_from_u64(self.experiment.seed);
         let mut swarm_history = Vec::new();
+        let mut certificates = None;
         self.record_trial(0, [0.0; N], observer)?;
         for trial in 1..=self.experiment.trials {
             // Ctrl-C stops the run between trials (the finished ones are kept).
             if crate::interrupt::requested() {
                 break;
             }
-            let gains = match schedule {
-                GainSchedule::Constant { gains } => array(gains),
-                GainSchedule::Pso => {
-                    self.tune_gains(trial, &mut rng, observer, &mut swarm_history)?
-                }
+            let (gains, source) = match schedule {
+                GainSchedule::Constant { gains } => (array(gains), CONSTANT_GAINS),
+                GainSchedule::Pso => (
+                    self.tune_gains(trial, &mut rng, observer, &mut swarm_history)?,
+                    TRIAL_ONE_GAINS,
+                ),
             };
+            if trial == 1 && self.experiment.certificates == CertificateMode::Auto {
+                let certified = self.certifier.certify_case(self.learning, &gains, source);
+                observer.case_certified(&self.info, &certified);
+                certificates = Some(certified);
+            }
             self.record_trial(trial, gains, observer)?;
         }
         let first = first_converged_trial(&self.records, &self.experiment.error_bound);
@@ -336,6 +360,7 @@ impl<R: RobotModel<N>, const N: usize> CaseRunner<'_, R, N> {
             first_converged_trial: first,
             final_series: self.series.clone(),
             swarm_history,
+            certificates,
         })
     }
 

@@ -13,12 +13,14 @@
 //! dt: 0.001                     # control sample time
 //! integrator: { method: rk4, substeps: 1 }      # or { method: dopri5, relative_tolerance: 1e-12, absolute_tolerance: 1e-12 }
 //! uncertainty: { mass_scale: 1.15 }             # one factor or one per link; optional payload: { mass, position: [x, y, z] }
+//!                                               # and set: { mass_scale: [1.0, 1.3], samples: 64 } (robust certificate)
 //! trajectory: { start: [0, 0, 0], goal: [1.5708, 0.7854, 0.5236] }   # optional start/goal _velocity/_acceleration
 //! feedback: { kp: 10, kv: 6.3 }                 # one value or one per joint
 //! control: { inner: feedback_linearisation }    # | pd_gravity | pd (then kp, kv are torque gains)
 //! learning: { law: sign_d, injection: acceleration }   # sign_d | d | p | pd (pd also takes proportional: [..]) | norm_optimal | gradient | inverse; injection: acceleration | torque
 //!                               # and tau, weights, solver, q_filter, lead, linearise_about (docs/method.md §3.14)
 //! error_bound: 0.008          # per joint (rad or m), one value for every joint
+//! certificates: auto          # or off: the cases' convergence certificates before trial 1
 //! divergence: { max_position: 100, max_velocity: 1000 }
 //! pso: { particles: 30, iterations: 20, inertia: 0.9, c1: 1.9, c2: 2.0, topology: gbest,
 //!        lower: [0, 0, 0], upper: [1, 0.5, 0.3], w_u: 0.001, w_e: 1, w_max: 0 }
@@ -39,6 +41,7 @@ mod read;
 mod resolved;
 pub mod sizes;
 
+use crate::certification::{CertificateMode, UncertaintySet};
 use crate::control::ControlStructure;
 use crate::integrator::IntegrationMethod;
 use crate::law::LearningSpec;
@@ -218,6 +221,9 @@ pub struct Experiment {
     pub integrator: IntegrationMethod,
     /// How the simulated robot differs from the nominal model (docs/method.md §2.3).
     pub uncertainty: Uncertainty,
+    /// The plants over which the robust certificate is the worst case
+    /// (`uncertainty.set`, docs/method.md §3.15); `None` without one.
+    pub uncertainty_set: Option<UncertaintySet>,
     /// Boundary conditions of the desired quintic motion (docs/method.md §4.3).
     pub trajectory: TrajectorySpec,
     /// Proportional feedback gains `Kp`, one per joint.
@@ -238,6 +244,9 @@ pub struct Experiment {
     pub pso: PsoSpec,
     /// The cases, each run on its own from trial 0.
     pub cases: Vec<CaseSpec>,
+    /// Whether each case's convergence certificates are computed before its trial 1
+    /// (docs/method.md §3.15).
+    pub certificates: CertificateMode,
 }
 
 /// Every problem found in an experiment file and its `--set` overrides (never
