@@ -1,8 +1,9 @@
 # The learning laws of experiments/laws.yaml on three robots × two controllers, six
 # points, every case of the file in each (docs/learning-laws.md). Run with
 # `rodilc study experiments/studies/laws.yaml` (results/studies/laws/). The certificates
-# of every case (on by default) dominate the run time at the paper's N = 5000: add
-# `certificates: off` to each point to skip them (docs/learning-laws.md, "Certificates").
+# are off in experiments/laws.yaml (at the paper's N = 5000 the filtered PD law's takes
+# many minutes); a point with `certificates: auto` and a shorter task certifies every
+# case (docs/learning-laws.md, "Certificates").
 #
 # Controllers: the paper's (feedback linearisation, feed-forward in acceleration, the
 # file's own) and `control.inner: pd_gravity` with torque injection (docs/method.md

@@ -173,13 +173,13 @@ fn certificates(rho: f64, norm: f64) -> CaseCertificates {
     let numbers = |rho: f64, norm: f64| Numbers {
         spectral_radius: Quantity::Value {
             value: rho,
+            upper_bound: rho,
             method: "diagonal_blocks",
-            tolerance: 0.0,
         },
         norm: Quantity::Value {
             value: norm,
+            upper_bound: norm,
             method: "dense_singular_values",
-            tolerance: 0.0,
         },
     };
     let worst = |value: f64| Worst {

@@ -20,8 +20,11 @@ const CASES: [&str; 7] = [
     "inverse",
 ];
 
-/// Makes a point of the study a short run.
-const SHORT: [&str; 10] = [
+/// Makes a point of the study a short run, certified (the file's `certificates: off`
+/// is for the full horizon).
+const SHORT: [&str; 12] = [
+    "--set",
+    "certificates=auto",
     "--set",
     "trials=2",
     "--set",

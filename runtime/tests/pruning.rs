@@ -6,6 +6,7 @@
 
 use generated::{RobotModel, RobotVisitor};
 use runtime::experiment::{registered_robots, Experiment};
+use runtime::law::Law;
 use runtime::observer::{CaseInfo, Observer, SwarmSnapshot};
 use runtime::plant::true_params;
 use runtime::run::{
@@ -148,7 +149,10 @@ impl RobotVisitor for Spans {
         let mut inputs = TrialInputs::first_trial(&desired_trajectory::<N>(e), e.intervals);
         let mut series = empty_series(N, e.intervals + 1);
         sim.simulate(&inputs, &[[0.0; N]], &mut series);
-        inputs.learn_from(&e.learning, &series);
+        let Law::Heuristic(law) = &e.learning.law else {
+            panic!("the paper's law is heuristic")
+        };
+        inputs.learn_from(law, &series);
         let gains: Vec<[f64; N]> = (0..8).map(|l| [0.03 * (l + 1) as f64; N]).collect();
         let whole = sim.simulate(&inputs, &gains, &mut NoRecording);
         // uneven spans, and the lanes regrouped into other batches in between
