@@ -444,6 +444,9 @@ fn a_killed_run_leaves_the_previous_or_the_new_results() {
             "pso.iterations=2",
             "--set",
             &format!("seed={seed}"),
+            // the certificates (seconds at N = 5000) would only lengthen each run
+            "--set",
+            "certificates=off",
             "--quiet",
             "--no-table",
             "--no-rrd",
