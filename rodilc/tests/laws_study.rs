@@ -142,6 +142,7 @@ fn the_recording_has_every_laws_error_curve_and_the_bound() {
             name: name.to_string(),
             has_swarm: *name == "sign_d_pso",
             dof: 3,
+            log10_cost_range: None,
         })
         .collect();
     assert!(views_per_case(&layouts));
