@@ -170,6 +170,9 @@ fn pso_tunes_the_norm_optimal_step_sizes_bit_identically_for_any_thread_count() 
             "learning={law: norm_optimal, weights: {output: 1, input: 1e-8}}",
             "pso={particles: 8, iterations: 3, lower: 0, upper: 1.2}",
             "cases=[{name: tuned, schedule: pso}]",
+            // with unequal step sizes per joint the law is not self-adjoint, and its
+            // spectral radius at N = 5000 takes faer's Krylov–Schur many minutes
+            "certificates=off",
         ],
     );
     let (one, two) = (run(&e, 1), run(&e, 2));
