@@ -492,12 +492,20 @@ impl RerunObserver {
             &rerun::TextLog::new(format!("{}: {}", case.name, text.trim_end())),
         )?;
         let robust = certificates.robust.as_ref();
-        let worst = |w: Option<&runtime::certification::Worst>| w.map(|w| w.value);
+        // the upper bounds: a number is certified when it is below 1 (for the exact and
+        // dense methods the value itself)
+        let worst = |w: Option<&runtime::certification::Worst>| w.map(|w| w.upper_bound);
         let values = [
-            ("nominal_rho", certificates.nominal.spectral_radius.value()),
-            ("nominal_norm", certificates.nominal.norm.value()),
-            ("plant_rho", certificates.plant.spectral_radius.value()),
-            ("plant_norm", certificates.plant.norm.value()),
+            (
+                "nominal_rho",
+                certificates.nominal.spectral_radius.upper_bound(),
+            ),
+            ("nominal_norm", certificates.nominal.norm.upper_bound()),
+            (
+                "plant_rho",
+                certificates.plant.spectral_radius.upper_bound(),
+            ),
+            ("plant_norm", certificates.plant.norm.upper_bound()),
             (
                 "robust_rho",
                 worst(robust.and_then(|r| r.worst_spectral_radius.as_ref())),

@@ -184,6 +184,7 @@ fn certificates(rho: f64, norm: f64) -> CaseCertificates {
     };
     let worst = |value: f64| Worst {
         value,
+        upper_bound: value,
         mass_scale: vec![1.3, 1.3],
     };
     CaseCertificates {

@@ -21,8 +21,7 @@
 
 use crate::law::{law_output, lifted_operator, LearningSpec};
 use crate::lifted::{
-    induced_norm, spectral_radius, CertificateOptions, Estimate, LearningOperator, LiftedError,
-    LtvSystem, Method,
+    certify_each, CertificateOptions, Estimate, LearningOperator, LiftedError, LtvSystem, Method,
 };
 use crate::linearise::{linearise, ClosedLoopLinearisation, OperatingPoint};
 use crate::trajectory::JointTrajectory;
@@ -217,7 +216,10 @@ pub enum Quantity {
         /// residual for Krylov–Schur.
         upper_bound: f64,
         /// `diagonal_blocks`, `dense_eigenvalues`, `dense_singular_values`,
-        /// `krylov_schur` or `lanczos_bidiagonalisation`.
+        /// `krylov_schur`, `lanczos_bidiagonalisation`, `lanczos_on_inverse` (the
+        /// spectral radius of a gradient or norm-optimal law, docs/method.md eq. (3.49))
+        /// or `norm_bound` (a spectral radius
+        /// bounded by the norm: `value` is 0, only `upper_bound` is known).
         method: &'static str,
     },
     /// The computation failed (a linearisation that failed, a law without a linear
@@ -233,6 +235,14 @@ impl Quantity {
     pub fn value(&self) -> Option<f64> {
         match self {
             Quantity::Value { value, .. } => Some(*value),
+            Quantity::Failed { .. } => None,
+        }
+    }
+
+    /// The upper bound, if the number was computed: below 1, it is certified.
+    pub fn upper_bound(&self) -> Option<f64> {
+        match self {
+            Quantity::Value { upper_bound, .. } => Some(*upper_bound),
             Quantity::Failed { .. } => None,
         }
     }
@@ -257,7 +267,8 @@ impl Quantity {
 
     /// `0.999975 (diagonal blocks)`, `0.61387 to 0.61585 (lanczos
     /// bidiagonalisation)`, `0.99999996 to 1.002 (lanczos bidiagonalisation:
-    /// undecided, the bounds straddle 1)`, or `not computed: REASON`.
+    /// undecided, the bounds straddle 1)`, `at most 0.93 (by the 2-norm)` (a spectral
+    /// radius bounded by the norm), or `not computed: REASON`.
     pub fn describe(&self) -> String {
         match self {
             Quantity::Value {
@@ -265,8 +276,16 @@ impl Quantity {
                 upper_bound,
                 method,
             } => {
+                let bound_only = *method == method_name(Method::NormBound);
                 let method = method.replace('_', " ");
-                if upper_bound == value {
+                if bound_only {
+                    let verdict = if *upper_bound < 1.0 {
+                        ""
+                    } else {
+                        ": undecided"
+                    };
+                    format!("at most {upper_bound:.8} (by the 2-norm{verdict})")
+                } else if upper_bound == value {
                     format!("{value:.8} ({method})")
                 } else if self.undecided() {
                     format!(
@@ -287,6 +306,8 @@ fn method_name(method: Method) -> &'static str {
         Method::DenseEigenvalues => "dense_eigenvalues",
         Method::DenseSingularValues => "dense_singular_values",
         Method::KrylovSchur => "krylov_schur",
+        Method::NormBound => "norm_bound",
+        Method::LanczosOnInverse => "lanczos_on_inverse",
         Method::LanczosBidiagonalisation => "lanczos_bidiagonalisation",
     }
 }
@@ -323,12 +344,17 @@ pub struct PlantNumbers {
     pub numbers: Numbers,
 }
 
-/// The largest value of one number over the set and the plant that has it.
+/// The worst case of one number over the set: the largest value (for an iterative
+/// method, of its lower bounds), the largest upper bound (below 1: certified for every
+/// plant of the set) and the plant that has that upper bound.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Worst {
     /// The largest value.
     pub value: f64,
-    /// The mass factors of the first plant (in the set's order) with it.
+    /// The largest upper bound.
+    pub upper_bound: f64,
+    /// The mass factors of the first plant (in the set's order) with the largest upper
+    /// bound.
     pub mass_scale: Vec<f64>,
 }
 
@@ -355,12 +381,26 @@ impl RobustCertificate {
         let worst = |pick: fn(&Numbers) -> &Quantity| {
             let mut worst: Option<Worst> = None;
             for s in &samples {
-                if let Some(v) = pick(&s.numbers).value() {
-                    if worst.as_ref().is_none_or(|w| v > w.value) {
+                let Quantity::Value {
+                    value, upper_bound, ..
+                } = *pick(&s.numbers)
+                else {
+                    continue;
+                };
+                match &mut worst {
+                    None => {
                         worst = Some(Worst {
-                            value: v,
+                            value,
+                            upper_bound,
                             mass_scale: s.mass_scale.clone(),
-                        });
+                        })
+                    }
+                    Some(w) => {
+                        w.value = w.value.max(value);
+                        if upper_bound > w.upper_bound {
+                            w.upper_bound = upper_bound;
+                            w.mass_scale = s.mass_scale.clone();
+                        }
                     }
                 }
             }
@@ -445,7 +485,12 @@ impl CaseCertificates {
                 Some(w) => {
                     let scale: Vec<String> =
                         w.mass_scale.iter().map(|x| format!("{x:.4}")).collect();
-                    format!("{:.6} at mass scale [{}]", w.value, scale.join(", "))
+                    let value = if w.upper_bound == w.value {
+                        format!("{:.6}", w.value)
+                    } else {
+                        format!("{:.6} to {:.6}", w.value, w.upper_bound)
+                    };
+                    format!("{value} at mass scale [{}]", scale.join(", "))
                 }
                 None => "not computed".to_string(),
             };
@@ -648,10 +693,13 @@ fn numbers(
     options: &CertificateOptions,
 ) -> Numbers {
     match system {
-        Ok(system) => Numbers {
-            spectral_radius: Quantity::from_estimate(spectral_radius(system, law, options)),
-            norm: Quantity::from_estimate(induced_norm(system, law, options)),
-        },
+        Ok(system) => {
+            let (spectral_radius, norm) = certify_each(system, law, options);
+            Numbers {
+                spectral_radius: Quantity::from_estimate(spectral_radius),
+                norm: Quantity::from_estimate(norm),
+            }
+        }
         Err(error) => Numbers::failed(&error),
     }
 }

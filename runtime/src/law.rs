@@ -496,6 +496,17 @@ impl LearningOperator for PerJointScaled<'_> {
         scale(&mut scaled, &self.gains);
         self.inner.apply_transpose(&scaled, out);
     }
+    fn self_adjoint(&self) -> Option<crate::lifted::laws::SelfAdjointForm> {
+        // one step for every joint scales a self-adjoint `G L` by a number; unequal steps
+        // make it non-self-adjoint
+        let step = *self.gains.first()?;
+        if !(step > 0.0 && self.gains.iter().all(|&g| g == step)) {
+            return None;
+        }
+        let mut form = self.inner.self_adjoint()?;
+        form.step *= step;
+        Some(form)
+    }
     fn causal_diagonal(&self) -> Option<Vec<Mat<f64>>> {
         let mut blocks = self.inner.causal_diagonal()?;
         for block in &mut blocks {

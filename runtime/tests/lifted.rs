@@ -623,21 +623,31 @@ fn dense_and_iterative_certificates_agree() {
         Lead::new(2),
     )
     .unwrap();
-    let laws: [(&str, &dyn LearningOperator, Method); 3] = [
+    // ρ of a law on the model it was built on: from ‖A⁻¹‖₂ (eq. (3.49)); with equal
+    // output weights (the gradient law here) T is symmetric and its norm is ρ
+    let (on_inverse, lanczos) = (Method::LanczosOnInverse, Method::LanczosBidiagonalisation);
+    let laws: [(&str, &dyn LearningOperator, Method, Method); 3] = [
+        ("norm-optimal", &norm_optimal, on_inverse, lanczos),
+        ("gradient", &gradient, on_inverse, on_inverse),
         (
-            "norm-optimal",
-            &norm_optimal,
-            Method::LanczosBidiagonalisation,
+            "filtered D-type with lead",
+            &filtered,
+            Method::KrylovSchur,
+            lanczos,
         ),
-        ("gradient", &gradient, Method::LanczosBidiagonalisation),
-        ("filtered D-type with lead", &filtered, Method::KrylovSchur),
     ];
-    for (name, law, radius_method) in laws {
+    for (name, law, radius_method, norm_method) in laws {
         let dense = certify(&sys, law, &dense_options()).unwrap();
-        let iterative =
-            certify(&sys, law, &matrix_free_options()).unwrap_or_else(|e| panic!("{name}: {e}"));
+        // Krylov–Schur with a budget larger than the default's (which is sized for long
+        // trials, where it either converges in a restart or two or not at all)
+        let budget = CertificateOptions {
+            krylov_dim: 160,
+            max_restarts: 100,
+            ..matrix_free_options()
+        };
+        let iterative = certify(&sys, law, &budget).unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!(iterative.spectral_radius.method, radius_method, "{name}");
-        assert_eq!(iterative.norm.method, Method::LanczosBidiagonalisation);
+        assert_eq!(iterative.norm.method, norm_method, "{name}");
         let (rho_d, norm_d) = (dense.spectral_radius.value, dense.norm.value);
         let accuracy = matrix_free_options().accuracy;
         if radius_method == Method::KrylovSchur {
@@ -646,6 +656,12 @@ fn dense_and_iterative_certificates_agree() {
                 (rho_d - rho_i).abs() < 1e-8,
                 "{name}: ρ dense {rho_d}, iterative {rho_i}"
             );
+            // within the default budget it does not converge here, and the spectral
+            // radius is bounded by the norm (eq. (3.48)), with no lower bound claimed
+            let bounded = spectral_radius(&sys, law, &matrix_free_options()).unwrap();
+            assert_eq!(bounded.method, Method::NormBound, "{name}");
+            assert_eq!(bounded.value, 0.0);
+            assert!(rho_d <= bounded.upper_bound && norm_d <= bounded.upper_bound + 1e-10);
         } else {
             assert_brackets(name, &iterative.spectral_radius, rho_d, accuracy);
         }
@@ -654,7 +670,7 @@ fn dense_and_iterative_certificates_agree() {
         // value above 1 is decided (and returned) as soon as the lower bound passes 1
         let tight = CertificateOptions {
             accuracy: 1e-10,
-            ..matrix_free_options()
+            ..budget
         };
         let (rho_t, norm_t) = (
             spectral_radius(&sys, law, &tight).unwrap().value,
@@ -735,6 +751,17 @@ fn iterative_certificates_bracket_the_dense_ones_on_the_paper_arm() {
         } else {
             let rho = dense.spectral_radius.value;
             assert_brackets(name, &iterative.spectral_radius, rho, options.accuracy);
+            // eq. (3.49): ρ < 1 decided, and 1 − ρ itself (6.3·10⁻⁸ for the gradient law)
+            // to the Lanczos accuracy, relative
+            let estimate = &iterative.spectral_radius;
+            assert_eq!(estimate.method, Method::LanczosOnInverse, "{name}");
+            assert!(estimate.upper_bound < 1.0, "{name}: {estimate:?}");
+            let (gap, gap_bound) = (1.0 - rho, 1.0 - estimate.upper_bound);
+            assert!(
+                gap_bound <= gap * (1.0 + 1e-6)
+                    && gap_bound >= gap * (1.0 - 3.0 * options.accuracy),
+                "{name}: 1 − ρ {gap}, certified {gap_bound}"
+            );
         }
     }
 }

@@ -7,12 +7,15 @@
 //! gap-independent probabilistic upper bound ([`super::lanczos`], eq. (3.47)); the
 //! spectral radius of a law that makes `G L` self-adjoint in a weighted inner product
 //! (gradient, norm-optimal) as the norm of the symmetrised `T` (eq. (3.46)), and of any
-//! other law by faer's Krylov–Schur iteration.
+//! other law by faer's Krylov–Schur iteration within a fixed budget of restarts; when
+//! that does not converge (the eigenvalues of a long non-normal `T` cluster near 1), by
+//! the bound `ρ(T) ≤ ‖T‖₂` (eq. (3.48)), so that every certificate ends in bounded time.
 
 use super::lanczos::{
     norm_bounds, uniform_on_sphere, LanczosFailure, NormBound, Products, Stopping,
 };
-use super::laws::LearningOperator;
+use super::laws::{LearningOperator, SelfAdjointForm};
+use super::spectrum::self_adjoint_radius;
 use super::system::check_dense_size;
 use super::{LiftedError, LtvSystem};
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
@@ -49,7 +52,8 @@ pub struct CertificateOptions {
     pub tolerance: f64,
     /// Largest Krylov subspace of the Krylov–Schur iteration.
     pub krylov_dim: usize,
-    /// Most restarts of the Krylov–Schur iteration.
+    /// Most restarts of the Krylov–Schur iteration (its budget: not converged by then,
+    /// the spectral radius is bounded by the norm, [`Method::NormBound`]).
     pub max_restarts: usize,
     /// Seed of the start vectors.
     pub seed: u64,
@@ -60,7 +64,8 @@ pub struct CertificateOptions {
     /// (`δ` of eq. (3.47)).
     pub failure_probability: f64,
     /// Most steps of a Lanczos certificate (each one product with the operator and one
-    /// with its transpose); not meeting the accuracy by then is an error.
+    /// with its transpose); not meeting the accuracy by then, the certificate is the
+    /// wider bracket reached.
     pub max_steps: usize,
 }
 
@@ -71,8 +76,11 @@ impl Default for CertificateOptions {
             dense_max: 1500,
             limit_bytes: super::DEFAULT_DENSE_LIMIT_BYTES,
             tolerance: 1e-6,
-            krylov_dim: 160,
-            max_restarts: 100,
+            // on the paper's arm at N·p = 15000 a converging Krylov–Schur run (a filtered
+            // D-type law) needs one or two restarts; a non-converging one (a
+            // norm-optimal law on a plant other than its model) costs ~0.1 s a restart
+            krylov_dim: 64,
+            max_restarts: 4,
             seed: 0x5eed,
             accuracy: 2e-3,
             failure_probability: 1e-6,
@@ -92,6 +100,14 @@ pub enum Method {
     DenseSingularValues,
     /// faer's Krylov–Schur iteration for the eigenvalue of largest magnitude.
     KrylovSchur,
+    /// `ρ(T) ≤ ‖T‖₂` (eq. (3.48)), the norm by Lanczos: the spectral radius of a law
+    /// whose Krylov–Schur iteration did not converge within its budget. Only the upper
+    /// bound is known (`value` is the trivial lower bound 0).
+    NormBound,
+    /// The spectral radius of a gradient or norm-optimal law on the model it was built
+    /// on from Lanczos on `A⁻¹` and `A` (eq. (3.49)): both ends of `T`'s real spectrum,
+    /// `1 − ρ` to a relative accuracy.
+    LanczosOnInverse,
     /// Lanczos bidiagonalisation from a random start for the largest singular value of
     /// `T` (the norm), or of the symmetrised `Q^{1/2} T Q^{−1/2}` (the spectral radius of
     /// a law that is self-adjoint in the `Q` inner product, eq. (3.46)), with the
@@ -103,14 +119,15 @@ pub enum Method {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Estimate {
     /// The value: `ρ(T)` or `‖T‖₂` (for the Lanczos method a lower bound, checked as
-    /// `‖X y‖/‖y‖` for its Ritz vector `y`).
+    /// `‖X y‖/‖y‖` for its Ritz vector `y` when the iteration met its accuracy; for
+    /// [`Method::NormBound`] 0).
     pub value: f64,
     /// How it was obtained.
     pub method: Method,
     /// An upper bound on the quantity: `value` itself for the exact and dense methods
     /// (their error is rounding); for Lanczos the bound of eq. (3.47), which holds with
     /// probability at least `1 − failure_probability`; for Krylov–Schur `value` plus the
-    /// checked eigenpair's residual.
+    /// checked eigenpair's residual; for [`Method::NormBound`] the norm's upper bound.
     pub upper_bound: f64,
 }
 
@@ -384,19 +401,23 @@ fn asymmetry(x: &dyn Products, seed: u64) -> f64 {
 /// The largest relative asymmetry of the symmetrised map accepted as rounding.
 const ASYMMETRY_LIMIT: f64 = 1e-10;
 
-fn stopping(options: &CertificateOptions) -> Stopping {
+fn stopping(options: &CertificateOptions, relative: bool) -> Stopping {
     Stopping {
         accuracy: options.accuracy,
+        relative,
         failure_probability: options.failure_probability,
         max_steps: options.max_steps,
         seed: options.seed,
     }
 }
 
-fn lanczos_estimate(
+/// `‖x‖₂` by Lanczos (eq. (3.47)) to `options.accuracy`, absolute or `relative` to the
+/// norm; the bracket reached when the accuracy is not met within `max_steps`.
+pub(super) fn lanczos_estimate(
     x: &dyn Products,
     what: &str,
     options: &CertificateOptions,
+    relative: bool,
 ) -> Result<Estimate, LiftedError> {
     let check = |name: &'static str, value: f64, ok: bool, expected: &'static str| {
         if value.is_finite() && ok {
@@ -421,23 +442,18 @@ fn lanczos_estimate(
         options.failure_probability > 0.0 && options.failure_probability < 1.0,
         "a number in (0, 1)",
     )?;
-    match norm_bounds(x, &stopping(options)) {
+    match norm_bounds(x, &stopping(options, relative)) {
         Ok(NormBound { lower, upper, .. }) => Ok(Estimate {
             value: lower,
             method: Method::LanczosBidiagonalisation,
             upper_bound: upper,
         }),
-        Err(LanczosFailure::NotConverged {
-            steps,
-            lower,
-            upper,
-        }) => Err(LiftedError::NotConverged {
-            what: format!(
-                "the Lanczos bidiagonalisation for {what} ({steps} steps: between {lower:.9} and \
-                 {upper:.9}, accuracy {})",
-                options.accuracy
-            ),
-            help: "raise max_steps or the accuracy, or use Strategy::Dense on a shorter trial",
+        // the bracket reached is valid, only wider than asked (the Ritz value of a
+        // reorthogonalised bidiagonalisation is below ‖X‖₂; eq. (3.47) holds at any step)
+        Err(LanczosFailure::NotConverged { lower, upper, .. }) => Ok(Estimate {
+            value: lower,
+            method: Method::LanczosBidiagonalisation,
+            upper_bound: upper,
         }),
         Err(LanczosFailure::Inconsistent { ritz, recomputed }) => Err(LiftedError::NotConverged {
             what: format!(
@@ -449,33 +465,42 @@ fn lanczos_estimate(
     }
 }
 
-/// The per-output weights `q > 0` that make `G L` self-adjoint, when the law has them.
-fn symmetrising_weights(system: &LtvSystem, law: &dyn LearningOperator) -> Option<Vec<f64>> {
-    law.self_adjoint_weights()
-        .filter(|q| q.len() == system.outputs() && q.iter().all(|&w| w > 0.0 && w.is_finite()))
+/// The law's self-adjoint form, when it has one with every output weight `q > 0`.
+fn symmetrising_form(system: &LtvSystem, law: &dyn LearningOperator) -> Option<SelfAdjointForm> {
+    law.self_adjoint().filter(|form| {
+        form.output_weights.len() == system.outputs()
+            && form
+                .output_weights
+                .iter()
+                .all(|&w| w > 0.0 && w.is_finite())
+    })
 }
 
-/// `ρ(T) = ‖Q^{1/2} T Q^{−1/2}‖₂` by Lanczos (eq. (3.46)), after checking the symmetry.
+/// `ρ(T)` of a self-adjoint law: by eq. (3.49) when `G` has a stable inverse, else
+/// `‖Q^{1/2} T Q^{−1/2}‖₂` by Lanczos (eq. (3.46)); `None` when the symmetrised map is
+/// not symmetric (the law's form symmetrises `G L` only for the model the law was built
+/// on, not for another plant's `G`).
 fn symmetrised_radius(
     map: &ErrorMap<'_>,
-    weights: &[f64],
+    form: &SelfAdjointForm,
     options: &CertificateOptions,
-) -> Result<Estimate, LiftedError> {
+) -> Option<Result<Estimate, LiftedError>> {
     let x = Symmetrised {
         map,
-        root: weights.iter().map(|q| q.sqrt()).collect(),
+        root: form.output_weights.iter().map(|q| q.sqrt()).collect(),
     };
-    let asymmetry = asymmetry(&x, options.seed);
-    if asymmetry > ASYMMETRY_LIMIT {
-        return Err(LiftedError::NotConverged {
-            what: format!(
-                "the symmetrised error map Q^(1/2) (I − G L) Q^(−1/2) is not symmetric \
-                 (relative asymmetry {asymmetry:.1e}), so the spectral radius by Lanczos"
-            ),
-            help: "the law's self_adjoint_weights do not fit its operator; return None there",
-        });
+    if asymmetry(&x, options.seed) > ASYMMETRY_LIMIT {
+        return None;
     }
-    lanczos_estimate(&x, "ρ(I − G L) = ‖Q^(1/2) (I − G L) Q^(−1/2)‖₂", options)
+    if let Some(Ok(estimate)) = self_adjoint_radius(map.system, form, options) {
+        return Some(Ok(estimate));
+    }
+    Some(lanczos_estimate(
+        &x,
+        "ρ(I − G L) = ‖Q^(1/2) (I − G L) Q^(−1/2)‖₂",
+        options,
+        false,
+    ))
 }
 
 /// `ρ(I − G L)`, the spectral radius of the error map (eq. (3.34)).
@@ -483,6 +508,17 @@ pub fn spectral_radius(
     system: &LtvSystem,
     law: &dyn LearningOperator,
     options: &CertificateOptions,
+) -> Result<Estimate, LiftedError> {
+    spectral_radius_or_norm_bound(system, law, options, || induced_norm(system, law, options))
+}
+
+/// [`spectral_radius`], bounded by `norm()` (the induced norm) when Krylov–Schur does
+/// not converge within its budget.
+fn spectral_radius_or_norm_bound(
+    system: &LtvSystem,
+    law: &dyn LearningOperator,
+    options: &CertificateOptions,
+    norm: impl FnOnce() -> Result<Estimate, LiftedError>,
 ) -> Result<Estimate, LiftedError> {
     let map = ErrorMap::new(system, law)?;
     if options.strategy != Strategy::Dense {
@@ -503,18 +539,28 @@ pub fn spectral_radius(
         let value = eigenvalues.iter().map(|z| z.norm()).fold(0.0, f64::max);
         return Ok(Estimate::exact(value, Method::DenseEigenvalues));
     }
-    if let Some(weights) = symmetrising_weights(system, law) {
-        return symmetrised_radius(&map, &weights, options);
+    if let Some(form) = symmetrising_form(system, law) {
+        if let Some(estimate) = symmetrised_radius(&map, &form, options) {
+            return estimate;
+        }
     }
-    krylov_schur_radius(&map, size, options)
+    match krylov_schur_radius(&map, size, options)? {
+        Some(estimate) => Ok(estimate),
+        None => norm().map(|norm| Estimate {
+            value: 0.0,
+            method: Method::NormBound,
+            upper_bound: norm.upper_bound,
+        }),
+    }
 }
 
-/// `ρ(T)` by faer's Krylov–Schur iteration, for laws without a symmetrising weight.
+/// `ρ(T)` by faer's Krylov–Schur iteration, for laws without a symmetrising weight;
+/// `None` when no eigenpair converged (and checked) within the budget.
 fn krylov_schur_radius(
     map: &ErrorMap<'_>,
     size: usize,
     options: &CertificateOptions,
-) -> Result<Estimate, LiftedError> {
+) -> Result<Option<Estimate>, LiftedError> {
     let params = krylov_params(size, options)?;
     let wanted = 4;
     let mut buffer = MemBuffer::new(partial_eigen_scratch(map, wanted, Par::Seq, params));
@@ -541,21 +587,14 @@ fn krylov_schur_radius(
         })
         .filter(|&(value, residual)| residual <= 10.0 * options.tolerance * value.max(1.0))
         .collect();
-    let Some(&(value, residual)) = verified.iter().max_by(|a, b| a.0.total_cmp(&b.0)) else {
-        return Err(LiftedError::NotConverged {
-            what: format!(
-                "the Krylov–Schur iteration for ρ(I − G L) ({} restarts, subspace {})",
-                params.max_restarts, params.max_dim
-            ),
-            help: "the eigenvalues of a non-normal error map are ill-conditioned; rely on the \
-                   norm certificate, or raise krylov_dim / max_restarts",
-        });
-    };
-    Ok(Estimate {
-        value,
-        method: Method::KrylovSchur,
-        upper_bound: value + residual,
-    })
+    Ok(verified
+        .iter()
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|&(value, residual)| Estimate {
+            value,
+            method: Method::KrylovSchur,
+            upper_bound: value + residual,
+        }))
 }
 
 /// `‖T v − λ v‖ / ‖v‖` for a complex eigenpair of the real `T`.
@@ -612,26 +651,52 @@ pub fn induced_norm(
             Method::DenseSingularValues,
         ));
     }
-    lanczos_estimate(&map, "‖I − G L‖₂", options)
+    lanczos_estimate(&map, "‖I − G L‖₂", options, false)
 }
 
-/// Both certificates of `law` on `system`. When the law makes `G L` self-adjoint with
-/// equal weights on every output, `T` is symmetric and its norm is its spectral radius:
-/// the iteration runs once.
+/// Both certificates of `law` on `system`, each one computed or the reason it could not
+/// be. When the law makes `G L` self-adjoint with equal weights on every output, `T` is
+/// symmetric and its norm is its spectral radius: the iteration runs once. The norm is
+/// computed at most once, also when it bounds the spectral radius.
+pub fn certify_each(
+    system: &LtvSystem,
+    law: &dyn LearningOperator,
+    options: &CertificateOptions,
+) -> (Result<Estimate, LiftedError>, Result<Estimate, LiftedError>) {
+    let norm = std::cell::OnceCell::new();
+    let norm_once = || {
+        norm.get_or_init(|| induced_norm(system, law, options))
+            .clone()
+    };
+    let spectral_radius = spectral_radius_or_norm_bound(system, law, options, norm_once);
+    let uniform = symmetrising_form(system, law).is_some_and(|form| {
+        let q = &form.output_weights;
+        q.iter().all(|&w| w == q[0])
+    });
+    let norm = match &spectral_radius {
+        Ok(radius)
+            if uniform
+                && matches!(
+                    radius.method,
+                    Method::LanczosBidiagonalisation | Method::LanczosOnInverse
+                ) =>
+        {
+            Ok(*radius)
+        }
+        _ => norm_once(),
+    };
+    (spectral_radius, norm)
+}
+
+/// Both certificates of `law` on `system` ([`certify_each`]), or the first failure.
 pub fn certify(
     system: &LtvSystem,
     law: &dyn LearningOperator,
     options: &CertificateOptions,
 ) -> Result<Certificate, LiftedError> {
-    let spectral_radius = spectral_radius(system, law, options)?;
-    let uniform = symmetrising_weights(system, law).is_some_and(|q| q.iter().all(|&w| w == q[0]));
-    let norm = if uniform && spectral_radius.method == Method::LanczosBidiagonalisation {
-        spectral_radius
-    } else {
-        induced_norm(system, law, options)?
-    };
+    let (spectral_radius, norm) = certify_each(system, law, options);
     Ok(Certificate {
-        spectral_radius,
-        norm,
+        spectral_radius: spectral_radius?,
+        norm: norm?,
     })
 }

@@ -35,14 +35,28 @@ pub(crate) trait Products {
 /// When to stop and how sure the upper bound is.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Stopping {
-    /// Stop when `upper − lower ≤ accuracy`.
+    /// Stop when `upper − lower ≤ accuracy` (times `lower` when `relative`).
     pub accuracy: f64,
+    /// Whether `accuracy` is relative to the norm (for norms of any size, e.g. `‖G⁻¹‖₂`);
+    /// absolute, the iteration also stops when the lower bound exceeds 1.
+    pub relative: bool,
     /// `δ`: the probability (over the random start) that the upper bound is wrong.
     pub failure_probability: f64,
     /// The most steps (products with `X` and with `Xᵀ` each).
     pub max_steps: usize,
     /// Seed of the random start.
     pub seed: u64,
+}
+
+impl Stopping {
+    /// Whether the bounds are close enough, or (absolute) `‖X‖₂ ≥ 1` is decided.
+    fn met(&self, lower: f64, upper: f64) -> bool {
+        if self.relative {
+            upper - lower <= self.accuracy * lower
+        } else {
+            upper - lower <= self.accuracy || lower > 1.0 + 1e-12
+        }
+    }
 }
 
 /// `‖X‖₂ ∈ [lower, upper]` (the upper bound with probability ≥ 1 − δ).
@@ -253,11 +267,11 @@ pub(crate) fn norm_bounds(x: &dyn Products, stop: &Stopping) -> Result<NormBound
             relative_shortfall(steps, n, stop.failure_probability)
                 .map_or(f64::INFINITY, |epsilon| (theta / (1.0 - epsilon)).sqrt())
         };
-        if exact || upper - lower <= stop.accuracy || lower > 1.0 + 1e-12 {
+        if exact || stop.met(lower, upper) {
             break;
         }
     }
-    if !(exact || upper - lower <= stop.accuracy || lower > 1.0 + 1e-12) {
+    if !(exact || stop.met(lower, upper)) {
         return Err(LanczosFailure::NotConverged {
             steps,
             lower,
@@ -372,6 +386,7 @@ mod tests {
     fn stopping(accuracy: f64, seed: u64) -> Stopping {
         Stopping {
             accuracy,
+            relative: false,
             failure_probability: 1e-6,
             max_steps: 400,
             seed,

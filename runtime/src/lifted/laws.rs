@@ -31,12 +31,13 @@ pub trait LearningOperator: Sync + std::fmt::Debug {
     fn causal_diagonal(&self) -> Option<Vec<Mat<f64>>> {
         None
     }
-    /// When `L = H Gᵀ Q` with `H` symmetric and `Q = diag(q)` per output (gradient,
-    /// norm-optimal), so that `G L` is self-adjoint in the `Q` inner product, the weights
-    /// `q` (`p` values); `None` otherwise. With them (all `q > 0`) `T` has real
-    /// eigenvalues and `ρ(I − G L) = ‖Q^{1/2} (I − G L) Q^{−1/2}‖₂` (eq. (3.46)), which
-    /// the certificates compute by Lanczos, checking the symmetry first.
-    fn self_adjoint_weights(&self) -> Option<Vec<f64>> {
+    /// When `L = β H Gᵀ Q` with `H` symmetric and `Q = diag(q)` per output (gradient,
+    /// norm-optimal), so that `G L` is self-adjoint in the `Q` inner product, its form;
+    /// `None` otherwise. With it (all `q > 0`) `T` has real eigenvalues and
+    /// `ρ(I − G L) = ‖Q^{1/2} (I − G L) Q^{−1/2}‖₂` (eq. (3.46)), and the certificates
+    /// bound the spectrum through `‖A⁻¹‖₂` and `‖A‖₂` (eq. (3.49)), after checking the
+    /// symmetry on the system at hand.
+    fn self_adjoint(&self) -> Option<SelfAdjointForm> {
         None
     }
     /// `L` as a dense `N·m × N·p` matrix (by default one application per column).
@@ -122,6 +123,30 @@ pub(crate) fn scale_per_joint(v: &mut [f64], weights: &[f64]) {
     }
 }
 
+/// The structure of a law `L = β H Gᵀ Q` that makes `G L` self-adjoint in the `Q`
+/// inner product (eqs. (3.46), (3.49)).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SelfAdjointForm {
+    /// `q` per output (`Q = diag(q)`).
+    pub output_weights: Vec<f64>,
+    /// `β`, the step applied to the whole law.
+    pub step: f64,
+    /// Which `H`.
+    pub kind: SelfAdjointKind,
+}
+
+/// `H` of a self-adjoint law `L = β H Gᵀ Q`.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SelfAdjointKind {
+    /// `H = I`: the gradient law (eq. (3.24)).
+    Gradient,
+    /// `H = (GᵀQG + R)⁻¹`: the norm-optimal law (eq. (3.21)).
+    NormOptimal {
+        /// `r` per input (`R = diag(r)`).
+        input_weights: Vec<f64>,
+    },
+}
+
 /// The gradient law `Δu = β Gᵀ Q e` (eq. (3.24)): one adjoint pass.
 #[derive(Debug, Clone)]
 pub struct Gradient<'a> {
@@ -176,8 +201,12 @@ impl LearningOperator for Gradient<'_> {
         scale_per_joint(out, &self.output_weights);
         out.iter_mut().for_each(|x| *x *= self.beta);
     }
-    fn self_adjoint_weights(&self) -> Option<Vec<f64>> {
-        Some(self.output_weights.clone())
+    fn self_adjoint(&self) -> Option<SelfAdjointForm> {
+        Some(SelfAdjointForm {
+            output_weights: self.output_weights.clone(),
+            step: self.beta,
+            kind: SelfAdjointKind::Gradient,
+        })
     }
 }
 

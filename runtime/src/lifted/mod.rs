@@ -14,7 +14,8 @@
 //!   dense given laws;
 //! - [`norm_optimal`]: norm-optimal ILC, dense (Cholesky) and by the Riccati form;
 //! - [`shaping`]: the zero-phase q-filter and the lead;
-//! - [`certificate`]: spectral radius and induced norm of `I − G L`;
+//! - [`certificate`]: spectral radius and induced norm of `I − G L` (with `spectrum`: the
+//!   spectral radius of self-adjoint laws through `‖A⁻¹‖₂`);
 //! - [`synthetic`]: PD-controlled double integrators with seeded time-varying coupling,
 //!   for tests and benchmarks.
 
@@ -25,17 +26,18 @@ mod lanczos;
 pub mod laws;
 pub mod norm_optimal;
 pub mod shaping;
+mod spectrum;
 pub mod synthetic;
 pub mod system;
 
 pub use certificate::{
-    certify, induced_norm, spectral_radius, Certificate, CertificateOptions, ErrorMap, Estimate,
-    Method, Strategy,
+    certify, certify_each, induced_norm, spectral_radius, Certificate, CertificateOptions,
+    ErrorMap, Estimate, Method, Strategy,
 };
 pub use error::LiftedError;
 pub use laws::{
-    DType, DenseLaw, Gradient, Inverse, LearningOperator, INVERSE_AMPLIFICATION_LIMIT,
-    INVERSE_CONDITION_LIMIT,
+    DType, DenseLaw, Gradient, Inverse, LearningOperator, SelfAdjointForm, SelfAdjointKind,
+    INVERSE_AMPLIFICATION_LIMIT, INVERSE_CONDITION_LIMIT,
 };
 pub use norm_optimal::{normal_matrix, NormOptimalDense, NormOptimalRiccati, Weights};
 pub use shaping::{shape_update, Lead, Shaped, ZeroPhaseLowPass};

@@ -4,7 +4,9 @@
 //! Amann–Owens–Rogers (\[AOR\] in docs/method.md §6) in O(N s³) once per model and O(N s²) per update.
 
 use super::kernels::{mul_add, mul_transpose_add};
-use super::laws::{check_weights, scale_per_joint, LearningOperator};
+use super::laws::{
+    check_weights, scale_per_joint, LearningOperator, SelfAdjointForm, SelfAdjointKind,
+};
 use super::system::check_dense_size;
 use super::{LiftedError, LtvSystem};
 use faer::linalg::matmul::matmul;
@@ -27,6 +29,18 @@ impl Weights {
             input: check_weights("input", "the input weights r", system.inputs(), input)?,
         })
     }
+
+    /// The form `L = (GᵀQG + R)⁻¹ GᵀQ` of the norm-optimal law with these weights.
+    fn self_adjoint_form(&self) -> SelfAdjointForm {
+        SelfAdjointForm {
+            output_weights: self.output.clone(),
+            step: 1.0,
+            kind: SelfAdjointKind::NormOptimal {
+                input_weights: self.input.clone(),
+            },
+        }
+    }
+
     /// The diagonal of `Q` per output joint.
     pub fn output(&self) -> &[f64] {
         &self.output
@@ -180,8 +194,8 @@ impl LearningOperator for NormOptimalDense<'_> {
         self.system.apply(&x, out);
         scale_per_joint(out, &self.weights.output);
     }
-    fn self_adjoint_weights(&self) -> Option<Vec<f64>> {
-        Some(self.weights.output.clone())
+    fn self_adjoint(&self) -> Option<SelfAdjointForm> {
+        Some(self.weights.self_adjoint_form())
     }
     fn dense(&self) -> Mat<f64> {
         // L = H⁻¹ GᵀQ, one solve with N·p right-hand sides
@@ -373,7 +387,7 @@ impl LearningOperator for NormOptimalRiccati<'_> {
         self.system.apply(&x, out);
         scale_per_joint(out, &self.weights.output);
     }
-    fn self_adjoint_weights(&self) -> Option<Vec<f64>> {
-        Some(self.weights.output.clone())
+    fn self_adjoint(&self) -> Option<SelfAdjointForm> {
+        Some(self.weights.self_adjoint_form())
     }
 }

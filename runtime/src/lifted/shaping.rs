@@ -276,6 +276,14 @@ impl<L: LearningOperator> LearningOperator for Shaped<L> {
             None
         }
     }
+    fn self_adjoint(&self) -> Option<super::laws::SelfAdjointForm> {
+        // unshaped, the law is its inner law; a filter or lead breaks the symmetry
+        if self.filter.is_none() && self.lead.samples() == 0 {
+            self.inner.self_adjoint()
+        } else {
+            None
+        }
+    }
 }
 
 /// Shapes a bare update (e.g. of a heuristic law) per joint: `inputs` values per sample.
