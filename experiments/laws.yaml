@@ -4,11 +4,9 @@
 # weightings, gradient and inverse ILC, one law per case, with the paper's controller
 # (feedback linearisation, the feed-forward in acceleration units). Every case is
 # certified before its trial 1 (nominal, robust over `uncertainty.set`, and the
-# simulated plant) when `certificates: auto` is set: this file sets `off`, because at the
-# paper's N = 5000 the spectral radius of the filtered PD law (neither causal nor
-# self-adjoint, so faer's Krylov–Schur iteration) takes many minutes; certify at a
-# shorter horizon instead, e.g. `--set certificates=auto --set duration=1 --set dt=0.01`
-# (docs/learning-laws.md, "Certificates"). Run with `rodilc run experiments/laws.yaml`; the study
+# simulated plant; docs/learning-laws.md, "Certificates"): at the paper's N = 5000 by
+# iterations that end in about a second each, five per case. Run with
+# `rodilc run experiments/laws.yaml`; the study
 # `experiments/studies/laws.yaml` runs it on three robots and two controllers.
 #
 # The gains of this file are in acceleration units (rad/s² per trial): with feedback
@@ -27,7 +25,7 @@ uncertainty:
 trajectory: { goal: [1.5708, 0.7854, 0.5236] }
 feedback: { kp: 10.0, kv: 6.3 }
 learning: { law: sign_d }
-certificates: off
+certificates: auto
 error_bound: 0.008
 pso: { upper: [1.0, 0.5, 0.3] }         # the paper's swarm and box (docs/method.md §3.8)
 cases:

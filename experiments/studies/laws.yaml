@@ -1,9 +1,7 @@
 # The learning laws of experiments/laws.yaml on three robots × two controllers, six
 # points, every case of the file in each (docs/learning-laws.md). Run with
-# `rodilc study experiments/studies/laws.yaml` (results/studies/laws/). The certificates
-# are off in experiments/laws.yaml (at the paper's N = 5000 the filtered PD law's takes
-# many minutes); a point with `certificates: auto` and a shorter task certifies every
-# case (docs/learning-laws.md, "Certificates").
+# `rodilc study experiments/studies/laws.yaml` (results/studies/laws/). Every case of
+# every point is certified before its trial 1 (docs/learning-laws.md, "Certificates").
 #
 # Controllers: the paper's (feedback linearisation, feed-forward in acceleration, the
 # file's own) and `control.inner: pd_gravity` with torque injection (docs/method.md

@@ -213,7 +213,8 @@ pub enum Quantity {
         value: f64,
         /// An upper bound on the true value: `value` itself for the exact and dense
         /// methods, the bound (3.47) for the Lanczos iteration, the Ritz value plus its
-        /// residual for Krylov–Schur.
+        /// residual for Krylov–Schur; infinite (`null` in JSON) when an iteration stopped
+        /// as soon as its lower bound passed 1, before (3.47) bounded anything.
         upper_bound: f64,
         /// `diagonal_blocks`, `dense_eigenvalues`, `dense_singular_values`,
         /// `krylov_schur`, `lanczos_bidiagonalisation`, `lanczos_on_inverse` (the
@@ -268,7 +269,8 @@ impl Quantity {
     /// `0.999975 (diagonal blocks)`, `0.61387 to 0.61585 (lanczos
     /// bidiagonalisation)`, `0.99999996 to 1.002 (lanczos bidiagonalisation:
     /// undecided, the bounds straddle 1)`, `at most 0.93 (by the 2-norm)` (a spectral
-    /// radius bounded by the norm), or `not computed: REASON`.
+    /// radius bounded by the norm), `undecided (…)` (neither converged nor bounded), or
+    /// `not computed: REASON`.
     pub fn describe(&self) -> String {
         match self {
             Quantity::Value {
@@ -278,7 +280,10 @@ impl Quantity {
             } => {
                 let bound_only = *method == method_name(Method::NormBound);
                 let method = method.replace('_', " ");
-                if bound_only {
+                if bound_only && !upper_bound.is_finite() {
+                    "undecided (Krylov-Schur did not converge, and the 2-norm exceeds 1)"
+                        .to_string()
+                } else if bound_only {
                     let verdict = if *upper_bound < 1.0 {
                         ""
                     } else {

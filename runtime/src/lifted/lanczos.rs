@@ -14,8 +14,8 @@
 //! bound `√(θ_k / (1 − ε_k))`; the iteration stops when it is within the requested
 //! accuracy of the lower bound, or as soon as the lower bound exceeds 1 (then
 //! `‖X‖₂ ≥ 1` is decided). The returned lower bound is recomputed as `‖X y‖ / ‖y‖` for the
-//! Ritz vector `y`, and must agree with `√θ_k`: a disagreement (lost orthogonality) is an
-//! error, not a number.
+//! Ritz vector `y`, and must agree with `√θ_k` (to 10⁻⁸, relative above 1 and absolute
+//! below): a disagreement (lost orthogonality) is an error, not a number.
 
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Col, Mat, Par, Side};
@@ -336,7 +336,9 @@ fn verify(
     let mut xy = vec![0.0; n];
     x.apply(&y, &mut xy);
     let recomputed = norm(&xy) / norm(&y);
-    if !recomputed.is_finite() || (recomputed - ritz).abs() > 1e-8 * ritz.max(1e-300) {
+    // relative for norms above 1, absolute below: a norm at rounding level (the error
+    // map of an exact inverse, ~1e-16) has no relative accuracy
+    if !recomputed.is_finite() || (recomputed - ritz).abs() > 1e-8 * ritz.max(1.0) {
         return Err(inconsistent(recomputed));
     }
     Ok(recomputed)
