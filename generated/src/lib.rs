@@ -154,6 +154,62 @@ pub struct JointTrig<S, const N: usize> {
     pub cos: [S; N],
 }
 
+/// Operation counts of one generated kernel, as model-gen emitted it (docs/method.md
+/// §1.14): what one call of the kernel computes, per lane. [`RobotModel::KERNEL_OPS`]
+/// lists them per kernel, so that a benchmark can set a measured time against the
+/// arithmetic done.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct KernelOps {
+    /// Additions and subtractions.
+    pub adds: usize,
+    /// Multiplications.
+    pub muls: usize,
+    /// Divisions.
+    pub divs: usize,
+    /// Negations.
+    pub negs: usize,
+    /// Sine-cosine pairs computed (one `sin_cos` per joint angle used, or per
+    /// other argument).
+    pub trig: usize,
+    /// Multiply-add pairs fused into one `mul_add` / `mul_sub` / `neg_mul_add`; each
+    /// is also counted once in `adds` and once in `muls`.
+    pub fused: usize,
+}
+
+impl KernelOps {
+    /// Floating-point operations: additions, multiplications, divisions and negations
+    /// (a fused multiply-add counts as two; the `trig` calls are not included).
+    pub const fn flops(&self) -> usize {
+        self.adds + self.muls + self.divs + self.negs
+    }
+
+    /// The counts of `calls` calls.
+    pub const fn times(&self, calls: usize) -> KernelOps {
+        KernelOps {
+            adds: self.adds * calls,
+            muls: self.muls * calls,
+            divs: self.divs * calls,
+            negs: self.negs * calls,
+            trig: self.trig * calls,
+            fused: self.fused * calls,
+        }
+    }
+}
+
+impl std::ops::Add for KernelOps {
+    type Output = KernelOps;
+    fn add(self, other: KernelOps) -> KernelOps {
+        KernelOps {
+            adds: self.adds + other.adds,
+            muls: self.muls + other.muls,
+            divs: self.divs + other.divs,
+            negs: self.negs + other.negs,
+            trig: self.trig + other.trig,
+            fused: self.fused + other.fused,
+        }
+    }
+}
+
 /// The inverse dynamics `Qu = a(q) qdd + K(q, qd) − Qg(q)` and its partial
 /// derivatives (docs/method.md §1.17, eq. (1.44)); a matrix entry `[i][j]` is the
 /// derivative of `Qu_i` with respect to the `j`-th coordinate. The derivative with
@@ -243,6 +299,19 @@ pub trait RobotModel<const N: usize>: Copy + Default + Send + Sync + 'static {
     const JOINTS: [JointInfo; N];
     /// Shape of each link, for visualisation.
     const SHAPES: [LinkShape; N];
+    /// The operation counts of every generated kernel, by the kernel's method name
+    /// (`mass_matrix`, …, `joint_trig`), in emission order; model-gen's own
+    /// statistics (`model-gen stats`) of the same code. Empty for a hand-written model.
+    const KERNEL_OPS: &'static [(&'static str, KernelOps)] = &[];
+
+    /// The operation counts of the kernel called `name` (a method name of this
+    /// trait), if [`Self::KERNEL_OPS`] lists it.
+    fn kernel_ops(name: &str) -> Option<KernelOps> {
+        Self::KERNEL_OPS
+            .iter()
+            .find(|(kernel, _)| *kernel == name)
+            .map(|(_, ops)| *ops)
+    }
 
     /// The parameters written in the robot file.
     fn nominal_params() -> Params<f64, N>;

@@ -424,6 +424,7 @@ pub fn emit_robot(
     let (items, functions) = kernels::emit_kernels(&d.graph, &d.outputs, n);
     let doc = robot_doc(robot, d, source);
     let constants = robot_constants(robot, source, yaml, &nl);
+    let kernel_ops = kernel_ops_constant(&functions);
     let nominal = nominal_link_params(robot);
     let tokens = quote! {
         #[doc = #doc]
@@ -432,6 +433,7 @@ pub fn emit_robot(
 
         impl RobotModel<#nl> for #ty {
             #constants
+            #kernel_ops
 
             fn nominal_params() -> Params<f64, #nl> {
                 Params { links: [#(#nominal),*] }
@@ -487,6 +489,26 @@ fn robot_constants(robot: &Robot, source: &str, yaml: &str, n: &Literal) -> Toke
         const JOINTS: [JointInfo; #n] = [#(#joints),*];
         const SHAPES: [LinkShape; #n] = [#(#shapes),*];
     }
+}
+
+/// `RobotModel::KERNEL_OPS`: the counts of `functions`, the statistics of the
+/// kernels just emitted (one source for the names and the numbers).
+fn kernel_ops_constant(functions: &[FunctionStats]) -> TokenStream {
+    let entries = functions.iter().map(|f| {
+        let name = f.name;
+        let OpCounts {
+            adds,
+            muls,
+            divs,
+            negs,
+            trig,
+            fused,
+            temporaries: _,
+        } = f.ops;
+        let [adds, muls, divs, negs, trig, fused] = [adds, muls, divs, negs, trig, fused].map(index);
+        quote!((#name, KernelOps { adds: #adds, muls: #muls, divs: #divs, negs: #negs, trig: #trig, fused: #fused }))
+    });
+    quote!(const KERNEL_OPS: &'static [(&'static str, KernelOps)] = &[#(#entries),*];)
 }
 
 /// A `JointInfo` per link.

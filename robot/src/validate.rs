@@ -68,6 +68,7 @@ pub const GENERATED_CRATE_ITEMS: &[GeneratedItem] = &[
     item("JointInfo", true),
     item("RobotModel", true),
     item("InverseDynamicsDerivatives", true),
+    item("KernelOps", true),
     item("ForwardDynamicsDerivatives", false),
     item("DynDerivatives", false),
 ];

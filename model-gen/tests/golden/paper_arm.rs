@@ -3,7 +3,7 @@
 #[allow(unused_imports)]
 use crate::{
     Scalar, JointKind, JointTrig, LinkParams, Params, Pose, LinkShape, JointInfo,
-    RobotModel, InverseDynamicsDerivatives,
+    RobotModel, InverseDynamicsDerivatives, KernelOps,
 };
 /**The robot `paper_arm` (3 DOF) of `robots/paper_arm.yaml`: a unit struct whose [`RobotModel<3>`](crate::RobotModel) implementation holds its dynamics, derived by model-gen (docs/method.md §1.14); [`nominal_params`](crate::RobotModel::nominal_params) gives the file's inertial parameters.
 
@@ -64,6 +64,151 @@ impl RobotModel<3> for PaperArm {
             base_radius: 0.03,
             tip_radius: 0.02,
         },
+    ];
+    const KERNEL_OPS: &'static [(&'static str, KernelOps)] = &[
+        (
+            "mass_matrix",
+            KernelOps {
+                adds: 28,
+                muls: 31,
+                divs: 0,
+                negs: 0,
+                trig: 2,
+                fused: 11,
+            },
+        ),
+        (
+            "christoffel",
+            KernelOps {
+                adds: 39,
+                muls: 49,
+                divs: 0,
+                negs: 1,
+                trig: 2,
+                fused: 21,
+            },
+        ),
+        (
+            "coriolis_centrifugal",
+            KernelOps {
+                adds: 40,
+                muls: 76,
+                divs: 0,
+                negs: 0,
+                trig: 2,
+                fused: 32,
+            },
+        ),
+        (
+            "gravity",
+            KernelOps {
+                adds: 5,
+                muls: 18,
+                divs: 0,
+                negs: 0,
+                trig: 2,
+                fused: 5,
+            },
+        ),
+        (
+            "inverse_dynamics",
+            KernelOps {
+                adds: 55,
+                muls: 90,
+                divs: 0,
+                negs: 0,
+                trig: 2,
+                fused: 46,
+            },
+        ),
+        (
+            "forward_dynamics",
+            KernelOps {
+                adds: 73,
+                muls: 113,
+                divs: 3,
+                negs: 0,
+                trig: 2,
+                fused: 48,
+            },
+        ),
+        (
+            "inverse_dynamics_with_trig",
+            KernelOps {
+                adds: 55,
+                muls: 90,
+                divs: 0,
+                negs: 0,
+                trig: 0,
+                fused: 46,
+            },
+        ),
+        (
+            "forward_dynamics_with_trig",
+            KernelOps {
+                adds: 73,
+                muls: 113,
+                divs: 3,
+                negs: 0,
+                trig: 0,
+                fused: 48,
+            },
+        ),
+        (
+            "kinetic_energy",
+            KernelOps {
+                adds: 32,
+                muls: 40,
+                divs: 0,
+                negs: 0,
+                trig: 2,
+                fused: 13,
+            },
+        ),
+        (
+            "potential_energy",
+            KernelOps {
+                adds: 6,
+                muls: 11,
+                divs: 0,
+                negs: 0,
+                trig: 2,
+                fused: 6,
+            },
+        ),
+        (
+            "link_poses",
+            KernelOps {
+                adds: 7,
+                muls: 19,
+                divs: 0,
+                negs: 3,
+                trig: 3,
+                fused: 7,
+            },
+        ),
+        (
+            "inverse_dynamics_derivatives",
+            KernelOps {
+                adds: 175,
+                muls: 259,
+                divs: 0,
+                negs: 1,
+                trig: 2,
+                fused: 134,
+            },
+        ),
+        (
+            "joint_trig",
+            KernelOps {
+                adds: 0,
+                muls: 0,
+                divs: 0,
+                negs: 0,
+                trig: 2,
+                fused: 0,
+            },
+        ),
     ];
     fn nominal_params() -> Params<f64, 3> {
         Params {
