@@ -13,7 +13,8 @@
 //! convergence certificates); [`law`] (a case's learning law in a run, heuristic or
 //! model-based, and its lifted operator), [`certification`] (the certificates of a
 //! run's cases: nominal, robust over the uncertainty set, and the simulated plant's);
-//! [`machine`] names the machine beside every timing. With the `fuzzing` feature, `fuzzing` holds
+//! [`machine`] names the machine beside every timing, [`kernel_calls`] counts the generated
+//! kernels a computation calls and the operations they do. With the `fuzzing` feature, `fuzzing` holds
 //! the body of the fuzz target `experiment`.
 
 #![warn(missing_docs)]
@@ -26,6 +27,7 @@ pub mod experiment;
 pub mod fuzzing;
 pub mod integrator;
 pub mod interrupt;
+pub mod kernel_calls;
 pub mod lanes;
 pub mod law;
 pub mod lifted;
