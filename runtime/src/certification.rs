@@ -267,41 +267,48 @@ impl Quantity {
     }
 
     /// `0.999975 (diagonal blocks)`, `0.61387 to 0.61585 (lanczos
-    /// bidiagonalisation)`, `0.99999996 to 1.002 (lanczos bidiagonalisation:
-    /// undecided, the bounds straddle 1)`, `at most 0.93 (by the 2-norm)` (a spectral
-    /// radius bounded by the norm), `undecided (…)` (neither converged nor bounded), or
-    /// `not computed: REASON`.
+    /// bidiagonalisation)`, `0.99999994 to 0.99999994 (lanczos on inverse: 1 - upper
+    /// bound = 6.2647e-8)` (below 1 by less than eight decimals show), `0.99999996 to
+    /// 1.002 (lanczos bidiagonalisation: undecided, the bounds straddle 1)`, `at least
+    /// 15.7 (…: above 1)`, `at most 0.93 (by the 2-norm)` (a spectral radius bounded by
+    /// the norm), `undecided (…)` (neither converged nor bounded), or `not computed:
+    /// REASON`.
     pub fn describe(&self) -> String {
-        match self {
+        let (value, upper_bound, method) = match self {
             Quantity::Value {
                 value,
                 upper_bound,
                 method,
-            } => {
-                let bound_only = *method == method_name(Method::NormBound);
-                let method = method.replace('_', " ");
-                if bound_only && !upper_bound.is_finite() {
-                    "undecided (Krylov-Schur did not converge, and the 2-norm exceeds 1)"
-                        .to_string()
-                } else if bound_only {
-                    let verdict = if *upper_bound < 1.0 {
-                        ""
-                    } else {
-                        ": undecided"
-                    };
-                    format!("at most {upper_bound:.8} (by the 2-norm{verdict})")
-                } else if upper_bound == value {
-                    format!("{value:.8} ({method})")
-                } else if self.undecided() {
-                    format!(
-                        "{value:.8} to {upper_bound:.8} ({method}: undecided, the bounds straddle 1)"
-                    )
-                } else {
-                    format!("{value:.8} to {upper_bound:.8} ({method})")
-                }
-            }
-            Quantity::Failed { error } => format!("not computed: {error}"),
+            } => (*value, *upper_bound, *method),
+            Quantity::Failed { error } => return format!("not computed: {error}"),
+        };
+        let bound_only = method == method_name(Method::NormBound);
+        let method = method.replace('_', " ");
+        if bound_only {
+            return if !upper_bound.is_finite() {
+                "undecided (Krylov-Schur did not converge, and the 2-norm exceeds 1)".to_string()
+            } else if upper_bound < 1.0 {
+                format!("at most {upper_bound:.8} (by the 2-norm)")
+            } else {
+                format!("at most {upper_bound:.8} (by the 2-norm: undecided)")
+            };
         }
+        if !upper_bound.is_finite() {
+            // the iteration stopped as soon as its lower bound passed 1
+            return format!("at least {value:.8} ({method}: above 1)");
+        }
+        if upper_bound == value {
+            return format!("{value:.8} ({method})");
+        }
+        let remark = if self.undecided() {
+            ": undecided, the bounds straddle 1".to_string()
+        } else if upper_bound < 1.0 && 1.0 - upper_bound < 1e-4 {
+            // eight decimals do not show how far below 1
+            format!(": 1 - upper bound = {:.4e}", 1.0 - upper_bound)
+        } else {
+            String::new()
+        };
+        format!("{value:.8} to {upper_bound:.8} ({method}{remark})")
     }
 }
 
@@ -490,10 +497,12 @@ impl CaseCertificates {
                 Some(w) => {
                     let scale: Vec<String> =
                         w.mass_scale.iter().map(|x| format!("{x:.4}")).collect();
-                    let value = if w.upper_bound == w.value {
-                        format!("{:.6}", w.value)
+                    let value = if !w.upper_bound.is_finite() {
+                        format!("at least {:.8}, unbounded", w.value)
+                    } else if w.upper_bound == w.value {
+                        format!("{:.8}", w.value)
                     } else {
-                        format!("{:.6} to {:.6}", w.value, w.upper_bound)
+                        format!("{:.8} to {:.8}", w.value, w.upper_bound)
                     };
                     format!("{value} at mass scale [{}]", scale.join(", "))
                 }
@@ -721,4 +730,68 @@ fn system(lin: &ClosedLoopLinearisation, output: &[f64]) -> Result<LtvSystem, St
         output,
     )
     .map_err(|e| e.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Quantity;
+
+    fn value(value: f64, upper_bound: f64, method: &'static str) -> String {
+        Quantity::Value {
+            value,
+            upper_bound,
+            method,
+        }
+        .describe()
+    }
+
+    /// Each kind of number reads as what it decides.
+    #[test]
+    fn a_number_is_described_by_what_it_decides() {
+        let cases = [
+            (
+                value(0.999975, 0.999975, "diagonal_blocks"),
+                "0.99997500 (diagonal blocks)",
+            ),
+            (
+                value(0.9408235, 0.9410434, "lanczos_on_inverse"),
+                "0.94082350 to 0.94104340 (lanczos on inverse)",
+            ),
+            (
+                value(0.99999993710, 0.99999993735, "lanczos_on_inverse"),
+                "0.99999994 to 0.99999994 (lanczos on inverse: 1 - upper bound = 6.2650e-8)",
+            ),
+            (
+                value(0.99999996, 1.002, "lanczos_bidiagonalisation"),
+                "0.99999996 to 1.00200000 (lanczos bidiagonalisation: undecided, the bounds \
+                 straddle 1)",
+            ),
+            (
+                value(15.7311, f64::INFINITY, "lanczos_bidiagonalisation"),
+                "at least 15.73110000 (lanczos bidiagonalisation: above 1)",
+            ),
+            (
+                value(0.0, 0.9463524, "norm_bound"),
+                "at most 0.94635240 (by the 2-norm)",
+            ),
+            (
+                value(0.0, 1.0019738, "norm_bound"),
+                "at most 1.00197380 (by the 2-norm: undecided)",
+            ),
+            (
+                value(0.0, f64::INFINITY, "norm_bound"),
+                "undecided (Krylov-Schur did not converge, and the 2-norm exceeds 1)",
+            ),
+            (
+                Quantity::Failed {
+                    error: "linearisation: diverged".to_string(),
+                }
+                .describe(),
+                "not computed: linearisation: diverged",
+            ),
+        ];
+        for (described, expected) in cases {
+            assert_eq!(described, expected);
+        }
+    }
 }

@@ -497,15 +497,7 @@ impl LearningOperator for PerJointScaled<'_> {
         self.inner.apply_transpose(&scaled, out);
     }
     fn self_adjoint(&self) -> Option<crate::lifted::laws::SelfAdjointForm> {
-        // one step for every joint scales a self-adjoint `G L` by a number; unequal steps
-        // make it non-self-adjoint
-        let step = *self.gains.first()?;
-        if !(step > 0.0 && self.gains.iter().all(|&g| g == step)) {
-            return None;
-        }
-        let mut form = self.inner.self_adjoint()?;
-        form.step *= step;
-        Some(form)
+        self.inner.self_adjoint()?.scaled(&self.gains)
     }
     fn causal_diagonal(&self) -> Option<Vec<Mat<f64>>> {
         let mut blocks = self.inner.causal_diagonal()?;
@@ -941,5 +933,70 @@ mod tests {
         let sign_d = LearningSpec::default();
         let op = lifted_operator(&sign_d, &system, &[1.0, 1.0], 1e-3).unwrap();
         assert_eq!(op.surrogate, Some("D-type surrogate of sign-D"));
+    }
+
+    /// A gradient law keeps its self-adjoint form with a step per joint (`G B Gᵀ Q` is
+    /// `Q`-self-adjoint for any diagonal `B`), a norm-optimal one only with one step for
+    /// all joints; the certificate of eq. (3.49) then brackets the dense spectral radius.
+    #[test]
+    fn per_joint_steps_keep_the_gradient_law_self_adjoint() {
+        use crate::lifted::{certify, CertificateOptions, Method, SelfAdjointKind, Strategy};
+        // y = q + 0.05 qd at 10 ms: G has a stable inverse, so eq. (3.49) applies
+        let system = PdDoubleIntegrator {
+            dt: 0.01,
+            velocity_output: 0.05,
+            ..PdDoubleIntegrator::paper(3, 120, 0.3, 7)
+        }
+        .system()
+        .unwrap();
+        let gradient = LearningSpec {
+            law: Law::Gradient {
+                output: vec![1.0, 2.0, 0.5],
+            },
+            ..LearningSpec::default()
+        };
+        let norm_optimal = LearningSpec {
+            law: Law::NormOptimal {
+                output: vec![1.0; 3],
+                input: vec![1e-6; 3],
+                solver: Solver::Riccati,
+            },
+            ..LearningSpec::default()
+        };
+        let unequal = [40.0, 90.0, 25.0];
+        let op = lifted_operator(&gradient, &system, &unequal, 1e-3).unwrap();
+        let form = op.operator.self_adjoint().unwrap();
+        assert_eq!(
+            form.kind,
+            SelfAdjointKind::Gradient {
+                steps: unequal.to_vec()
+            }
+        );
+        let scaled = lifted_operator(&norm_optimal, &system, &[0.5; 3], 1e-3).unwrap();
+        assert!(matches!(
+            scaled.operator.self_adjoint().unwrap().kind,
+            SelfAdjointKind::NormOptimal { step, .. } if step == 0.5
+        ));
+        let unequal_norm_optimal = lifted_operator(&norm_optimal, &system, &unequal, 1e-3).unwrap();
+        assert_eq!(unequal_norm_optimal.operator.self_adjoint(), None);
+        let options = |strategy| CertificateOptions {
+            strategy,
+            ..CertificateOptions::default()
+        };
+        for law in [&op, &scaled] {
+            let dense = certify(&system, law.operator.as_ref(), &options(Strategy::Dense)).unwrap();
+            let iterative = certify(
+                &system,
+                law.operator.as_ref(),
+                &options(Strategy::MatrixFree),
+            )
+            .unwrap();
+            let (rho, estimate) = (dense.spectral_radius.value, iterative.spectral_radius);
+            assert_eq!(estimate.method, Method::LanczosOnInverse);
+            assert!(
+                estimate.value <= rho + 1e-10 && rho <= estimate.upper_bound + 1e-10,
+                "dense {rho}, iterative {estimate:?}"
+            );
+        }
     }
 }

@@ -160,7 +160,9 @@ fn the_shipped_experiment_runs_one_law_per_case() {
 }
 
 /// The swarm tunes a model-based law's step sizes per joint as it tunes `M`, with the same
-/// result for one and two threads.
+/// result for one and two threads, certificates included. (With unequal steps per joint
+/// the law is not self-adjoint: its spectral radius is Krylov–Schur's within its budget,
+/// or bounded by the norm, eq. (3.48), and certified below 1 either way here.)
 #[test]
 fn pso_tunes_the_norm_optimal_step_sizes_bit_identically_for_any_thread_count() {
     let e = load(
@@ -170,14 +172,19 @@ fn pso_tunes_the_norm_optimal_step_sizes_bit_identically_for_any_thread_count() 
             "learning={law: norm_optimal, weights: {output: 1, input: 1e-8}}",
             "pso={particles: 8, iterations: 3, lower: 0, upper: 1.2}",
             "cases=[{name: tuned, schedule: pso}]",
-            // with unequal step sizes per joint the law is not self-adjoint, and its
-            // spectral radius at N = 5000 takes faer's Krylov–Schur many minutes
-            "certificates=off",
         ],
     );
     let (one, two) = (run(&e, 1), run(&e, 2));
     assert_eq!(one.cases[0].trials, two.cases[0].trials);
     assert_eq!(one.cases[0].swarm_history, two.cases[0].swarm_history);
+    let certificates = one.cases[0].certificates.as_ref().unwrap();
+    assert_eq!(Some(certificates), two.cases[0].certificates.as_ref());
+    let gains = &certificates.gains;
+    assert!(gains.iter().any(|g| *g != gains[0]), "{gains:?}");
+    for numbers in [&certificates.nominal, &certificates.plant] {
+        let radius = numbers.spectral_radius.upper_bound().unwrap();
+        assert!(radius < 1.0, "{numbers:?}");
+    }
     let worst = worst(&one, 0);
     assert!(worst[3] < BOUND, "{worst:?}");
     for t in &one.cases[0].trials[1..] {

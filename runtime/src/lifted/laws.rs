@@ -123,28 +123,56 @@ pub(crate) fn scale_per_joint(v: &mut [f64], weights: &[f64]) {
     }
 }
 
-/// The structure of a law `L = β H Gᵀ Q` that makes `G L` self-adjoint in the `Q`
-/// inner product (eqs. (3.46), (3.49)).
+/// The structure of a law that makes `G L` self-adjoint in the `Q` inner product
+/// (eqs. (3.46), (3.49)).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SelfAdjointForm {
     /// `q` per output (`Q = diag(q)`).
     pub output_weights: Vec<f64>,
-    /// `β`, the step applied to the whole law.
-    pub step: f64,
-    /// Which `H`.
+    /// Which law.
     pub kind: SelfAdjointKind,
 }
 
-/// `H` of a self-adjoint law `L = β H Gᵀ Q`.
+/// A self-adjoint law: `G L` is `G B Gᵀ Q` or `β G H Gᵀ Q` with `B`, `H` symmetric.
 #[derive(Debug, Clone, PartialEq)]
 pub enum SelfAdjointKind {
-    /// `H = I`: the gradient law (eq. (3.24)).
-    Gradient,
-    /// `H = (GᵀQG + R)⁻¹`: the norm-optimal law (eq. (3.21)).
+    /// `L = B Gᵀ Q`, `B = diag(b)` per input joint: the gradient law (eq. (3.24)) with a
+    /// step per joint, all `b > 0`.
+    Gradient {
+        /// `b` per input joint.
+        steps: Vec<f64>,
+    },
+    /// `L = β (GᵀQG + R)⁻¹ GᵀQ`: the norm-optimal law (eq. (3.21)) with one step `β`.
     NormOptimal {
         /// `r` per input (`R = diag(r)`).
         input_weights: Vec<f64>,
+        /// `β > 0`.
+        step: f64,
     },
+}
+
+impl SelfAdjointForm {
+    /// The form of `diag(gains) L` for this form's `L`, when it is still self-adjoint:
+    /// for the gradient law with any positive gains (`B` stays diagonal), for the
+    /// norm-optimal law with equal ones (`diag(gains) H` is symmetric only then).
+    pub fn scaled(mut self, gains: &[f64]) -> Option<Self> {
+        if !gains.iter().all(|&g| g > 0.0 && g.is_finite()) {
+            return None;
+        }
+        match &mut self.kind {
+            SelfAdjointKind::Gradient { steps } if steps.len() == gains.len() => {
+                steps.iter_mut().zip(gains).for_each(|(b, g)| *b *= g);
+            }
+            SelfAdjointKind::NormOptimal {
+                input_weights,
+                step,
+            } if input_weights.len() == gains.len() && gains.iter().all(|&g| g == gains[0]) => {
+                *step *= gains[0];
+            }
+            _ => return None,
+        }
+        Some(self)
+    }
 }
 
 /// The gradient law `Δu = β Gᵀ Q e` (eq. (3.24)): one adjoint pass.
@@ -204,8 +232,9 @@ impl LearningOperator for Gradient<'_> {
     fn self_adjoint(&self) -> Option<SelfAdjointForm> {
         Some(SelfAdjointForm {
             output_weights: self.output_weights.clone(),
-            step: self.beta,
-            kind: SelfAdjointKind::Gradient,
+            kind: SelfAdjointKind::Gradient {
+                steps: vec![self.beta; self.system.inputs()],
+            },
         })
     }
 }

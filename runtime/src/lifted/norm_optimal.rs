@@ -34,9 +34,9 @@ impl Weights {
     fn self_adjoint_form(&self) -> SelfAdjointForm {
         SelfAdjointForm {
             output_weights: self.output.clone(),
-            step: 1.0,
             kind: SelfAdjointKind::NormOptimal {
                 input_weights: self.input.clone(),
+                step: 1.0,
             },
         }
     }

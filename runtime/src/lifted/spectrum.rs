@@ -2,8 +2,9 @@
 //! of `A⁻¹` and `A` (docs/method.md §3.13.6, eq. (3.49)).
 //!
 //! For `L = β H Gᵀ Q` the symmetrised `S = Q^{1/2} G L Q^{−1/2}` is `β f(A Aᵀ)` with
-//! `A = Q^{1/2} G` and `f(x) = x` (gradient, `H = I`), or `A = Q^{1/2} G R^{−1/2}` and
-//! `f(x) = x / (1 + x)` (norm-optimal, `H = (GᵀQG + R)⁻¹`). The eigenvalues of
+//! `A = Q^{1/2} G B^{1/2}`, `β = 1` and `f(x) = x` (gradient with steps `B` per joint,
+//! `H = B`), or `A = Q^{1/2} G R^{−1/2}` and `f(x) = x / (1 + x)` (norm-optimal,
+//! `H = (GᵀQG + R)⁻¹`). The eigenvalues of
 //! `T = I − G L` are `1 − β f(σ²)` over the singular values `σ` of `A`, so with `f`
 //! increasing
 //!
@@ -88,11 +89,19 @@ pub(super) fn self_adjoint_radius(
     options: &CertificateOptions,
 ) -> Option<Result<Estimate, LiftedError>> {
     let inverse = Inverse::new(system, 1.0).ok()?;
-    let (input_root, saturating) = match &form.kind {
-        SelfAdjointKind::Gradient => (vec![1.0; system.inputs()], false),
-        SelfAdjointKind::NormOptimal { input_weights } => {
-            (input_weights.iter().map(|r| r.sqrt()).collect(), true)
+    // the gradient law's A = Q^{1/2} G B^{1/2} is eq. (3.49)'s with R = B⁻¹ and β = 1
+    let (input_root, beta, saturating): (Vec<f64>, f64, bool) = match &form.kind {
+        SelfAdjointKind::Gradient { steps } => {
+            (steps.iter().map(|b| 1.0 / b.sqrt()).collect(), 1.0, false)
         }
+        SelfAdjointKind::NormOptimal {
+            input_weights,
+            step,
+        } => (
+            input_weights.iter().map(|r| r.sqrt()).collect(),
+            *step,
+            true,
+        ),
     };
     let operator = |inverse| Scaled {
         system,
@@ -104,7 +113,7 @@ pub(super) fn self_adjoint_radius(
     let parts = Parts {
         inverse: &inverse_operator,
         direct: &direct_operator,
-        beta: form.step,
+        beta,
         saturating,
     };
     Some(parts.radius(options))
