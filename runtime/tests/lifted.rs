@@ -91,6 +91,79 @@ fn dense_g_is_the_product_of_the_jacobians() {
     }
 }
 
+/// A system of the given shape with seeded random Jacobians, `A_k` within 0.2 of the
+/// identity in every entry.
+fn random_system(shape: (usize, usize, usize), samples: usize, seed: u64) -> LtvSystem {
+    let (states, inputs, outputs) = shape;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut random = |rows, cols, identity: f64| {
+        Mat::from_fn(rows, cols, |i, j| {
+            let diagonal = if i == j { identity } else { 0.0 };
+            diagonal + 0.2 * rng.random_range(-1.0..1.0)
+        })
+    };
+    let a: Vec<Mat<f64>> = (0..samples).map(|_| random(states, states, 1.0)).collect();
+    let b: Vec<Mat<f64>> = (0..samples).map(|_| random(states, inputs, 0.0)).collect();
+    let c = random(outputs, states, 0.0);
+    LtvSystem::new(&a, &b, &c).unwrap()
+}
+
+#[test]
+fn dense_g_and_the_normal_matrix_hold_for_any_shape() {
+    // odd s and p ≠ m; panels of columns that start inside a sample's inputs and a last
+    // partial panel; a sample's inputs spread over two panels (m = 20); s = m = 1
+    for (shape, samples, seed) in [((5, 3, 2), 13, 1), ((3, 20, 1), 4, 2), ((1, 1, 4), 40, 3)] {
+        let sys = random_system(shape, samples, seed);
+        let (p, m) = (sys.outputs(), sys.inputs());
+        let g = sys.dense(UNLIMITED).unwrap();
+        assert_eq!((g.nrows(), g.ncols()), (samples * p, samples * m));
+        for j in 0..samples {
+            // Φ(i+1, j+1) B_j by faer products, block by block
+            let mut transition = sys.b(j).to_owned();
+            for i in 0..samples {
+                let block = g.as_ref().submatrix(i * p, j * m, p, m).to_owned();
+                if i < j {
+                    assert!(block.norm_max() == 0.0, "{shape:?}: block ({i}, {j})");
+                    continue;
+                }
+                if i > j {
+                    transition = sys.a(i) * &transition;
+                }
+                let expected = sys.c() * &transition;
+                let error = (&block - &expected).norm_max();
+                // faer's products may round differently (fused multiply-adds)
+                assert!(
+                    error <= 1e-14 * expected.norm_max(),
+                    "{shape:?}: block ({i}, {j}): {error}"
+                );
+            }
+        }
+        let v = random_vector(sys.input_len(), seed);
+        let mut gv = vec![0.0; sys.output_len()];
+        sys.apply(&v, &mut gv);
+        assert!(
+            relative_difference(&gv, &mat_vec(&g, &v)) < 1e-12,
+            "{shape:?}"
+        );
+
+        let q: Vec<f64> = (0..p).map(|i| 1.0 + i as f64).collect();
+        let r: Vec<f64> = (0..m).map(|i| 1e-2 * (1.0 + i as f64)).collect();
+        let weights = Weights::new(&sys, &q, &r).unwrap();
+        let h = normal_matrix(&sys, &weights, UNLIMITED).unwrap();
+        let qg = Mat::from_fn(g.nrows(), g.ncols(), |i, j| q[i % p] * g[(i, j)]);
+        let mut reference = g.transpose() * &qg;
+        for k in 0..sys.input_len() {
+            reference[(k, k)] += r[k % m];
+        }
+        let error = (&h - &reference).norm_max() / reference.norm_max();
+        assert!(error < 1e-12, "{shape:?}: relative error {error}");
+        assert!(
+            h == h.transpose().to_owned(),
+            "{shape:?}: H is not symmetric"
+        );
+    }
+}
+
 #[test]
 fn dense_and_matrix_free_g_agree_and_the_adjoint_is_the_transpose() {
     let sys = system(3, 300, 2);

@@ -9,6 +9,7 @@ use super::system::check_dense_size;
 use super::{LiftedError, LtvSystem};
 use faer::linalg::matmul::matmul;
 use faer::linalg::solvers::{DenseSolveCore, Llt, Solve};
+use faer::traits::pulp;
 use faer::{Accum, Mat, MatRef, Par, Side};
 
 /// The diagonal weights of norm-optimal ILC: `Q = diag(q)` on every output sample,
@@ -38,15 +39,17 @@ impl Weights {
 }
 
 /// The normal matrix `H = GᵀQG + R` (`N·m × N·m`) by the structure of `G`
-/// (eq. (3.22)): `H_ij = B_iᵀ Φ(j+1, i+1)ᵀ W_{j+1} B_j` for `i ≤ j`, with the weighted
-/// observability sums `W_t = CᵀQC + A_tᵀ W_{t+1} A_t`, `W_N = CᵀQC`; O(N² s² m), not
-/// the O(N³ m³) of the product.
+/// (eq. (3.22)): `H_ji = H_ijᵀ = B_jᵀ W_{j+1} Φ(j+1, i+1) B_i` for `j ≥ i`, with the
+/// weighted observability sums `W_t = CᵀQC + A_tᵀ W_{t+1} A_t`, `W_N = CᵀQC`; O(N² s² m),
+/// not the O(N³ m³) of the product. The columns of the lower triangle are the responses
+/// of the inputs observed by `(W_{t+1} B_t)ᵀ`, computed by panels of 16 columns
+/// and written contiguously; the upper triangle is their mirror (`H` exactly symmetric).
 pub fn normal_matrix(
     system: &LtvSystem,
     weights: &Weights,
     limit_bytes: usize,
 ) -> Result<Mat<f64>, LiftedError> {
-    let (s, m, n) = (system.states(), system.inputs(), system.samples());
+    let (m, n) = (system.inputs(), system.samples());
     check_dense_size(
         "normal matrix GᵀQG + R",
         n * m,
@@ -54,58 +57,175 @@ pub fn normal_matrix(
         limit_bytes,
         "NormOptimalRiccati",
     )?;
+    let observations = weighted_input_observations(system, weights);
+    let size = n * m;
+    let mut h = Mat::<f64>::zeros(size, size);
+    let mut panel = PanelResponses::new(system, &observations);
+    for first_column in (0..size).step_by(PANEL_COLUMNS) {
+        panel.compute(first_column);
+        let end_column = (first_column + PANEL_COLUMNS).min(size);
+        // the lower triangle, diagonal included: column c from row c on
+        for (w, column) in (first_column..end_column).enumerate() {
+            h.col_as_slice_mut(column)[column..].copy_from_slice(&panel.column(w)[column..]);
+        }
+        // its mirror: H[c, row] = H[row, c] for row > c
+        for row in first_column + 1..size {
+            let target = h.col_as_slice_mut(row);
+            for (w, column) in (first_column..end_column.min(row)).enumerate() {
+                target[column] = panel.column(w)[row];
+            }
+        }
+    }
+    for (k, r) in (0..size).zip(weights.input.iter().cycle()) {
+        h[(k, k)] += r;
+    }
+    Ok(h)
+}
+
+/// `(W_{t+1} B_t)ᵀ` (`m×s`, column-major) for `t = 0..N−1`, one after the other, with
+/// `W_N = CᵀQC`, `W_t = CᵀQC + A_tᵀ W_{t+1} A_t` (eq. (3.22)).
+fn weighted_input_observations(system: &LtvSystem, weights: &Weights) -> Vec<f64> {
+    let (s, m, n) = (system.states(), system.inputs(), system.samples());
     let ctqc = output_weight_matrix(system, weights);
-    let mut h = Mat::<f64>::zeros(n * m, n * m);
+    let mut out = vec![0.0; n * m * s];
     let mut w = ctqc.clone(); // W_N
-    let mut z = Mat::<f64>::zeros(s, m);
-    let mut v = vec![0.0; s * m];
-    let mut next = vec![0.0; s * m];
-    for j in (0..n).rev() {
-        if j + 1 < n {
-            // W_{j+1} = CᵀQC + A_{j+1}ᵀ W_{j+2} A_{j+1}
-            let a = system.a(j + 1);
+    let mut wb = Mat::<f64>::zeros(s, m);
+    for t in (0..n).rev() {
+        if t + 1 < n {
+            // W_{t+1} = CᵀQC + A_{t+1}ᵀ W_{t+2} A_{t+1}
+            let a = system.a(t + 1);
             let wa = &w * a;
             w = &ctqc + a.transpose() * &wa;
         }
         matmul(
-            z.as_mut(),
+            wb.as_mut(),
             Accum::Replace,
             w.as_ref(),
-            system.b(j),
+            system.b(t),
             1.0,
             Par::Seq,
         );
-        for col in 0..m {
-            v[col * s..(col + 1) * s].copy_from_slice(z.col_as_slice(col));
-        }
-        for i in (0..=j).rev() {
-            if i < j {
-                // V ← A_{i+1}ᵀ V
-                for col in 0..m {
-                    let out = &mut next[col * s..(col + 1) * s];
-                    out.fill(0.0);
-                    mul_transpose_add(system.a_slice(i + 1), &v[col * s..(col + 1) * s], out);
-                }
-                std::mem::swap(&mut v, &mut next);
+        let block = &mut out[t * m * s..(t + 1) * m * s];
+        for k in 0..s {
+            for row in 0..m {
+                block[k * m + row] = wb[(k, row)];
             }
-            for col in 0..m {
-                let mut block_col = vec![0.0; m];
-                mul_transpose_add(
-                    system.b_slice(i),
-                    &v[col * s..(col + 1) * s],
-                    &mut block_col,
-                );
-                for (row, value) in block_col.into_iter().enumerate() {
-                    h[(i * m + row, j * m + col)] = value;
-                    h[(j * m + col, i * m + row)] = value;
-                }
-            }
-        }
-        for (i, r) in weights.input.iter().enumerate() {
-            h[(j * m + i, j * m + i)] += r;
         }
     }
-    Ok(h)
+    out
+}
+
+/// The number of lifted input columns whose responses are carried together through
+/// the model: one pass over the `A_k` serves them all, and their products vectorise.
+const PANEL_COLUMNS: usize = 16;
+
+/// The responses of a panel of [`PANEL_COLUMNS`] consecutive lifted input columns `c`
+/// (input `c mod m` at sample `c / m`) through the system, observed at every later
+/// sample `t` by `O_t = (W_{t+1} B_t)ᵀ` (`m × s`): `O_t Φ(t+1, j+1) B_j` for `t ≥ j`,
+/// 0 for `t < j`, for `t = j_0..N−1` from the panel's first sample `j_0` on: the
+/// columns of the lower triangle of `GᵀQG` (eq. (3.22)).
+struct PanelResponses<'a> {
+    system: &'a LtvSystem,
+    /// `O_t` column-major at `t·m·s`.
+    observations: &'a [f64],
+    state: Vec<[f64; PANEL_COLUMNS]>,
+    next: Vec<[f64; PANEL_COLUMNS]>,
+    /// Column `w` of the panel at `w·N·m`, row `t·m + i` for observation row `i` at `t`.
+    out: Vec<f64>,
+}
+
+impl<'a> PanelResponses<'a> {
+    fn new(system: &'a LtvSystem, observations: &'a [f64]) -> Self {
+        let s = system.states();
+        PanelResponses {
+            system,
+            observations,
+            state: vec![[0.0; PANEL_COLUMNS]; s],
+            next: vec![[0.0; PANEL_COLUMNS]; s],
+            out: vec![0.0; PANEL_COLUMNS * system.input_len()],
+        }
+    }
+
+    /// Computes the panel whose first column is `first_column` (its width is
+    /// [`PANEL_COLUMNS`] or the columns left); the rows of [`Self::column`] from
+    /// `j_0·m` on are valid.
+    fn compute(&mut self, first_column: usize) {
+        pulp::Arch::new().dispatch(PanelPass {
+            panel: self,
+            first_column,
+        })
+    }
+
+    /// Column `w` of the last computed panel (`N·m` values).
+    fn column(&self, w: usize) -> &[f64] {
+        let len = self.system.input_len();
+        &self.out[w * len..(w + 1) * len]
+    }
+
+    /// The pass of [`Self::compute`], inlined into each instruction set's dispatch so
+    /// that the loops over the panel's columns vectorise.
+    #[inline(always)]
+    fn pass(&mut self, first_column: usize) {
+        let sys = self.system;
+        let (s, m, n) = (sys.states(), sys.inputs(), sys.samples());
+        let len = n * m;
+        let end_column = (first_column + PANEL_COLUMNS).min(len);
+        let first_sample = first_column / m;
+        self.state.fill([0.0; PANEL_COLUMNS]);
+        for t in first_sample..n {
+            if t > first_sample {
+                // state ← A_t state (columns not yet started stay 0)
+                let a = sys.a_slice(t);
+                for (row, next) in self.next.iter_mut().enumerate() {
+                    let mut acc = [0.0; PANEL_COLUMNS];
+                    for (k, x_k) in self.state.iter().enumerate() {
+                        let a_rk = a[k * s + row];
+                        for (acc_w, x_kw) in acc.iter_mut().zip(x_k) {
+                            *acc_w += a_rk * x_kw;
+                        }
+                    }
+                    *next = acc;
+                }
+                std::mem::swap(&mut self.state, &mut self.next);
+            }
+            // the columns of the inputs at sample t start with B_t
+            let b = sys.b_slice(t);
+            for column in (t * m).max(first_column)..((t + 1) * m).min(end_column) {
+                let (w, input) = (column - first_column, column - t * m);
+                for (x_k, b_k) in self.state.iter_mut().zip(&b[input * s..(input + 1) * s]) {
+                    x_k[w] = *b_k;
+                }
+            }
+            let o = &self.observations[t * m * s..(t + 1) * m * s];
+            for row in 0..m {
+                let mut acc = [0.0; PANEL_COLUMNS];
+                for (k, x_k) in self.state.iter().enumerate() {
+                    let o_rk = o[k * m + row];
+                    for (acc_w, x_kw) in acc.iter_mut().zip(x_k) {
+                        *acc_w += o_rk * x_kw;
+                    }
+                }
+                for (w, value) in acc.iter().take(end_column - first_column).enumerate() {
+                    self.out[w * len + t * m + row] = *value;
+                }
+            }
+        }
+    }
+}
+
+/// [`PanelResponses::pass`] under [`pulp`]'s runtime dispatch (AVX2 or AVX-512 where
+/// the CPU has it, scalar otherwise; the same operations in the same order either way).
+struct PanelPass<'p, 'a> {
+    panel: &'p mut PanelResponses<'a>,
+    first_column: usize,
+}
+
+impl pulp::WithSimd for PanelPass<'_, '_> {
+    type Output = ();
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+        self.panel.pass(self.first_column)
+    }
 }
 
 /// `CᵀQC` (`s×s`).
