@@ -3,8 +3,9 @@
 //! linearisation, §4.10), on the nominal model along the desired motion. At `N = 5000`:
 //! a norm-optimal update on the Riccati path (and its one-off factorisation), `G v`, and
 //! the certificates by iteration (both numbers of the norm-optimal and gradient laws on
-//! the output `y = q + 0.05 s·qd`, the norm of the D-type surrogate of the paper's gains
-//! on `y = q`); at `N = 1000` (the first second) the dense `G`, the normal matrix and its
+//! the output `y = q + 0.05 s·qd`, on the model and, for norm-optimal, on a plant with
+//! links 15 % heavier, and the norm of the D-type surrogate of the paper's gains on
+//! `y = q`); at `N = 1000` (the first second) the dense `G`, the normal matrix and its
 //! Cholesky solve. Besides criterion's wall-clock medians it prints the thread CPU time
 //! of one certificate (from `/proc/thread-self/schedstat`), which a loaded machine
 //! inflates far less.
@@ -24,6 +25,12 @@ const VELOCITY_OUTPUT: f64 = 0.05;
 
 /// The paper's trial cut to `duration`, linearised, observed through `y = q + τ qd`.
 fn paper_arm_system(duration: f64, tau: f64) -> LtvSystem {
+    paper_arm_plant_system(duration, tau, 1.0)
+}
+
+/// [`paper_arm_system`] with the links `mass_scale` times heavier than the model (the
+/// controller still on the nominal model).
+fn paper_arm_plant_system(duration: f64, tau: f64, mass_scale: f64) -> LtvSystem {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../experiments/paper.yaml");
     let mut e = Experiment::load(&path, &[], &registered_robots()).expect("paper.yaml is valid");
     e.duration = duration;
@@ -37,7 +44,8 @@ fn paper_arm_system(duration: f64, tau: f64) -> LtvSystem {
         settings.control,
         &nominal,
     );
-    let lin = linearise::<PaperArm, 3>(&nominal, &nominal, &settings, &trajectory, &points)
+    let plant = nominal.with_mass_scale(&[mass_scale; 3]);
+    let lin = linearise::<PaperArm, 3>(&nominal, &plant, &settings, &trajectory, &points)
         .expect("the paper's trial linearises");
     let s = lin.states();
     let c: Vec<f64> = (0..3 * s)
@@ -127,6 +135,17 @@ fn long_horizon(c: &mut Criterion) {
             )
         });
     }
+    // the norm-optimal law (built on the model) on the plant with links 15 % heavier: not
+    // self-adjoint there, so Krylov–Schur within its budget, then ρ ≤ ‖T‖₂ (eq. (3.48))
+    let plant = paper_arm_plant_system(5.0, VELOCITY_OUTPUT, 1.15);
+    report("certificate_norm_optimal_on_the_plant", || {
+        let c = certify(&plant, &norm_optimal, &options).unwrap();
+        format!(
+            "ρ {}, norm {}",
+            describe(&c.spectral_radius),
+            describe(&c.norm)
+        )
+    });
     report("norm_d_type_position_output", || {
         describe(&induced_norm(&position_output, &d_type, &options).unwrap())
     });
@@ -141,6 +160,9 @@ fn long_horizon(c: &mut Criterion) {
             b.iter(|| black_box(certify(&sys, law, &options).unwrap()))
         });
     }
+    group.bench_function("certificate_norm_optimal_on_the_plant", |b| {
+        b.iter(|| black_box(certify(&plant, &norm_optimal, &options).unwrap()))
+    });
     group.bench_function("norm_d_type_position_output", |b| {
         b.iter(|| black_box(induced_norm(&position_output, &d_type, &options).unwrap()))
     });
