@@ -57,20 +57,19 @@ fn largest_singular_value(sys: &LtvSystem) -> f64 {
     sys.dense(UNLIMITED).unwrap().singular_values().unwrap()[0]
 }
 
-#[test]
-fn dense_g_is_the_product_of_the_jacobians() {
-    let sys = system(2, 12, 1);
-    let g = sys.dense(UNLIMITED).unwrap();
+/// Every block `(i, j)` of the dense `G` is `C Φ(i+1, j+1) B_j` (by faer products, to
+/// `tolerance` relative to the block), zero above the diagonal, and the diagonal blocks
+/// are `C B_j`.
+fn assert_blocks_are_products(sys: &LtvSystem, g: &Mat<f64>, tolerance: f64, what: &str) {
     let (p, m) = (sys.outputs(), sys.inputs());
     for j in 0..sys.samples() {
-        // Φ(i+1, j+1) B_j by faer products, block by block
         let mut transition = sys.b(j).to_owned();
         for i in 0..sys.samples() {
             let block = g.as_ref().submatrix(i * p, j * m, p, m).to_owned();
             if i < j {
                 assert!(
                     block.norm_max() == 0.0,
-                    "block ({i}, {j}) above the diagonal is not zero"
+                    "{what}: block ({i}, {j}) above the diagonal"
                 );
                 continue;
             }
@@ -80,15 +79,25 @@ fn dense_g_is_the_product_of_the_jacobians() {
             let expected = sys.c() * &transition;
             let error = (&block - &expected).norm_max();
             assert!(
-                error <= 1e-15 * expected.norm_max().max(1e-300),
-                "block ({i}, {j}): {error}"
+                error <= tolerance * expected.norm_max().max(1e-300),
+                "{what}: block ({i}, {j}): {error}"
             );
         }
         let diagonal = sys.diagonal_block(j);
+        let block = g.as_ref().submatrix(j * p, j * m, p, m).to_owned();
+        let error = (block - &diagonal).norm_max();
         assert!(
-            (g.as_ref().submatrix(j * p, j * m, p, m).to_owned() - diagonal).norm_max() < 1e-18
+            error <= tolerance * diagonal.norm_max().max(1e-300),
+            "{what}: diagonal block {j}: {error}"
         );
     }
+}
+
+#[test]
+fn dense_g_is_the_product_of_the_jacobians() {
+    let sys = system(2, 12, 1);
+    let g = sys.dense(UNLIMITED).unwrap();
+    assert_blocks_are_products(&sys, &g, 1e-15, "2 joints");
 }
 
 /// A system of the given shape with seeded random Jacobians, `A_k` within 0.2 of the
@@ -117,27 +126,8 @@ fn dense_g_and_the_normal_matrix_hold_for_any_shape() {
         let (p, m) = (sys.outputs(), sys.inputs());
         let g = sys.dense(UNLIMITED).unwrap();
         assert_eq!((g.nrows(), g.ncols()), (samples * p, samples * m));
-        for j in 0..samples {
-            // Φ(i+1, j+1) B_j by faer products, block by block
-            let mut transition = sys.b(j).to_owned();
-            for i in 0..samples {
-                let block = g.as_ref().submatrix(i * p, j * m, p, m).to_owned();
-                if i < j {
-                    assert!(block.norm_max() == 0.0, "{shape:?}: block ({i}, {j})");
-                    continue;
-                }
-                if i > j {
-                    transition = sys.a(i) * &transition;
-                }
-                let expected = sys.c() * &transition;
-                let error = (&block - &expected).norm_max();
-                // faer's products may round differently (fused multiply-adds)
-                assert!(
-                    error <= 1e-14 * expected.norm_max(),
-                    "{shape:?}: block ({i}, {j}): {error}"
-                );
-            }
-        }
+        // faer's products may round differently (fused multiply-adds)
+        assert_blocks_are_products(&sys, &g, 1e-14, &format!("{shape:?}"));
         let v = random_vector(sys.input_len(), seed);
         let mut gv = vec![0.0; sys.output_len()];
         sys.apply(&v, &mut gv);
