@@ -13,8 +13,9 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use generated::{PaperArm, RobotModel};
 use runtime::experiment::{registered_robots, Experiment};
+use runtime::law::output_matrix;
 use runtime::lifted::*;
-use runtime::linearise::{linearise, OperatingPoint};
+use runtime::linearise::linearise_along_desired;
 use runtime::run::{desired_trajectory, trial_settings};
 use std::hint::black_box;
 use std::path::Path;
@@ -35,27 +36,15 @@ fn paper_arm_plant_system(duration: f64, tau: f64, mass_scale: f64) -> LtvSystem
     let mut e = Experiment::load(&path, &[], &registered_robots()).expect("paper.yaml is valid");
     e.duration = duration;
     e.intervals = (duration / e.dt).round() as usize;
-    let nominal = PaperArm::nominal_params();
-    let settings = trial_settings::<3>(&e);
-    let trajectory = desired_trajectory::<3>(&e);
-    let points = OperatingPoint::along_desired::<PaperArm>(
-        &trajectory,
-        e.intervals,
-        settings.control,
-        &nominal,
-    );
-    let plant = nominal.with_mass_scale(&[mass_scale; 3]);
-    let lin = linearise::<PaperArm, 3>(&nominal, &plant, &settings, &trajectory, &points)
-        .expect("the paper's trial linearises");
-    let s = lin.states();
-    let c: Vec<f64> = (0..3 * s)
-        .map(|i| match (i / s, i % s) {
-            (row, col) if row == col => 1.0,
-            (row, col) if col == row + 3 => tau,
-            _ => 0.0,
-        })
-        .collect();
-    LtvSystem::from_row_major(s, 3, 3, &lin.a, &lin.b, &c).expect("finite Jacobians")
+    let plant = PaperArm::nominal_params().with_mass_scale(&[mass_scale; 3]);
+    let lin = linearise_along_desired::<PaperArm, 3>(
+        &plant,
+        &trial_settings::<3>(&e),
+        &desired_trajectory::<3>(&e),
+    )
+    .expect("the paper's trial linearises");
+    let c = output_matrix(3, tau);
+    LtvSystem::from_row_major(lin.states(), 3, 3, &lin.a, &lin.b, &c).expect("finite Jacobians")
 }
 
 fn error_signal(len: usize) -> Vec<f64> {

@@ -527,15 +527,7 @@ impl CaseCertificates {
 
 /// `C = [I 0]`, row-major `n × 2n`: the output `y = q`.
 pub fn position_output(dof: usize) -> Vec<f64> {
-    (0..dof * 2 * dof)
-        .map(|i| {
-            if i / (2 * dof) == i % (2 * dof) {
-                1.0
-            } else {
-                0.0
-            }
-        })
-        .collect()
+    crate::law::output_matrix(dof, 0.0)
 }
 
 /// The closed loop of a run: the controller on the nominal model, the trial's

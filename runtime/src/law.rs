@@ -270,6 +270,12 @@ pub fn law_output(spec: &LearningSpec, dof: usize) -> Vec<f64> {
     } else {
         0.0
     };
+    output_matrix(dof, tau)
+}
+
+/// `C = [I τI]` (`dof × 2·dof`, row-major) of the output `y = q + τ qd` (eq. (3.40)):
+/// `τ = 0` reads the positions.
+pub fn output_matrix(dof: usize, tau: f64) -> Vec<f64> {
     let mut c = vec![0.0; dof * 2 * dof];
     for i in 0..dof {
         c[i * 2 * dof + i] = 1.0;
@@ -669,18 +675,15 @@ pub fn nominal_system<R: generated::RobotModel<N>, const N: usize>(
     trajectory: &crate::trajectory::JointTrajectory<N>,
     about: Option<&TrialSeries>,
 ) -> Result<LtvSystem, ModelError> {
+    use crate::linearise::{linearise, linearise_along_desired, OperatingPoint};
     let nominal = R::nominal_params();
-    let points = match about {
-        None => crate::linearise::OperatingPoint::along_desired::<R>(
-            trajectory,
-            settings.intervals,
-            settings.control,
-            &nominal,
-        ),
-        Some(series) => crate::linearise::OperatingPoint::from_series(series),
+    let linearisation = match about {
+        None => linearise_along_desired::<R, N>(&nominal, settings, trajectory)?,
+        Some(series) => {
+            let points = OperatingPoint::from_series(series);
+            linearise::<R, N>(&nominal, &nominal, settings, trajectory, &points)?
+        }
     };
-    let linearisation =
-        crate::linearise::linearise::<R, N>(&nominal, &nominal, settings, trajectory, &points)?;
     Ok(law_system(spec, &linearisation)?)
 }
 

@@ -184,6 +184,25 @@ pub enum LinearisationError {
     },
 }
 
+/// [`linearise`] along the desired motion: the operating points of
+/// [`OperatingPoint::along_desired`] on `R`'s nominal model, the controller on the
+/// nominal model, `predicted_robot` integrated (the nominal model itself for a learning
+/// law; another plant for its certificate, docs/method.md §3.15).
+pub fn linearise_along_desired<R: RobotModel<N>, const N: usize>(
+    predicted_robot: &Params<f64, N>,
+    settings: &TrialSettings<N>,
+    trajectory: &JointTrajectory<N>,
+) -> Result<ClosedLoopLinearisation, LinearisationError> {
+    let nominal = R::nominal_params();
+    let points = OperatingPoint::along_desired::<R>(
+        trajectory,
+        settings.intervals,
+        settings.control,
+        &nominal,
+    );
+    linearise::<R, N>(&nominal, predicted_robot, settings, trajectory, &points)
+}
+
 /// The Jacobians `A_k`, `B_k` of the closed loop of `settings` (controller structure,
 /// PD gains, sample time, integrator) at `points[k]`, `k = 0..settings.intervals-1`,
 /// against the desired motion `trajectory` at the samples. The controller computes

@@ -8,7 +8,7 @@ use runtime::certification::{
 };
 use runtime::experiment::{registered_robots, Experiment};
 use runtime::law::{law_system, lifted_error, Law, LearningSpec, SIGN_D_SURROGATE};
-use runtime::linearise::{linearise, OperatingPoint};
+use runtime::linearise::linearise_along_desired;
 use runtime::observer::{CaseInfo, Observer, SwarmSnapshot, TrialRecord, TrialSeries};
 use runtime::output::{case_table, summary_json, RunFacts};
 use runtime::run::{desired_trajectory, run_experiment, trial_settings};
@@ -393,19 +393,14 @@ fn a_gain_certified_monotone_decreases_the_error_of_the_laws_output_in_every_tri
         "uncertainty={mass_scale: 1.03}",
         "cases=[{name: gradient, schedule: constant, gains: 1}]",
     ]);
-    let nominal = PaperArm::nominal_params();
-    let settings = trial_settings::<3>(&e);
-    let trajectory = desired_trajectory::<3>(&e);
     let spec: &LearningSpec = &e.cases[0].learning;
     assert!(matches!(spec.law, Law::Gradient { .. }));
-    let points = OperatingPoint::along_desired::<PaperArm>(
-        &trajectory,
-        e.intervals,
-        settings.control,
-        &nominal,
-    );
-    let lin =
-        linearise::<PaperArm, 3>(&nominal, &nominal, &settings, &trajectory, &points).unwrap();
+    let lin = linearise_along_desired::<PaperArm, 3>(
+        &PaperArm::nominal_params(),
+        &trial_settings::<3>(&e),
+        &desired_trajectory::<3>(&e),
+    )
+    .unwrap();
     let system = law_system(spec, &lin).unwrap();
     // σ_max(G)² by power iteration on GᵀG
     let mut v: Vec<f64> = (0..system.input_len())

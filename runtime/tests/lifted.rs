@@ -761,32 +761,20 @@ fn dense_and_iterative_certificates_agree() {
 fn paper_arm_system(duration: f64, tau: f64) -> LtvSystem {
     use generated::{PaperArm, RobotModel};
     use runtime::experiment::{registered_robots, Experiment};
-    use runtime::linearise::{linearise, OperatingPoint};
+    use runtime::law::output_matrix;
+    use runtime::linearise::linearise_along_desired;
     use runtime::run::{desired_trajectory, trial_settings};
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../experiments/paper.yaml");
     let mut e = Experiment::load(&path, &[], &registered_robots()).unwrap();
     e.duration = duration;
     e.intervals = (duration / e.dt).round() as usize;
-    let nominal = PaperArm::nominal_params();
-    let settings = trial_settings::<3>(&e);
-    let trajectory = desired_trajectory::<3>(&e);
-    let points = OperatingPoint::along_desired::<PaperArm>(
-        &trajectory,
-        e.intervals,
-        settings.control,
-        &nominal,
-    );
-    let lin =
-        linearise::<PaperArm, 3>(&nominal, &nominal, &settings, &trajectory, &points).unwrap();
-    let s = lin.states();
-    let c: Vec<f64> = (0..3 * s)
-        .map(|i| match (i / s, i % s) {
-            (row, col) if row == col => 1.0,
-            (row, col) if col == row + 3 => tau,
-            _ => 0.0,
-        })
-        .collect();
-    LtvSystem::from_row_major(s, 3, 3, &lin.a, &lin.b, &c).unwrap()
+    let lin = linearise_along_desired::<PaperArm, 3>(
+        &PaperArm::nominal_params(),
+        &trial_settings::<3>(&e),
+        &desired_trajectory::<3>(&e),
+    )
+    .unwrap();
+    LtvSystem::from_row_major(lin.states(), 3, 3, &lin.a, &lin.b, &output_matrix(3, tau)).unwrap()
 }
 
 #[test]
