@@ -1,7 +1,7 @@
-//! Certificates of a run (docs/method.md §3.15, eqs. (3.42)–(3.45)): before trial 1 of
-//! every case, the convergence certificates of §3.13.6 of the case's learning law at
-//! the gains of trial 1, on the exact linearisation of the trial (§4.10) along the
-//! desired motion.
+//! Certificates of a run (docs/method.md §3.15, eqs. (3.42)–(3.45)): for every case,
+//! the convergence certificates of §3.13.6 of the case's learning law at the gains of
+//! trial 1, on the exact linearisation of the trial (§4.10) along the desired motion
+//! (the runner computes them beside the case's later trials).
 //!
 //! - **nominal** (3.42): the law's operator `L` and `G` both from the nominal model,
 //!   `T = I − G_N L` — what the learning can know;
@@ -31,7 +31,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::Serialize;
-use std::cell::OnceCell;
+use std::sync::OnceLock;
 
 /// Whether a run computes its cases' certificates (`certificates` in experiment files).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -563,8 +563,8 @@ pub struct Certifier<'a, R, const N: usize> {
     set: Option<&'a UncertaintySet>,
     seed: u64,
     options: CertificateOptions,
-    nominal_lin: OnceCell<Result<ClosedLoopLinearisation, String>>,
-    plant_lin: OnceCell<Result<ClosedLoopLinearisation, String>>,
+    nominal_lin: OnceLock<Result<ClosedLoopLinearisation, String>>,
+    plant_lin: OnceLock<Result<ClosedLoopLinearisation, String>>,
 }
 
 impl<'a, R: RobotModel<N>, const N: usize> Certifier<'a, R, N> {
@@ -596,8 +596,8 @@ impl<'a, R: RobotModel<N>, const N: usize> Certifier<'a, R, N> {
             set,
             seed,
             options: CertificateOptions::default(),
-            nominal_lin: OnceCell::new(),
-            plant_lin: OnceCell::new(),
+            nominal_lin: OnceLock::new(),
+            plant_lin: OnceLock::new(),
         }
     }
 
@@ -649,18 +649,24 @@ impl<'a, R: RobotModel<N>, const N: usize> Certifier<'a, R, N> {
         };
         let operator = law.operator.as_ref();
         let options = &self.options;
-        let nominal = numbers(Ok(nominal_system), operator, options);
-        let plant_lin = self
-            .plant_lin
-            .get_or_init(|| closed_loop.linearised(&self.plant));
-        let plant_system = plant_lin
-            .as_ref()
-            .map_err(Clone::clone)
-            .and_then(|l| system(l, &output));
-        let plant = numbers(
-            plant_system.as_ref().map_err(Clone::clone),
-            operator,
-            options,
+        // the nominal and the plant's numbers side by side: each is a sequence of Lanczos
+        // or Krylov-Schur steps that does not parallelise
+        let (nominal, plant) = rayon::join(
+            || numbers(Ok(nominal_system), operator, options),
+            || {
+                let plant_lin = self
+                    .plant_lin
+                    .get_or_init(|| closed_loop.linearised(&self.plant));
+                let plant_system = plant_lin
+                    .as_ref()
+                    .map_err(Clone::clone)
+                    .and_then(|l| system(l, &output));
+                numbers(
+                    plant_system.as_ref().map_err(Clone::clone),
+                    operator,
+                    options,
+                )
+            },
         );
         let robust = plants.map(|(set, plants)| {
             // in parallel, collected in the set's order

@@ -110,9 +110,10 @@ pub trait Observer {
     fn swarm_iteration(&mut self, _case: &CaseInfo, _swarm: &SwarmSnapshot<'_>) {}
     /// Called once per trial, after it was simulated (with the chosen gains).
     fn trial_finished(&mut self, _case: &CaseInfo, _record: &TrialRecord, _series: &TrialSeries) {}
-    /// Called once per case with its convergence certificates (docs/method.md §3.15),
-    /// computed after trial 0 and before trial 1 is simulated (for a PSO case, after
-    /// trial 1's swarm).
+    /// Called once per case with its convergence certificates (docs/method.md §3.15) at
+    /// trial 1's gains, when every case has run (they are computed beside the trials),
+    /// in the cases' order, before `run_finished`; not for a case the run did not reach
+    /// or that was interrupted before trial 1.
     fn case_certified(&mut self, _case: &CaseInfo, _certificates: &CaseCertificates) {}
     /// Called once when a case has run all its trials, with its first converged trial.
     fn case_finished(&mut self, _case: &CaseInfo, _first_converged_trial: Option<usize>) {}

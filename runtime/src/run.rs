@@ -17,7 +17,7 @@
 use crate::certification::{
     CaseCertificates, CertificateMode, Certifier, CONSTANT_GAINS, TRIAL_ONE_GAINS,
 };
-use crate::experiment::{ConfigErrors, Experiment, GainSchedule};
+use crate::experiment::{CaseSpec, ConfigErrors, Experiment, GainSchedule};
 use crate::lanes::MAX_LANES;
 use crate::law::{
     lifted_operator, model_diagnostic, next_feedforward, nominal_system, LearningSpec,
@@ -300,46 +300,58 @@ pub fn run_experiment_on<R: RobotModel<N>, const N: usize>(
         experiment.uncertainty_set.as_ref(),
         experiment.seed,
     );
-    let mut cases = Vec::new();
-    for (case, model) in experiment.cases.iter().zip(&mut models) {
-        let (lower, upper) = match case.schedule {
-            GainSchedule::Pso => (experiment.pso.lower.clone(), experiment.pso.upper.clone()),
-            GainSchedule::Constant { .. } => (Vec::new(), Vec::new()),
-        };
-        let info = CaseInfo {
-            name: case.name.clone(),
-            schedule: case.schedule.kind(),
-            robot: experiment.robot.clone(),
-            dof: N,
-            trials: experiment.trials,
-            dt: experiment.dt,
-            samples: experiment.intervals + 1,
-            error_bound: experiment
-                .error_bound
-                .iter()
-                .copied()
-                .fold(f64::NEG_INFINITY, f64::max),
-            error_bounds: experiment.error_bound.clone(),
-            joint_units: experiment.joint_units.clone(),
-            gain_lower: lower,
-            gain_upper: upper,
-        };
-        let mut runner = CaseRunner {
-            simulator: &simulator,
-            certifier: &certifier,
-            experiment,
-            info,
-            learning: &case.learning,
-            model: model.take(),
-            trajectory: &trajectory,
-            inputs: TrialInputs::first_trial(&trajectory, experiment.intervals),
-            series: empty_series(N, experiment.intervals + 1),
-            records: Vec::with_capacity(experiment.trials + 1),
-        };
-        cases.push(runner.run(&case.schedule, observer)?);
-        if crate::interrupt::requested() {
-            break;
+    // The certificates (§3.15) need a case's trial-1 gains and no trial needs them: they
+    // are computed on the thread pool beside the trials, filling the time its workers
+    // would wait, a constant case's from the start of the run, a PSO case's once its
+    // swarm has chosen (with one thread, each before the swarm that follows it).
+    let certify = experiment.certificates == CertificateMode::Auto && experiment.trials >= 1;
+    let mut certificates: Vec<Option<CaseCertificates>> =
+        experiment.cases.iter().map(|_| None).collect();
+    let run = rayon::in_place_scope(|scope| -> Result<Vec<CaseResult>, RunError> {
+        let mut slots: Vec<_> = certificates
+            .iter_mut()
+            .map(|slot| Some(slot).filter(|_| certify))
+            .collect();
+        for (case, slot) in experiment.cases.iter().zip(&mut slots) {
+            if let GainSchedule::Constant { gains } = &case.schedule {
+                if let Some(slot) = slot.take() {
+                    let (certifier, learning, gains) = (&certifier, &case.learning, gains.clone());
+                    scope.spawn(move |_| {
+                        *slot = Some(certifier.certify_case(learning, &gains, CONSTANT_GAINS));
+                    });
+                }
+            }
         }
+        let mut cases = Vec::new();
+        for ((case, model), slot) in experiment.cases.iter().zip(&mut models).zip(slots) {
+            let info = case_info::<N>(experiment, case);
+            let mut runner = CaseRunner {
+                simulator: &simulator,
+                certifier: &certifier,
+                experiment,
+                info,
+                learning: &case.learning,
+                model: model.take(),
+                trajectory: &trajectory,
+                inputs: TrialInputs::first_trial(&trajectory, experiment.intervals),
+                series: empty_series(N, experiment.intervals + 1),
+                records: Vec::with_capacity(experiment.trials + 1),
+            };
+            cases.push(runner.run(&case.schedule, observer, scope, slot)?);
+            if crate::interrupt::requested() {
+                break;
+            }
+        }
+        Ok(cases)
+    });
+    let mut cases = run?;
+    for (case, certified) in cases.iter_mut().zip(certificates) {
+        // a constant case's were computed from the start: kept only if it reached trial 1
+        let certified = certified.filter(|_| case.trials.len() > 1);
+        if let Some(certified) = &certified {
+            observer.case_certified(&case.info, certified);
+        }
+        case.certificates = certified;
     }
     let interrupted = crate::interrupt::requested();
     observer.run_finished(interrupted);
@@ -348,6 +360,32 @@ pub fn run_experiment_on<R: RobotModel<N>, const N: usize>(
         cases,
         interrupted,
     })
+}
+
+/// What the observers are told of `case` of `experiment` on a robot with `N` joints.
+fn case_info<const N: usize>(experiment: &Experiment, case: &CaseSpec) -> CaseInfo {
+    let (lower, upper) = match case.schedule {
+        GainSchedule::Pso => (experiment.pso.lower.clone(), experiment.pso.upper.clone()),
+        GainSchedule::Constant { .. } => (Vec::new(), Vec::new()),
+    };
+    CaseInfo {
+        name: case.name.clone(),
+        schedule: case.schedule.kind(),
+        robot: experiment.robot.clone(),
+        dof: N,
+        trials: experiment.trials,
+        dt: experiment.dt,
+        samples: experiment.intervals + 1,
+        error_bound: experiment
+            .error_bound
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max),
+        error_bounds: experiment.error_bound.clone(),
+        joint_units: experiment.joint_units.clone(),
+        gain_lower: lower,
+        gain_upper: upper,
+    }
 }
 
 struct CaseRunner<'a, R, const N: usize> {
@@ -364,33 +402,39 @@ struct CaseRunner<'a, R, const N: usize> {
     records: Vec<TrialRecord>,
 }
 
-impl<R: RobotModel<N>, const N: usize> CaseRunner<'_, R, N> {
-    fn run(
+impl<'a, R: RobotModel<N>, const N: usize> CaseRunner<'a, R, N> {
+    /// Runs the case's trials; `certificates`, when given, receives the certificates at
+    /// trial 1's gains, computed in `scope` beside the later trials.
+    fn run<'s>(
         &mut self,
         schedule: &GainSchedule,
         observer: &mut dyn Observer,
-    ) -> Result<CaseResult, RunError> {
+        scope: &rayon::Scope<'s>,
+        mut certificates: Option<&'s mut Option<CaseCertificates>>,
+    ) -> Result<CaseResult, RunError>
+    where
+        'a: 's,
+    {
         observer.case_started(&self.info);
         let mut rng = ChaCha8Rng::seed_from_u64(self.experiment.seed);
         let mut swarm_history = Vec::new();
-        let mut certificates = None;
         self.record_trial(0, [0.0; N], observer)?;
         for trial in 1..=self.experiment.trials {
             // Ctrl-C stops the run between trials (the finished ones are kept).
             if crate::interrupt::requested() {
                 break;
             }
-            let (gains, source) = match schedule {
-                GainSchedule::Constant { gains } => (array(gains), CONSTANT_GAINS),
-                GainSchedule::Pso => (
-                    self.tune_gains(trial, &mut rng, observer, &mut swarm_history)?,
-                    TRIAL_ONE_GAINS,
-                ),
+            let gains = match schedule {
+                GainSchedule::Constant { gains } => array(gains),
+                GainSchedule::Pso => {
+                    self.tune_gains(trial, &mut rng, observer, &mut swarm_history)?
+                }
             };
-            if trial == 1 && self.experiment.certificates == CertificateMode::Auto {
-                let certified = self.certifier.certify_case(self.learning, &gains, source);
-                observer.case_certified(&self.info, &certified);
-                certificates = Some(certified);
+            if let Some(slot) = certificates.take() {
+                let (certifier, learning) = (self.certifier, self.learning);
+                scope.spawn(move |_| {
+                    *slot = Some(certifier.certify_case(learning, &gains, TRIAL_ONE_GAINS));
+                });
             }
             self.record_trial(trial, gains, observer)?;
         }
@@ -404,7 +448,7 @@ impl<R: RobotModel<N>, const N: usize> CaseRunner<'_, R, N> {
             first_converged_trial: first,
             final_series: self.series.clone(),
             swarm_history,
-            certificates,
+            certificates: None,
         })
     }
 

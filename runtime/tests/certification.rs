@@ -69,47 +69,42 @@ impl Observer for Events {
         self.0.push(format!("{} certified", case.name));
         self.1.push((case.name.clone(), certificates.clone()));
     }
+    fn case_finished(&mut self, case: &CaseInfo, _: Option<usize>) {
+        self.0.push(format!("{} finished", case.name));
+    }
 }
 
-/// Each case is certified once, after trial 0 and before trial 1 is simulated (a PSO
-/// case after trial 1's swarm, at the gains it chose); sign-D is certified by its D-type
+/// Each case is certified once, at the gains of trial 1 (a PSO case's: those its swarm
+/// chose), computed beside the later trials and told when every case has run, in the
+/// cases' order; sign-D is certified by its D-type
 /// surrogate on `y = q`, whose spectral radius on the nominal model, exact from the
 /// diagonal blocks, is the classical `max |1 − C B_k M/dt|` with `C B_k ≈ dt²/2` (the
 /// nominal closed loop is the PD double integrator, §4.10): `1 − min_i M_i dt/2`.
 #[test]
-fn every_case_is_certified_before_its_trial_1_at_the_gains_of_trial_1() {
+fn every_case_is_certified_once_at_the_gains_of_trial_1() {
     let e = paper(&["pso.particles=4", "pso.iterations=2"]);
     let mut events = Events::default();
     let result = run_experiment(&e, &mut events).unwrap();
-    let order = |name: &str| -> Vec<String> {
-        events
-            .0
-            .iter()
-            .filter(|s| s.starts_with(name) && !s.contains("swarm 2"))
-            .cloned()
-            .collect::<Vec<_>>()
-    };
-    let mut pso = order("pso");
-    pso.dedup();
+    let mut told = events.0.clone();
+    told.dedup();
+    told.retain(|s| !s.contains("swarm 2"));
+    told.dedup();
     assert_eq!(
-        pso,
+        told,
         [
             "pso started",
             "pso trial 0",
             "pso swarm 1",
-            "pso certified",
             "pso trial 1",
-            "pso trial 2"
-        ]
-    );
-    assert_eq!(
-        order("constant"),
-        [
+            "pso trial 2",
+            "pso finished",
             "constant started",
             "constant trial 0",
-            "constant certified",
             "constant trial 1",
-            "constant trial 2"
+            "constant trial 2",
+            "constant finished",
+            "pso certified",
+            "constant certified",
         ]
     );
     let dt = 0.01;

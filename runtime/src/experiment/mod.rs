@@ -20,7 +20,7 @@
 //! learning: { law: sign_d, injection: acceleration }   # sign_d | d | p | pd (pd also takes proportional: [..]) | norm_optimal | gradient | inverse; injection: acceleration | torque
 //!                               # and tau, weights, solver, q_filter, lead, linearise_about (docs/method.md §3.14)
 //! error_bound: 0.008          # per joint (rad or m), one value for every joint
-//! certificates: auto          # or off: the cases' convergence certificates before trial 1
+//! certificates: auto          # or off: the cases' convergence certificates at trial 1's gains
 //! divergence: { max_position: 100, max_velocity: 1000 }
 //! pso: { particles: 30, iterations: 20, inertia: 0.9, c1: 1.9, c2: 2.0, topology: gbest,
 //!        lower: [0, 0, 0], upper: [1, 0.5, 0.3], w_u: 0.001, w_e: 1, w_max: 0 }
@@ -248,7 +248,7 @@ pub struct Experiment {
     pub pso: PsoSpec,
     /// The cases, each run on its own from trial 0.
     pub cases: Vec<CaseSpec>,
-    /// Whether each case's convergence certificates are computed before its trial 1
+    /// Whether each case's convergence certificates are computed at its trial 1's gains
     /// (docs/method.md §3.15).
     pub certificates: CertificateMode,
 }
