@@ -8,10 +8,11 @@
 //! of the last trial) and the arm's animation read on the `time` timeline, one
 //! click away in the time panel.
 //!
-//! The Rust API cannot set a time-series view's properties (axis range, legend
-//! corner) in 0.36: [`send`] therefore renders the blueprint through an in-memory
-//! stream, adds those property rows to the same blueprint store — at
-//! `view/<id>/ScalarAxis` and `view/<id>/PlotLegend`, where the other SDKs put
+//! The Rust API cannot set a view's properties (a time series' axis range and legend
+//! corner, a 2D view's bounds, a 3D view's eye) in 0.36: [`send`] therefore renders
+//! the blueprint through an in-memory stream, adds those property rows to the same
+//! blueprint store — at `view/<id>/ScalarAxis`, `view/<id>/PlotLegend`,
+//! `view/<id>/VisualBounds2D` and `view/<id>/EyeControls3D`, where the other SDKs put
 //! them — and sends the whole to the recording.
 
 use super::paths;
@@ -21,8 +22,11 @@ use rerun::blueprint::{
     Spatial3DView, Tabs, TextDocumentView, TimePanel, TimeSeriesView, Vertical,
 };
 use rerun::external::re_log_types::{LogMsg, StoreKind};
-use rerun::external::re_sdk_types::blueprint::archetypes::{EyeControls3D, PlotLegend, ScalarAxis};
+use rerun::external::re_sdk_types::blueprint::archetypes::{
+    EyeControls3D, PlotLegend, ScalarAxis, VisualBounds2D,
+};
 use rerun::external::re_sdk_types::blueprint::components::Corner2D;
+use rerun::external::re_sdk_types::datatypes::Range2D;
 use rerun::log::{Chunk, RowId};
 use rerun::{AsComponents, RecordingStream, RecordingStreamBuilder, TimePoint, Timeline};
 
@@ -86,10 +90,10 @@ pub fn send(rec: &RecordingStream, layout: Layout) -> Result<(), super::Recordin
     Ok(())
 }
 
-/// Where the 3D arm view's camera starts.
+/// Where a 3D view's camera starts.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ArmEye {
-    /// The camera's position (m, world frame).
+pub struct Eye {
+    /// The camera's position (the view's frame: m for the arm, gains for the swarm).
     pub position: [f32; 3],
     /// The point the camera looks at.
     pub look_target: [f32; 3],
@@ -97,12 +101,12 @@ pub struct ArmEye {
 
 /// A camera seeing arms of reach `reach` standing at `x = 0, spacing, 2 spacing, …`
 /// (`cases` of them) from the front (-y), a little from above.
-pub fn arm_eye(cases: usize, spacing: f64, reach: f64) -> ArmEye {
+pub fn arm_eye(cases: usize, spacing: f64, reach: f64) -> Eye {
     let span = spacing * cases.saturating_sub(1) as f64;
     let centre = [span / 2.0, 0.3 * reach, 0.45 * reach];
     let distance = 0.8 * (span + 2.0 * reach);
     let f = |v: f64| v as f32;
-    ArmEye {
+    Eye {
         position: [
             f(centre[0] + 0.25 * distance),
             f(centre[1] - distance),
@@ -110,6 +114,41 @@ pub fn arm_eye(cases: usize, spacing: f64, reach: f64) -> ArmEye {
         ],
         look_target: centre.map(f),
     }
+}
+
+/// A camera seeing the PSO search box from `lower` to `upper` (its gain dimensions as
+/// x, y, z) from the front left and above, so that the first gain axis runs to the right,
+/// the second to the left into the view and the third up: their tips, where their labels
+/// are, are far apart on screen.
+pub fn swarm_eye(lower: [f32; 3], upper: [f32; 3]) -> Eye {
+    let size: [f32; 3] = std::array::from_fn(|d| upper[d] - lower[d]);
+    let diagonal = size.iter().map(|s| s * s).sum::<f32>().sqrt().max(1e-6);
+    let target = [
+        lower[0] + 0.45 * size[0],
+        lower[1] + 0.5 * size[1],
+        lower[2] + 0.6 * size[2],
+    ];
+    let distance = 1.05 * diagonal;
+    Eye {
+        position: [
+            target[0] - 0.7 * distance,
+            target[1] - 0.7 * distance,
+            target[2] + 0.45 * distance,
+        ],
+        look_target: target,
+    }
+}
+
+/// The property row that starts the camera of the view at `path` at `eye`, z up.
+fn eye_property(path: &str, eye: Eye) -> (String, Vec<rerun::SerializedComponentBatch>) {
+    (
+        format!("{path}/EyeControls3D"),
+        EyeControls3D::new()
+            .with_position(eye.position)
+            .with_look_target(eye.look_target)
+            .with_eye_up([0.0f32, 0.0, 1.0])
+            .as_serialized_batches(),
+    )
 }
 
 /// One case as the layout needs it.
@@ -124,6 +163,12 @@ pub struct CaseLayout {
     /// The lowest and highest `log10 J` of the case's trials, once the case has finished
     /// (the cost view's axis then spans them, see [`log10_cost_axis`]).
     pub log10_cost_range: Option<[f64; 2]>,
+    /// Two corners of the case's error chart with its labels
+    /// ([`crate::plot2d::chart_extent`]): the chart view's bounds are their union.
+    pub error_chart_extent: [[f32; 2]; 2],
+    /// Per swarm view (three gain dimensions each), the search box's lower and upper
+    /// corner; empty without a swarm.
+    pub swarm_boxes: Vec<[[f32; 3]; 2]>,
 }
 
 /// The vertical axis of a `log10 J` view whose series span `lo ..= hi`: widened to whole
@@ -255,9 +300,28 @@ fn cost_views(
     one_container(views)
 }
 
+/// The error chart view's bounds: the union of the cases' chart extents, so that the
+/// charts fill the view (the viewer's own fit left a margin of about 40 %, in which the
+/// labels, fixed in pixels, crowded the shrunken charts).
+fn error_chart_bounds(cases: &[CaseLayout]) -> Option<Vec<rerun::SerializedComponentBatch>> {
+    let mut corners = cases.iter().flat_map(|c| c.error_chart_extent);
+    let first = corners.next()?;
+    let (lo, hi) = corners.fold((first, first), |(lo, hi), p| {
+        (
+            [lo[0].min(p[0]), lo[1].min(p[1])],
+            [hi[0].max(p[0]), hi[1].max(p[1])],
+        )
+    });
+    let range = Range2D {
+        x_range: [f64::from(lo[0]), f64::from(hi[0])].into(),
+        y_range: [f64::from(lo[1]), f64::from(hi[1])].into(),
+    };
+    Some(VisualBounds2D::new(range).as_serialized_batches())
+}
+
 /// The layout for the given cases; the convergence plot's vertical axis shows
 /// `0 ..= 4 error_bound` (zoom out for the first trials).
-pub fn layout(cases: &[CaseLayout], error_bound: f64, arm_eye: Option<ArmEye>) -> Layout {
+pub fn layout(cases: &[CaseLayout], error_bound: f64, arm_eye: Option<Eye>) -> Layout {
     let mut properties = Vec::new();
     let legends = LegendPaths::default();
     let arm_contents: Vec<String> = cases
@@ -271,14 +335,7 @@ pub fn layout(cases: &[CaseLayout], error_bound: f64, arm_eye: Option<ArmEye>) -
     .with_contents(arm_contents)
     .into();
     if let (Some(path), Some(eye)) = (view_path(&arm), arm_eye) {
-        properties.push((
-            format!("{path}/EyeControls3D"),
-            EyeControls3D::new()
-                .with_position(eye.position)
-                .with_look_target(eye.look_target)
-                .with_eye_up([0.0f32, 0.0, 1.0])
-                .as_serialized_batches(),
-        ));
+        properties.push(eye_property(&path, eye));
     }
 
     let swarms: Vec<ContainerLike> = cases
@@ -291,7 +348,7 @@ pub fn layout(cases: &[CaseLayout], error_bound: f64, arm_eye: Option<ArmEye>) -
                     .collect();
                 ContainerLike::from(
                     Spatial3DView::new(format!(
-                        "{}: PSO swarm in gain space ({}), cost yellow (low) to purple (high), red = global best path",
+                        "{}: PSO swarm in gain space ({}), cost yellow (low) to purple (high), grey pruned or diverged, red = global best path",
                         c.name,
                         dims.join(", ")
                     ))
@@ -300,6 +357,15 @@ pub fn layout(cases: &[CaseLayout], error_bound: f64, arm_eye: Option<ArmEye>) -
             })
         })
         .collect();
+    let boxes = cases
+        .iter()
+        .filter(|c| c.has_swarm)
+        .flat_map(|c| &c.swarm_boxes);
+    for (view, [lower, upper]) in swarms.iter().zip(boxes) {
+        if let Some(path) = view_path(view) {
+            properties.push(eye_property(&path, swarm_eye(*lower, *upper)));
+        }
+    }
 
     let mut left = vec![arm];
     if !swarms.is_empty() {
@@ -376,6 +442,9 @@ pub fn layout(cases: &[CaseLayout], error_bound: f64, arm_eye: Option<ArmEye>) -
     .with_origin("/")
     .with_contents(chart_contents)
     .into();
+    if let (Some(path), Some(bounds)) = (view_path(&error_chart), error_chart_bounds(cases)) {
+        properties.push((format!("{path}/VisualBounds2D"), bounds));
+    }
     let split = views_per_case(cases);
     let mut trial_views = vec![error_chart];
     trial_views.extend(last(
@@ -467,6 +536,8 @@ mod tests {
                 has_swarm: name == "pso",
                 dof,
                 log10_cost_range: None,
+                error_chart_extent: crate::plot2d::chart_extent(0, dof, &["rad"; 3], &[0.008; 3]),
+                swarm_boxes: Vec::new(),
             })
             .to_vec()
     }
@@ -492,6 +563,82 @@ mod tests {
         let split = layout(&cases(6), 0.008, None);
         assert_eq!(count(&split, "/ScalarAxis"), 2);
         assert_eq!(count(&split, "/PlotLegend"), 8);
+    }
+
+    /// The error chart view is bounded by the union of the cases' chart extents: the
+    /// left case's left edge to the right case's right edge, the taller legend's bottom.
+    #[test]
+    fn the_error_charts_fill_their_view() {
+        use crate::plot2d::chart_extent;
+        let mut both = cases(3);
+        both[0].error_chart_extent = chart_extent(0, 3, &["rad"; 3], &[0.008; 3]);
+        // twelve joints: two legend rows, the lower bottom
+        both[1].error_chart_extent = chart_extent(1, 12, &["rad"; 12], &[0.008; 12]);
+        let layout = layout(&both, 0.008, None);
+        let bounds: Vec<_> = layout
+            .properties
+            .iter()
+            .filter(|(path, _)| path.ends_with("/VisualBounds2D"))
+            .collect();
+        assert_eq!(bounds.len(), 1);
+        let (lo, hi) = (both[0].error_chart_extent[0], both[1].error_chart_extent[1]);
+        assert!(hi[1] > both[0].error_chart_extent[1][1]);
+        let want = VisualBounds2D::new(Range2D {
+            x_range: [f64::from(lo[0]), f64::from(hi[0])].into(),
+            y_range: [f64::from(lo[1]), f64::from(hi[1])].into(),
+        })
+        .as_serialized_batches();
+        assert_eq!(
+            format!("{:?}", bounds[0].1),
+            format!("{want:?}"),
+            "the union of the extents"
+        );
+    }
+
+    /// The swarm camera, for the paper's search box: seen through it, the first gain
+    /// axis runs right, the second left and the third up from the box's corner, and the
+    /// tips of the second and third (labelled there) are far apart on screen; every
+    /// swarm view starts at it.
+    #[test]
+    fn the_swarm_camera_sets_the_gain_axes_apart() {
+        let (lower, upper) = ([0.0f32; 3], [1.0f32, 0.5, 0.3]);
+        let eye = swarm_eye(lower, upper);
+        let sub = |a: [f32; 3], b: [f32; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+        let dot = |a: [f32; 3], b: [f32; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+        let cross = |a: [f32; 3], b: [f32; 3]| {
+            [
+                a[1] * b[2] - a[2] * b[1],
+                a[2] * b[0] - a[0] * b[2],
+                a[0] * b[1] - a[1] * b[0],
+            ]
+        };
+        let forward = sub(eye.look_target, eye.position);
+        let right = cross(forward, [0.0, 0.0, 1.0]);
+        let up = cross(right, forward);
+        // perspective projection onto the image plane, in units of the view's half-size
+        let project = |p: [f32; 3]| {
+            let v = sub(p, eye.position);
+            let depth = dot(v, forward) / dot(forward, forward).sqrt();
+            [
+                dot(v, right) / dot(right, right).sqrt() / depth,
+                dot(v, up) / dot(up, up).sqrt() / depth,
+            ]
+        };
+        let origin = project(lower);
+        let tips = [0, 1, 2].map(|d| {
+            let mut p = lower;
+            p[d] = 1.12 * upper[d];
+            project(p)
+        });
+        assert!(tips[0][0] > origin[0], "M1 runs right: {tips:?}");
+        assert!(tips[1][0] < origin[0], "M2 runs left: {tips:?}");
+        assert!(tips[2][1] > origin[1], "M3 runs up: {tips:?}");
+        let apart =
+            |a: [f32; 2], b: [f32; 2]| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt();
+        assert!(apart(tips[1], tips[2]) > 0.15, "{tips:?}");
+        let mut six = cases(6);
+        six[0].swarm_boxes = vec![[lower, upper], [lower, [0.3, 0.3, 0.3]]];
+        assert_eq!(count(&layout(&six, 0.008, None), "/EyeControls3D"), 2);
     }
 
     /// The cost axis: whole steps of a power of ten around the costs, two labelled

@@ -18,6 +18,8 @@
 //! | `/C/arm/<link>_sleeve`, `/C/arm/<link>/rod` | a prismatic link's sleeve (on the parent side) and rod (static meshes; the sleeve's pose per frame) | `trial`, `time` |
 //! | `/C/arm/desired_path`, `/C/arm/actual_path` | end-effector paths | static / `trial` |
 //! | `/C/swarm/{particles,global_best_path,global_best,chosen_label,chosen_leader}` | every particle of every PSO iteration of trial `k`, coloured by cost; the chosen gains, their label above the search box and the line joining them (`swarm_M4-M6`, ...: the further gain dimensions) | `trial` |
+//! | `/C/swarm/{search_box,axes,axis_labels}` | the PSO search box, its gain axes and their labels beyond the tips | static |
+//! | `/C/swarm/cost_legend` | the colour legend of trial `k`'s costs: particles from the lowest (yellow) to the highest (purple), both labelled | `trial` |
 //! | `/experiment`, `/robots/<name>` | the experiment and robot files | static |
 //! | `/C/error_plot/…` | 2D chart of trial `k`'s errors, follows the `trial` cursor | `trial` |
 //! | `/C/summary` | case settings and outcome (markdown) | static |

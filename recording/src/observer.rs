@@ -194,6 +194,32 @@ fn chosen_label_anchor(case: &CaseInfo, group: usize) -> [f32; 3] {
     ]
 }
 
+/// Particles in the swarm view's colour legend ([`RerunObserver::log_cost_legend`]).
+const COST_LEGEND_STEPS: usize = 9;
+
+/// `points` places evenly along a line above the search box's top back edge, lowest
+/// cost on the left: the swarm view's colour legend (seen from its camera,
+/// [`blueprint::swarm_eye`], the box's top back edge is its top edge on screen).
+fn cost_legend_anchors(case: &CaseInfo, group: usize, points: usize) -> Vec<[f32; 3]> {
+    let lower = gain_group(&case.gain_lower, group);
+    let upper = gain_group(&case.gain_upper, group);
+    let above = upper[2] + 0.45 * (upper[2] - lower[2]);
+    (0..points)
+        .map(|k| {
+            let x = k as f32 / (points.max(2) - 1) as f32;
+            [lower[0] + x * (upper[0] - lower[0]), upper[1], above]
+        })
+        .collect()
+}
+
+/// Where the label of gain axis `d` of a search box from `lo` with sides `size` goes:
+/// a little beyond the axis' tip.
+fn axis_label_anchor(lo: [f32; 3], size: [f32; 3], d: usize) -> [f32; 3] {
+    let mut p = lo;
+    p[d] += 1.12 * size[d];
+    p
+}
+
 /// The gain dimensions `3 group .. 3 group + 3` of `x`, zero where `x` has none.
 fn gain_group(x: &[f64], group: usize) -> [f32; 3] {
     let mut p = [0f32; 3];
@@ -371,6 +397,20 @@ impl RerunObserver {
                 has_swarm: c.info.schedule == ScheduleKind::Pso,
                 dof: c.info.dof,
                 log10_cost_range: c.finished.then_some(c.log10_cost_range).flatten(),
+                error_chart_extent: plot2d::chart_extent(
+                    c.index,
+                    c.info.dof,
+                    &c.info.joint_units,
+                    &c.info.error_bounds,
+                ),
+                swarm_boxes: (0..paths::swarm_groups(c.info.gain_lower.len()))
+                    .map(|g| {
+                        [
+                            gain_group(&c.info.gain_lower, g),
+                            gain_group(&c.info.gain_upper, g),
+                        ]
+                    })
+                    .collect(),
             })
             .collect();
         let bound = self
@@ -464,6 +504,14 @@ impl RerunObserver {
             format!("{swarm}/axes"),
             &rerun::Arrows3D::from_vectors(vectors)
                 .with_origins(std::iter::repeat_n(lo, dims))
+                .with_colors((first..first + dims).map(|d| color(style::joint_color(0, d)))),
+        )?;
+        // Each axis is labelled beyond its tip, not at its middle (where an arrow's label
+        // goes): the middles of two short axes meet near the box's corner on screen, the
+        // tips are three corners of the box apart.
+        self.rec.log_static(
+            format!("{swarm}/axis_labels"),
+            &rerun::Points3D::new((0..dims).map(|d| axis_label_anchor(lo, size, d)))
                 .with_labels((first..first + dims).map(|d| {
                     format!(
                         "M{} [{}, {}]",
@@ -472,6 +520,8 @@ impl RerunObserver {
                         case.gain_upper[d]
                     )
                 }))
+                .with_radii([0.0f32])
+                .with_show_labels(true)
                 .with_colors((first..first + dims).map(|d| color(style::joint_color(0, d)))),
         )?;
         Ok(())
@@ -628,7 +678,7 @@ impl RerunObserver {
         let idx = super::decimated_indices(samples, stride);
         let chart = plot2d::error_chart(
             index,
-            &format!("{}: position errors e_i(t), trial {trial}", case.name),
+            &format!("{}, trial {trial}: e_i(t)", case.name),
             &series.t,
             &series.e,
             dof,
@@ -881,6 +931,7 @@ impl RerunObserver {
                 .with_labels([label])
                 .with_show_labels(true),
         )?;
+        self.log_cost_legend(&path, point.clone(), case, group, &swarm.costs, radius)?;
         self.send_row(
             &format!("{path}/chosen_leader"),
             point,
@@ -889,6 +940,40 @@ impl RerunObserver {
                 .with_radii([radius * 0.15]),
         )?;
         Ok(())
+    }
+
+    /// The swarm view's colour legend for the trial's `costs`: a row of particles from the
+    /// lowest cost (yellow, left) to the highest (purple, right), labelled with both, above
+    /// the search box's top back edge (the view's title says grey is pruned or diverged).
+    fn log_cost_legend(
+        &self,
+        path: &str,
+        point: TimePoint,
+        case: &CaseInfo,
+        group: usize,
+        costs: &[f64],
+        radius: f32,
+    ) -> Result<(), RecordingError> {
+        let Some(range) = style::cost_range(costs) else {
+            return Ok(());
+        };
+        let scale = style::cost_scale(range, COST_LEGEND_STEPS);
+        let anchors = cost_legend_anchors(case, group, COST_LEGEND_STEPS);
+        let last = scale.len() - 1;
+        let labels = scale.iter().enumerate().map(|(k, (cost, _))| match k {
+            0 => format!("lowest J {cost:.2e}"),
+            k if k == last => format!("highest J {cost:.2e}"),
+            _ => String::new(),
+        });
+        self.send_row(
+            &format!("{path}/cost_legend"),
+            point,
+            &rerun::Points3D::new(anchors)
+                .with_colors(scale.iter().map(|(_, c)| color(*c)))
+                .with_radii([radius * 1.5])
+                .with_labels(labels)
+                .with_show_labels(true),
+        )
     }
 
     fn log_trial(

@@ -8,7 +8,7 @@
 pub const WIDTH: f32 = 2.6;
 /// Half-height of a chart in view units.
 pub const HALF_HEIGHT: f32 = 0.5;
-/// Room left of a chart for its axis labels (`+0.05 rad | m`), in view units.
+/// Room left of a chart for its axis labels (`+0.05`, `-0.002`), in view units.
 pub const AXIS_LABEL_ROOM: f32 = 0.5;
 /// Height of the chart's time labels below it (`0 s`, `5 s`); the legend's rows start
 /// below them.
@@ -17,8 +17,10 @@ pub const LEGEND_TOP: f32 = HALF_HEIGHT + 0.22;
 pub const LEGEND_ROW_HEIGHT: f32 = 0.15;
 /// Room to the right of a chart before the next chart's axis labels.
 pub const RIGHT_ROOM: f32 = 0.2;
-/// Estimated width of a label character in view units (labels keep their size in
-/// pixels; at the layout's 1600 x 900 a chart is about 125 pixels high).
+/// Estimated width of a label character in view units. Labels keep their size in
+/// pixels; the view's bounds are the charts' extents ([`chart_extent`]), which at the
+/// layout's 1600 x 900 makes a view unit about 140 pixels, so this is 8 pixels, a
+/// little more than a character of the viewer's label font.
 pub const LABEL_CHAR_WIDTH: f32 = 0.06;
 
 /// Joints that share an error bound (docs/method.md §4.8: one bound per joint, in the
@@ -148,9 +150,14 @@ fn legend_texts(dof: usize, units: &[&str], groups: &[BoundGroup]) -> Vec<(Strin
     joints.chain(bounds).collect()
 }
 
-/// Width of a legend entry with text `text`.
+/// Width of a label with text `text` at the layout's zoom ([`LABEL_CHAR_WIDTH`]).
+fn label_width(text: &str) -> f32 {
+    LABEL_CHAR_WIDTH * text.chars().count() as f32
+}
+
+/// Width of a legend entry with text `text`: its label and room for its dot.
 fn entry_width(text: &str) -> f32 {
-    LABEL_CHAR_WIDTH * text.chars().count() as f32 + 0.12
+    label_width(text) + 0.12
 }
 
 /// Horizontal distance between the left edges of neighbouring charts: the chart and the
@@ -159,9 +166,55 @@ pub fn slot_width() -> f32 {
     WIDTH + RIGHT_ROOM + AXIS_LABEL_ROOM
 }
 
+/// The legend of the chart at `x0`: `texts` in rows as wide as the chart, below its time
+/// labels.
+fn legend_rows(x0: f32, texts: Vec<(String, [u8; 3])>) -> Vec<LegendEntry> {
+    let mut legend = Vec::with_capacity(texts.len());
+    let (mut left, mut y) = (x0, LEGEND_TOP);
+    for (text, color) in texts {
+        let width = entry_width(&text);
+        if left > x0 && left + width > x0 + WIDTH {
+            left = x0;
+            y += LEGEND_ROW_HEIGHT;
+        }
+        legend.push(LegendEntry {
+            position: [left + width / 2.0, y],
+            text,
+            color,
+        });
+        left += width;
+    }
+    legend
+}
+
+/// Two corners of the chart at `x0` with its labels and `legend`.
+fn extent_of(x0: f32, legend: &[LegendEntry]) -> [[f32; 2]; 2] {
+    let bottom = legend.last().map_or(LEGEND_TOP, |entry| entry.position[1]);
+    [
+        [x0 - AXIS_LABEL_ROOM, -HALF_HEIGHT - 0.15],
+        [x0 + WIDTH + RIGHT_ROOM, bottom + 0.1],
+    ]
+}
+
+/// The [`ErrorChart::extent`] of the chart at slot `slot` of a robot with `dof` joints,
+/// `units` and `bounds`, known before any trial: the view's bounds are set to the
+/// charts' extents (`crate::blueprint`), so they fill it and their labels, which keep
+/// their size in pixels, have the room [`LABEL_CHAR_WIDTH`] assumes.
+pub fn chart_extent(slot: usize, dof: usize, units: &[&str], bounds: &[f64]) -> [[f32; 2]; 2] {
+    let x0 = slot as f32 * slot_width();
+    let texts = legend_texts(dof, units, &bound_groups(bounds, units));
+    extent_of(x0, &legend_rows(x0, texts))
+}
+
+/// A label whose text ends at `right`: labels are centred on their anchor.
+fn right_aligned(right: f32, y: f32, text: String) -> ([f32; 2], String) {
+    ([right - label_width(&text) / 2.0, y], text)
+}
+
 /// Builds the chart of `e` (row-major, `dof` per sample) over `t`, at chart
-/// slot `slot` (0, 1, … from the left); `units` are the joints' (`rad`, `m`): the axis
-/// shows the common one, and when they differ the legend shows each joint's; `bounds`
+/// slot `slot` (0, 1, … from the left), titled `title` and the axis unit; `units` are
+/// the joints' (`rad`, `m`): the title shows the common one (or `rad | m`), and when they
+/// differ the legend shows each joint's; `bounds`
 /// are the joints' error bounds, each drawn where it falls on the chart.
 #[allow(clippy::too_many_arguments)]
 pub fn error_chart(
@@ -222,35 +275,22 @@ pub fn error_chart(
             })
         })
         .collect();
+    // the unit goes with the title, the ticks are numbers: right-aligned, they stay left
+    // of the frame and clear of the title and the time labels
     let labels = vec![
-        ([x0 + WIDTH / 2.0, -HALF_HEIGHT - 0.08], title.to_string()),
-        ([x0 - 0.02, -HALF_HEIGHT], format!("+{y_max} {axis_unit}")),
-        ([x0 - 0.02, HALF_HEIGHT], format!("-{y_max} {axis_unit}")),
-        ([x0 - 0.02, 0.0], "0".to_string()),
+        (
+            [x0 + WIDTH / 2.0, -HALF_HEIGHT - 0.08],
+            format!("{title} [{axis_unit}]"),
+        ),
+        right_aligned(x0 - 0.04, -HALF_HEIGHT, format!("+{y_max}")),
+        right_aligned(x0 - 0.04, HALF_HEIGHT, format!("-{y_max}")),
+        right_aligned(x0 - 0.04, 0.0, "0".to_string()),
         ([x0 + 0.08, HALF_HEIGHT + 0.07], "0 s".to_string()),
         ([x0 + WIDTH, HALF_HEIGHT + 0.07], format!("{t_end} s")),
     ];
-    let texts = legend_texts(dof, units, &groups);
-    let mut legend = Vec::with_capacity(texts.len());
-    let (mut left, mut y) = (x0, LEGEND_TOP);
-    for (text, color) in texts {
-        let width = entry_width(&text);
-        if left > x0 && left + width > x0 + WIDTH {
-            left = x0;
-            y += LEGEND_ROW_HEIGHT;
-        }
-        legend.push(LegendEntry {
-            position: [left + width / 2.0, y],
-            text,
-            color,
-        });
-        left += width;
-    }
+    let legend = legend_rows(x0, legend_texts(dof, units, &groups));
     ErrorChart {
-        extent: [
-            [x0 - AXIS_LABEL_ROOM, -HALF_HEIGHT - 0.15],
-            [x0 + WIDTH + RIGHT_ROOM, y + 0.1],
-        ],
+        extent: extent_of(x0, &legend),
         legend,
         x0,
         y_max,
@@ -302,13 +342,14 @@ mod tests {
         // The bound lines sit at -+0.008 / 0.02 of the half-height.
         assert_eq!(chart.bound_lines.len(), 2);
         assert!((chart.bound_lines[0].0[0][1] + 0.4 * HALF_HEIGHT).abs() < 1e-6);
-        assert!(chart.labels.iter().any(|(_, s)| s == "+0.02 rad"));
+        assert!(chart.labels.iter().any(|(_, s)| s == "pso, trial 3 [rad]"));
+        assert!(chart.labels.iter().any(|(_, s)| s == "+0.02"));
         assert!(chart.labels.iter().any(|(_, s)| s == "2 s"));
         let legend: Vec<&str> = chart.legend.iter().map(|l| l.text.as_str()).collect();
         assert_eq!(legend, ["e1", "e2", "bound 0.008"]);
         // a revolute and a prismatic joint: both units on the axis, each in the legend
         let chart = error_chart(0, "scara", &t, &e, 2, &[0, 1, 2], &bounds, &["rad", "m"]);
-        assert!(chart.labels.iter().any(|(_, s)| s == "+0.02 rad | m"));
+        assert!(chart.labels.iter().any(|(_, s)| s == "scara [rad | m]"));
         let legend: Vec<&str> = chart.legend.iter().map(|l| l.text.as_str()).collect();
         assert_eq!(legend, ["e1 [rad]", "e2 [m]", "bound 0.008"]);
     }

@@ -89,36 +89,50 @@ pub fn viridis(x: f64) -> [u8; 3] {
     out
 }
 
+/// The lowest and highest finite positive cost of `costs`: the ends of the swarm's
+/// colour scale ([`cost_color`]); `None` when there is none.
+pub fn cost_range(costs: &[f64]) -> Option<[f64; 2]> {
+    costs
+        .iter()
+        .filter(|c| c.is_finite() && **c > 0.0)
+        .fold(None, |range, &c| match range {
+            None => Some([c, c]),
+            Some([lo, hi]) => Some([lo.min(c), hi.max(c)]),
+        })
+}
+
+/// Colour for a PSO cost on the log scale of `range` ([`cost_range`]): its lowest cost
+/// yellow, its highest purple; a non-finite cost grey.
+pub fn cost_color(cost: f64, range: Option<[f64; 2]>) -> [u8; 3] {
+    match range {
+        _ if !cost.is_finite() => DIVERGED_COLOR,
+        Some([lo, hi]) if cost > 0.0 && hi > lo => {
+            viridis(1.0 - (cost.ln() - lo.ln()) / (hi.ln() - lo.ln()))
+        }
+        _ => viridis(1.0),
+    }
+}
+
 /// Colours for PSO costs: on a log scale between the lowest and highest finite
 /// cost, lowest cost yellow, highest purple; non-finite costs grey.
 pub fn cost_colors(costs: &[f64]) -> Vec<[u8; 3]> {
-    let logs: Vec<f64> = costs
-        .iter()
-        .map(|&c| {
-            if c.is_finite() && c > 0.0 {
-                c.ln()
+    let range = cost_range(costs);
+    costs.iter().map(|&c| cost_color(c, range)).collect()
+}
+
+/// `steps` costs spaced evenly on the log scale of `range`, lowest first, with their
+/// colours: the swarm view's colour legend.
+pub fn cost_scale(range: [f64; 2], steps: usize) -> Vec<(f64, [u8; 3])> {
+    let [lo, hi] = range;
+    (0..steps)
+        .map(|k| {
+            let x = k as f64 / (steps.max(2) - 1) as f64;
+            let cost = if k + 1 == steps {
+                hi
             } else {
-                f64::NAN
-            }
-        })
-        .collect();
-    let (lo, hi) = logs
-        .iter()
-        .filter(|l| l.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &l| {
-            (lo.min(l), hi.max(l))
-        });
-    costs
-        .iter()
-        .zip(&logs)
-        .map(|(&c, &l)| {
-            if !c.is_finite() {
-                DIVERGED_COLOR
-            } else if c <= 0.0 || hi <= lo {
-                viridis(1.0)
-            } else {
-                viridis(1.0 - (l - lo) / (hi - lo))
-            }
+                lo * (hi / lo).powf(x)
+            };
+            (cost, cost_color(cost, Some(range)))
         })
         .collect()
 }
@@ -153,5 +167,23 @@ mod tests {
         assert_eq!(colors[2], DIVERGED_COLOR);
         // 1.0 is halfway between 0.1 and 10 on a log scale.
         assert_eq!(colors[3], viridis(0.5));
+        assert_eq!(
+            cost_range(&[10.0, 0.1, f64::INFINITY, 1.0, 0.0]),
+            Some([0.1, 10.0])
+        );
+        assert_eq!(cost_range(&[f64::INFINITY, f64::NAN]), None);
+    }
+
+    /// The legend's steps: the range's ends exactly, yellow to purple, evenly on the log
+    /// scale (the middle of 1e-6 ..= 1e-4 is 1e-5, coloured as a particle there is).
+    #[test]
+    fn the_cost_scale_runs_from_the_lowest_to_the_highest_cost() {
+        let scale = cost_scale([1e-6, 1e-4], 5);
+        assert_eq!(scale.len(), 5);
+        assert_eq!(scale[0], (1e-6, viridis(1.0)));
+        assert_eq!(scale[4], (1e-4, viridis(0.0)));
+        assert!((scale[2].0 / 1e-5 - 1.0).abs() < 1e-12, "{scale:?}");
+        assert_eq!(scale[2].1, cost_colors(&[1e-6, 1e-5, 1e-4])[1]);
+        assert!(scale.windows(2).all(|w| w[0].0 < w[1].0));
     }
 }

@@ -140,6 +140,8 @@ fn the_recording_has_every_laws_error_curve_and_the_bound() {
             has_swarm: *name == "sign_d_pso",
             dof: 3,
             log10_cost_range: None,
+            error_chart_extent: recording::plot2d::chart_extent(0, 3, &["rad"; 3], &[0.008; 3]),
+            swarm_boxes: Vec::new(),
         })
         .collect();
     assert!(views_per_case(&layouts));

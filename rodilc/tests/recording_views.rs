@@ -122,7 +122,11 @@ fn links_without_a_shape_are_drawn_as_their_inertia_box() {
             "Points2D:labels",
             "trial",
         );
-        assert!(labels.iter().any(|l| l.ends_with(" rad | m")), "{labels:?}");
+        // the axis unit is the title's: both, the ticks are numbers
+        assert!(
+            labels.iter().any(|l| l.ends_with(": e_i(t) [rad | m]")),
+            "{labels:?}"
+        );
         let quill = paths::link(case, "quill");
         // the rod under the quill's path is a mesh of its own: the quill's is one row
         assert_eq!(rec.row_count(&quill, "Mesh3D:vertex_positions"), 1);
@@ -218,13 +222,32 @@ fn a_six_joint_robot_shows_every_gain_dimension_and_its_body_links() {
                 "{path}"
             );
         }
-        let labels = rec.strings(&format!("{path}/axes"), "Arrows3D:labels", "trial");
+        let labels = rec.strings(&format!("{path}/axis_labels"), "Points3D:labels", "trial");
         let want: Vec<String> = (3 * group..3 * group + 3)
             .map(|d| format!("M{} [0, {}]", d + 1, upper[d]))
             .collect();
         assert_eq!(labels, want, "{path}");
+        // each beyond its axis' tip (the middles of M2 and M3 met on screen)
+        let anchors = rec.vec3_rows(
+            &format!("{path}/axis_labels"),
+            "Points3D:positions",
+            "trial",
+        );
+        assert_eq!(anchors.len(), 1, "{path}");
+        for (d, anchor) in anchors[0].values.iter().enumerate() {
+            let mut tip = [0f32; 3];
+            tip[d] = 1.12 * upper[3 * group + d] as f32;
+            assert_eq!(
+                anchor.to_vec(),
+                tip.to_vec(),
+                "{path}: M{}",
+                3 * group + d + 1
+            );
+        }
+        assert_eq!(rec.row_count(&format!("{path}/axes"), "Arrows3D:labels"), 0);
     }
     chosen_gains_are_labelled_inside_the_view(&rec, trials, &upper);
+    the_cost_legend_spans_the_swarms_costs(&rec, &dir);
     the_error_legend_of_six_joints_stays_beside_its_chart(&rec);
     the_cost_axis_shows_ticks(&rec, &summary);
     assert_eq!(paths::swarm_group("pso", 1), "/pso/swarm_M4-M6");
@@ -478,6 +501,49 @@ fn chosen_gains_are_labelled_inside_the_view(
         );
         let leader = rec.row_count(&format!("{path}/chosen_leader"), "LineStrips3D:strips");
         assert_eq!(leader, 2, "{path}");
+    }
+}
+
+/// Each swarm view's colour legend, per trial: nine particles from yellow (viridis' end, the lowest
+/// cost) to purple (the highest), the ends labelled with their costs; the lowest is the
+/// lowest exact cost of the trial's iterations in the swarm history CSV.
+fn the_cost_legend_spans_the_swarms_costs(rec: &Recording, dir: &Path) {
+    let history = std::fs::read_to_string(dir.join("pso_swarm_history.csv")).unwrap();
+    let header: Vec<&str> = history.lines().next().unwrap().split(',').collect();
+    let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (trial, min_cost) = (column("trial"), column("min_cost"));
+    let lowest = |k: usize| {
+        history
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').collect::<Vec<_>>())
+            .filter(|row| row[trial] == k.to_string())
+            .map(|row| row[min_cost].parse::<f64>().unwrap())
+            .fold(f64::INFINITY, f64::min)
+    };
+    let rgba = |c: [u8; 3]| u32::from_be_bytes([c[0], c[1], c[2], 255]);
+    for group in 0..2 {
+        let legend = format!("{}/cost_legend", paths::swarm_group("pso", group));
+        let labels = rec.strings(&legend, "Points3D:labels", "trial");
+        assert_eq!(labels.len(), 2 * 9, "{legend}: nine a trial");
+        for (k, labels) in labels.chunks(9).enumerate() {
+            assert_eq!(
+                labels[0],
+                format!("lowest J {:.2e}", lowest(k + 1)),
+                "{legend}"
+            );
+            let highest: f64 = labels[8]
+                .strip_prefix("highest J ")
+                .unwrap()
+                .parse()
+                .unwrap();
+            assert!(highest >= lowest(k + 1), "{legend}: {labels:?}");
+            assert!(labels[1..8].iter().all(String::is_empty), "{legend}");
+        }
+        for row in rec.u32_rows(&legend, "Points3D:colors", "trial") {
+            assert_eq!(row.values[0], rgba([253, 231, 37]), "{legend}");
+            assert_eq!(row.values[8], rgba([68, 1, 84]), "{legend}");
+        }
     }
 }
 
