@@ -601,6 +601,21 @@ impl<'a, R: RobotModel<N>, const N: usize> Certifier<'a, R, N> {
         }
     }
 
+    /// The lifted system on `output` of the closed loop with plant `params`, whose
+    /// linearisation is computed once, into `cache`.
+    fn lifted_system(
+        &self,
+        cache: &OnceLock<Result<ClosedLoopLinearisation, String>>,
+        params: &Params<f64, N>,
+        output: &[f64],
+    ) -> Result<LtvSystem, String> {
+        cache
+            .get_or_init(|| self.closed_loop.linearised(params))
+            .as_ref()
+            .map_err(Clone::clone)
+            .and_then(|l| system(l, output))
+    }
+
     /// The certificates of the law of `spec` at `gains` (`gains_source` says which).
     pub fn certify_case(
         &self,
@@ -610,13 +625,7 @@ impl<'a, R: RobotModel<N>, const N: usize> Certifier<'a, R, N> {
     ) -> CaseCertificates {
         let closed_loop = &self.closed_loop;
         let output = law_output(spec, N);
-        let nominal_lin = self
-            .nominal_lin
-            .get_or_init(|| closed_loop.linearised(&closed_loop.nominal));
-        let nominal_system = nominal_lin
-            .as_ref()
-            .map_err(Clone::clone)
-            .and_then(|l| system(l, &output));
+        let nominal_system = self.lifted_system(&self.nominal_lin, &closed_loop.nominal, &output);
         let dt = closed_loop.settings.dt();
         let law = nominal_system.as_ref().map_err(Clone::clone).and_then(|s| {
             lifted_operator(spec, s, gains, dt).map_err(|e| format!("the law's operator: {e}"))
@@ -654,13 +663,7 @@ impl<'a, R: RobotModel<N>, const N: usize> Certifier<'a, R, N> {
         let (nominal, plant) = rayon::join(
             || numbers(Ok(nominal_system), operator, options),
             || {
-                let plant_lin = self
-                    .plant_lin
-                    .get_or_init(|| closed_loop.linearised(&self.plant));
-                let plant_system = plant_lin
-                    .as_ref()
-                    .map_err(Clone::clone)
-                    .and_then(|l| system(l, &output));
+                let plant_system = self.lifted_system(&self.plant_lin, &self.plant, &output);
                 numbers(
                     plant_system.as_ref().map_err(Clone::clone),
                     operator,
