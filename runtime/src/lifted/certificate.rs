@@ -4,7 +4,7 @@
 //! eq. (3.35)). Exact from the diagonal blocks when `L` is causal (eq. (3.36)),
 //! dense by faer's eigenvalue and singular value decompositions for moderate sizes, and
 //! matrix-free beyond: the norm by Lanczos bidiagonalisation on `T` and `Tᵀ` with a
-//! gap-independent probabilistic upper bound ([`super::lanczos`], eq. (3.47)); the
+//! gap-independent probabilistic upper bound (the `lanczos` module, eq. (3.47)); the
 //! spectral radius of a law that makes `G L` self-adjoint in a weighted inner product
 //! (gradient, norm-optimal) as the norm of the symmetrised `T` (eq. (3.46)), and of any
 //! other law by faer's Krylov–Schur iteration within a fixed budget of restarts; when
