@@ -347,6 +347,17 @@ mod tests {
         assert!(chart.labels.iter().any(|(_, s)| s == "2 s"));
         let legend: Vec<&str> = chart.legend.iter().map(|l| l.text.as_str()).collect();
         assert_eq!(legend, ["e1", "e2", "bound 0.008"]);
+        // the ticks end left of the frame (labels are centred on their anchor)
+        for tick in ["+0.02", "-0.02", "0"] {
+            let (anchor, _) = chart.labels.iter().find(|(_, s)| s == tick).unwrap();
+            let right = anchor[0] + label_width(tick) / 2.0;
+            assert!(
+                right < chart.x0 && right > chart.x0 - 0.1,
+                "{tick}: {anchor:?}"
+            );
+        }
+        // the extent the view's bounds are made of before any trial is the chart's own
+        assert_eq!(chart.extent, chart_extent(1, 2, &["rad"; 2], &bounds));
         // a revolute and a prismatic joint: both units on the axis, each in the legend
         let chart = error_chart(0, "scara", &t, &e, 2, &[0, 1, 2], &bounds, &["rad", "m"]);
         assert!(chart.labels.iter().any(|(_, s)| s == "scara [rad | m]"));
@@ -387,6 +398,10 @@ mod tests {
             assert!((h - w).abs() < 1e-6, "{heights:?}");
         }
         assert_ne!(chart.bound_lines[0].1, chart.bound_lines[2].1);
+        assert_eq!(
+            chart.extent,
+            chart_extent(0, 3, &["rad", "rad", "m"], &[0.008, 0.008, 0.002])
+        );
         let legend: Vec<&str> = chart.legend.iter().map(|l| l.text.as_str()).collect();
         assert_eq!(
             legend,
